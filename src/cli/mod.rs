@@ -1,0 +1,4 @@
+//! Subcommands of the `flextraj` binary, one module each.
+
+pub mod inspect;
+pub mod profile;

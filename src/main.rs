@@ -1,0 +1,37 @@
+//! The `flextraj` command line: one subcommand per stage of the pipeline.
+//!
+//! Every subcommand lives in its own module under `src/cli/`, defines its clap `Args` and a
+//! `run` function. Errors reach the user as one message naming the item, the value and what was
+//! expected, with exit status 1 (usage errors: 2, from clap).
+
+use clap::{Parser, Subcommand};
+
+mod cli;
+
+/// Trajectory planning for flexible-joint robot arms on floating bases.
+#[derive(Parser)]
+#[command(name = "flextraj", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Rigid-body dynamics of a scenario's robot at one state, as JSON.
+    Inspect(cli::inspect::Args),
+    /// Bounded-snap motion profile λ(t) for limits η = [v, a, j, s].
+    Profile(cli::profile::Args),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Inspect(args) => cli::inspect::run(args),
+        Command::Profile(args) => cli::profile::run(args),
+    };
+    if let Err(err) = result {
+        eprintln!("error: {err:#}");
+        std::process::exit(1);
+    }
+}
