@@ -13,3 +13,5 @@ pub use flextraj_dynamics as dynamics;
 pub use flextraj_plot as plot;
 pub use flextraj_profile as profile;
 pub use flextraj_testbed as testbed;
+
+pub mod chebyshev;

@@ -1,0 +1,376 @@
+//! Adaptive piecewise Chebyshev interpolation of smooth vector-valued functions of one variable,
+//! with exact first and second derivatives of the interpolant.
+//!
+//! Along a fixed path the rigid-body terms of the feedforward are functions of the path variable
+//! λ alone (see [`crate::pathdyn`]). They are smooth (analytic on each smooth piece of the path),
+//! so a Chebyshev series converges geometrically: a few dozen coefficients reproduce them to
+//! near machine precision, and the derivatives d/dλ, d²/dλ² come exactly from the series.
+//!
+//! # Method
+//!
+//! On an interval [lo, hi], with x = (2λ − lo − hi)/(hi − lo) ∈ [−1, 1], the interpolant of degree
+//! n through the n + 1 Chebyshev points of the first kind x_j = cos(π (j + ½)/(n + 1)) is
+//! p(x) = Σ_{k=0}^{n} c_k T_k(x) with c_k = (2 − δ_{k0})/(n + 1) Σ_j f(x_j) T_k(x_j) (a discrete
+//! cosine transform). The degree doubles from 8 until the last quarter of the coefficients falls
+//! below `tol` times the largest coefficient of that component (plus an absolute floor); an
+//! interval that does not converge by `max_degree` is halved.
+//!
+//! The derivative series follow from c'_{k−1} = c'_{k+1} + 2k c_k (k = n … 1), with c'_0 halved,
+//! scaled by 2/(hi − lo) per derivative.
+//!
+//! # Evaluation cost
+//!
+//! The coefficients are stored degree-major (`[k][component]`), so evaluation computes the
+//! T_k(x) once by their three-term recurrence and then accumulates contiguous rows: about
+//! 3 · (n + 1) · m multiply–adds for the value and two derivatives of m components.
+//!
+//! This small module is written here rather than taken from a crate because no maintained Rust
+//! crate offers adaptive vector-valued Chebyshev interpolation with derivative series and an
+//! allocation-free evaluation.
+
+use std::f64::consts::PI;
+
+/// Settings of the adaptive fit.
+#[derive(Clone, Copy, Debug)]
+pub struct FitSettings {
+    /// Relative tolerance on the trailing coefficients (per component, relative to its scale).
+    pub tol: f64,
+    /// Absolute floor below which a coefficient counts as zero.
+    pub abs_tol: f64,
+    /// Largest degree tried on one interval before it is halved.
+    pub max_degree: usize,
+    /// Smallest interval length; a piece this short that has not converged is kept as it is.
+    pub min_width: f64,
+}
+
+impl Default for FitSettings {
+    fn default() -> Self {
+        Self {
+            tol: 1e-14,
+            abs_tol: 1e-300,
+            max_degree: 64,
+            min_width: 1e-6,
+        }
+    }
+}
+
+/// One Chebyshev piece on [lo, hi] for `dim` components.
+#[derive(Clone, Debug)]
+struct Piece {
+    lo: f64,
+    hi: f64,
+    /// Number of coefficients per component (degree + 1).
+    len: usize,
+    /// Value coefficients, `[k * dim + i]`.
+    c0: Vec<f64>,
+    /// First-derivative coefficients (already scaled to d/dλ), same layout, `len` rows.
+    c1: Vec<f64>,
+    /// Second-derivative coefficients (scaled to d²/dλ²), same layout, `len` rows.
+    c2: Vec<f64>,
+}
+
+/// A piecewise Chebyshev interpolant of a function R → R^dim on [lo, hi].
+#[derive(Clone, Debug)]
+pub struct Chebyshev {
+    dim: usize,
+    pieces: Vec<Piece>,
+    max_len: usize,
+}
+
+/// The interpolant's value and first two derivatives at one point, written by
+/// [`Chebyshev::eval_into`]; each slice has `dim` entries.
+pub struct Jet<'a> {
+    /// f(λ).
+    pub value: &'a mut [f64],
+    /// df/dλ.
+    pub d1: &'a mut [f64],
+    /// d²f/dλ².
+    pub d2: &'a mut [f64],
+}
+
+impl Chebyshev {
+    /// Fits `f` on each interval `[breaks[i], breaks[i+1]]` separately (the function need only
+    /// be smooth inside each interval). `f(λ, out)` writes the `dim` components at λ.
+    ///
+    /// `breaks` must be strictly increasing with at least two entries; the caller guarantees it.
+    pub fn fit<F>(breaks: &[f64], dim: usize, settings: FitSettings, mut f: F) -> Self
+    where
+        F: FnMut(f64, &mut [f64]),
+    {
+        debug_assert!(breaks.len() >= 2);
+        let mut pieces = Vec::new();
+        let mut buf = vec![0.0; dim];
+        for w in breaks.windows(2) {
+            fit_interval(w[0], w[1], dim, &settings, &mut f, &mut buf, &mut pieces);
+        }
+        let max_len = pieces.iter().map(|p| p.len).max().unwrap_or(1);
+        Self {
+            dim,
+            pieces,
+            max_len,
+        }
+    }
+
+    /// Number of components.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Number of pieces and the largest number of coefficients on one piece.
+    pub fn size(&self) -> (usize, usize) {
+        (self.pieces.len(), self.max_len)
+    }
+
+    /// Length of the scratch buffer [`Self::eval_into`] needs.
+    pub fn scratch_len(&self) -> usize {
+        self.max_len
+    }
+
+    /// Evaluates value and first two derivatives at `lambda` (clamped to the fitted range) into
+    /// `jet`. `scratch` holds at least [`Self::scratch_len`] entries. Allocation-free.
+    pub fn eval_into(&self, lambda: f64, scratch: &mut [f64], jet: Jet<'_>) {
+        let piece = self.piece_at(lambda);
+        let x = ((2.0 * lambda - piece.lo - piece.hi) / (piece.hi - piece.lo)).clamp(-1.0, 1.0);
+        let t = &mut scratch[..piece.len];
+        t[0] = 1.0;
+        if piece.len > 1 {
+            t[1] = x;
+        }
+        for k in 2..piece.len {
+            t[k] = 2.0 * x * t[k - 1] - t[k - 2];
+        }
+        let d = self.dim;
+        jet.value.fill(0.0);
+        jet.d1.fill(0.0);
+        jet.d2.fill(0.0);
+        for (k, &tk) in t.iter().enumerate() {
+            let row = k * d..(k + 1) * d;
+            let (c0, c1, c2) = (
+                &piece.c0[row.clone()],
+                &piece.c1[row.clone()],
+                &piece.c2[row],
+            );
+            for i in 0..d {
+                jet.value[i] += c0[i] * tk;
+                jet.d1[i] += c1[i] * tk;
+                jet.d2[i] += c2[i] * tk;
+            }
+        }
+    }
+
+    fn piece_at(&self, lambda: f64) -> &Piece {
+        // Pieces are few (usually one per path segment): a binary search on their upper ends.
+        let idx = self
+            .pieces
+            .partition_point(|p| p.hi < lambda)
+            .min(self.pieces.len() - 1);
+        &self.pieces[idx]
+    }
+}
+
+fn fit_interval<F>(
+    lo: f64,
+    hi: f64,
+    dim: usize,
+    settings: &FitSettings,
+    f: &mut F,
+    buf: &mut [f64],
+    out: &mut Vec<Piece>,
+) where
+    F: FnMut(f64, &mut [f64]),
+{
+    let mut n = 8usize;
+    loop {
+        let coeffs = chebyshev_coefficients(lo, hi, n, dim, f, buf);
+        let len = n + 1;
+        let converged = (0..dim).all(|i| {
+            let scale = (0..len)
+                .map(|k| coeffs[k * dim + i].abs())
+                .fold(0.0, f64::max);
+            let tail_start = len - len / 4;
+            (tail_start..len)
+                .all(|k| coeffs[k * dim + i].abs() <= settings.tol * scale + settings.abs_tol)
+        });
+        if converged || (n * 2 > settings.max_degree && hi - lo <= settings.min_width) {
+            out.push(make_piece(lo, hi, len, dim, coeffs));
+            return;
+        }
+        if n * 2 > settings.max_degree {
+            let mid = 0.5 * (lo + hi);
+            fit_interval(lo, mid, dim, settings, f, buf, out);
+            fit_interval(mid, hi, dim, settings, f, buf, out);
+            return;
+        }
+        n *= 2;
+    }
+}
+
+/// Coefficients of the degree-n interpolant through the Chebyshev points of the first kind.
+fn chebyshev_coefficients<F>(
+    lo: f64,
+    hi: f64,
+    n: usize,
+    dim: usize,
+    f: &mut F,
+    buf: &mut [f64],
+) -> Vec<f64>
+where
+    F: FnMut(f64, &mut [f64]),
+{
+    let len = n + 1;
+    let mut values = vec![0.0; len * dim];
+    for j in 0..len {
+        let x = (PI * (j as f64 + 0.5) / len as f64).cos();
+        let lambda = 0.5 * (lo + hi) + 0.5 * (hi - lo) * x;
+        f(lambda, buf);
+        values[j * dim..(j + 1) * dim].copy_from_slice(buf);
+    }
+    let mut coeffs = vec![0.0; len * dim];
+    for k in 0..len {
+        let w = if k == 0 { 1.0 } else { 2.0 } / len as f64;
+        for j in 0..len {
+            let tk = (PI * k as f64 * (j as f64 + 0.5) / len as f64).cos();
+            for i in 0..dim {
+                coeffs[k * dim + i] += w * tk * values[j * dim + i];
+            }
+        }
+    }
+    coeffs
+}
+
+/// Derivative series of a Chebyshev series (same layout, one fewer meaningful row; the
+/// returned vector keeps `len` rows with the last set to zero), scaled by `scale`.
+fn derivative(coeffs: &[f64], len: usize, dim: usize, scale: f64) -> Vec<f64> {
+    let mut d = vec![0.0; len * dim];
+    if len < 2 {
+        return d;
+    }
+    for i in 0..dim {
+        // c'_{k-1} = c'_{k+1} + 2 k c_k, for k = len-1 down to 1.
+        let mut next = 0.0; // c'_{k+1}
+        let mut cur = 0.0; // c'_k
+        for k in (1..len).rev() {
+            let prev = next + 2.0 * k as f64 * coeffs[k * dim + i];
+            d[(k - 1) * dim + i] = prev;
+            next = cur;
+            cur = prev;
+        }
+        d[i] *= 0.5;
+    }
+    for v in &mut d {
+        *v *= scale;
+    }
+    d
+}
+
+fn make_piece(lo: f64, hi: f64, len: usize, dim: usize, c0: Vec<f64>) -> Piece {
+    let scale = 2.0 / (hi - lo);
+    let c1 = derivative(&c0, len, dim, scale);
+    let c2 = derivative(&c1, len, dim, scale);
+    Piece {
+        lo,
+        hi,
+        len,
+        c0,
+        c1,
+        c2,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn eval(ch: &Chebyshev, x: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let d = ch.dim();
+        let (mut v, mut d1, mut d2) = (vec![0.0; d], vec![0.0; d], vec![0.0; d]);
+        let mut s = vec![0.0; ch.scratch_len()];
+        ch.eval_into(
+            x,
+            &mut s,
+            Jet {
+                value: &mut v,
+                d1: &mut d1,
+                d2: &mut d2,
+            },
+        );
+        (v, d1, d2)
+    }
+
+    #[test]
+    fn reproduces_analytic_functions_and_their_derivatives() {
+        let ch = Chebyshev::fit(&[0.0, 1.0], 3, FitSettings::default(), |x, out| {
+            out[0] = (3.0 * x).sin();
+            out[1] = (x * x).exp();
+            out[2] = 1.0 / (1.0 + x);
+        });
+        for i in 0..=50 {
+            let x = i as f64 / 50.0;
+            let (v, d1, d2) = eval(&ch, x);
+            let ex = [
+                (
+                    (3.0 * x).sin(),
+                    3.0 * (3.0 * x).cos(),
+                    -9.0 * (3.0 * x).sin(),
+                ),
+                (
+                    (x * x).exp(),
+                    2.0 * x * (x * x).exp(),
+                    (2.0 + 4.0 * x * x) * (x * x).exp(),
+                ),
+                (
+                    1.0 / (1.0 + x),
+                    -1.0 / (1.0 + x).powi(2),
+                    2.0 / (1.0 + x).powi(3),
+                ),
+            ];
+            for c in 0..3 {
+                assert!(
+                    (v[c] - ex[c].0).abs() < 1e-13 * ex[c].0.abs().max(1.0),
+                    "value {c} at {x}"
+                );
+                assert!(
+                    (d1[c] - ex[c].1).abs() < 1e-11,
+                    "d1 {c} at {x}: {} vs {}",
+                    d1[c],
+                    ex[c].1
+                );
+                assert!(
+                    (d2[c] - ex[c].2).abs() < 1e-8,
+                    "d2 {c} at {x}: {} vs {}",
+                    d2[c],
+                    ex[c].2
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn piecewise_fit_handles_a_kink_at_a_break() {
+        // |x - 0.3| is smooth on each side of the break.
+        let ch = Chebyshev::fit(&[0.0, 0.3, 1.0], 1, FitSettings::default(), |x, out| {
+            out[0] = (x - 0.3).abs();
+        });
+        assert_eq!(ch.size().0, 2);
+        for &x in &[0.0, 0.1, 0.29, 0.31, 0.7, 1.0] {
+            let (v, d1, _) = eval(&ch, x);
+            assert!((v[0] - (x - 0.3f64).abs()).abs() < 1e-14);
+            assert!((d1[0] - (x - 0.3f64).signum()).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn splits_intervals_that_need_a_high_degree() {
+        let settings = FitSettings {
+            max_degree: 16,
+            ..FitSettings::default()
+        };
+        let ch = Chebyshev::fit(&[0.0, 1.0], 1, settings, |x, out| out[0] = (40.0 * x).sin());
+        assert!(ch.size().0 > 1);
+        for i in 0..=100 {
+            let x = i as f64 / 100.0;
+            let (v, _, _) = eval(&ch, x);
+            assert!((v[0] - (40.0 * x).sin()).abs() < 1e-12);
+        }
+    }
+}
