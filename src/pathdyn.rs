@@ -1,0 +1,270 @@
+//! Rigid-body terms along a fixed path, as functions of the path variable λ alone.
+//!
+//! Along q(λ) the joint rates are q̇ = q′ λ̇ and q̈ = q′ λ̈ + q″ λ̇². Inverse dynamics is linear in
+//! q̈ and quadratic in q̇, so every rigid-body output y (the joint torques τ, and for a controlled
+//! base the hold wrench f_b) takes the form
+//!
+//! ```text
+//! y(t) = A(λ) λ̈ + B(λ) λ̇² + G(λ)
+//! A(λ) = ID(q, 0, q′)        (gravity off)
+//! B(λ) = ID(q, q′, q″)       (gravity off)
+//! G(λ) = ID(q, 0, 0)         (gravity only; zero in orbit)
+//! ```
+//!
+//! For a free-floating base that starts at rest the same holds with ID the free-floating
+//! inverse dynamics at zero system momentum, whose base twist −M_b⁻¹ M_br q̇ is linear in q̇
+//! (gravity has no effect on the internal motion of a free-falling system, so G = 0 there).
+//!
+//! A, B and G depend on the path only, not on the time law, so they are computed once per path
+//! and reused for every candidate η of the optimiser. They are stored as adaptive piecewise
+//! Chebyshev interpolants ([`crate::chebyshev`]) with breaks at the path's knots, which also
+//! give A′, A″, B′, B″, G′, G″ (′ = d/dλ) exactly. The time derivatives then follow:
+//!
+//! ```text
+//! ẏ = A′ λ̇ λ̈ + A λ⃛ + B′ λ̇³ + 2 B λ̇ λ̈ + G′ λ̇
+//! ÿ = A″ λ̇² λ̈ + A′ (λ̈² + 2 λ̇ λ⃛) + A λ⁗ + B″ λ̇⁴ + 5 B′ λ̇² λ̈ + 2 B (λ̈² + λ̇ λ⃛)
+//!     + G″ λ̇² + G′ λ̈
+//! ```
+//!
+//! ÿ is what the motor torque needs (through q̈_m ∝ v̈ when b_l = 0), and it is exact here, not a
+//! finite difference.
+
+use crate::chebyshev::{Chebyshev, FitSettings, Jet as ChebJet};
+use crate::path::{Jet, Path};
+
+/// One rigid-body evaluation at a path point: `(q, q̇, q̈, gravity_on, y_out)` writes the
+/// `dim` outputs (joint torques first, then any base wrench).
+pub trait RigidEval {
+    /// Number of outputs.
+    fn dim(&self) -> usize;
+    /// Writes the outputs for the state (q, q̇, q̈), with or without gravity.
+    fn eval(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], gravity: bool, out: &mut [f64]);
+}
+
+/// The terms A, B and G of every rigid-body output along a path (module doc).
+#[derive(Clone, Debug)]
+pub struct PathDynamics {
+    dim: usize,
+    /// A and B side by side: components `[A_0..A_dim, B_0..B_dim]`.
+    ab: Chebyshev,
+    /// G, when gravity acts.
+    g: Option<Chebyshev>,
+}
+
+/// Scratch buffers for [`PathDynamics::eval`]; build once with [`PathDynamics::scratch`].
+#[derive(Clone, Debug)]
+pub struct PathDynScratch {
+    cheb: Vec<f64>,
+    v: Vec<f64>,
+    d1: Vec<f64>,
+    d2: Vec<f64>,
+    gv: Vec<f64>,
+    gd1: Vec<f64>,
+    gd2: Vec<f64>,
+}
+
+/// y, ẏ and ÿ of every output at one instant.
+#[derive(Clone, Debug)]
+pub struct OutputJet {
+    /// y.
+    pub y: Vec<f64>,
+    /// ẏ.
+    pub y_d1: Vec<f64>,
+    /// ÿ.
+    pub y_d2: Vec<f64>,
+}
+
+impl OutputJet {
+    /// Zeros for `dim` outputs.
+    pub fn new(dim: usize) -> Self {
+        Self {
+            y: vec![0.0; dim],
+            y_d1: vec![0.0; dim],
+            y_d2: vec![0.0; dim],
+        }
+    }
+}
+
+impl PathDynamics {
+    /// Fits A, B (and G when `with_gravity`) along `path`, smooth between consecutive `breaks`
+    /// (0 and 1 included). `rigid` evaluates the inverse dynamics.
+    pub fn fit<R: RigidEval>(
+        path: &dyn Path,
+        breaks: &[f64],
+        rigid: &mut R,
+        with_gravity: bool,
+    ) -> Self {
+        let n = path.dof();
+        let dim = rigid.dim();
+        let mut jet = Jet::new(n);
+        let zeros = vec![0.0; n];
+        let mut out = vec![0.0; dim];
+        let settings = FitSettings::default();
+        let ab = Chebyshev::fit(breaks, 2 * dim, settings, |lambda, y| {
+            path.eval(lambda, &mut jet);
+            rigid.eval(jet.order(0), &zeros, jet.order(1), false, &mut out);
+            y[..dim].copy_from_slice(&out);
+            rigid.eval(jet.order(0), jet.order(1), jet.order(2), false, &mut out);
+            y[dim..].copy_from_slice(&out);
+        });
+        let g = with_gravity.then(|| {
+            Chebyshev::fit(breaks, dim, settings, |lambda, y| {
+                path.eval(lambda, &mut jet);
+                rigid.eval(jet.order(0), &zeros, &zeros, true, y);
+            })
+        });
+        Self { dim, ab, g }
+    }
+
+    /// Number of outputs.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Size of the interpolants: (pieces, largest number of coefficients).
+    pub fn size(&self) -> (usize, usize) {
+        self.ab.size()
+    }
+
+    /// Scratch buffers for [`Self::eval`].
+    pub fn scratch(&self) -> PathDynScratch {
+        let d = self.dim;
+        let len = self
+            .ab
+            .scratch_len()
+            .max(self.g.as_ref().map_or(0, |g| g.scratch_len()));
+        PathDynScratch {
+            cheb: vec![0.0; len],
+            v: vec![0.0; 2 * d],
+            d1: vec![0.0; 2 * d],
+            d2: vec![0.0; 2 * d],
+            gv: vec![0.0; d],
+            gd1: vec![0.0; d],
+            gd2: vec![0.0; d],
+        }
+    }
+
+    /// y, ẏ, ÿ of every output for the time-law state `lam` = [λ, λ̇, λ̈, λ⃛, λ⁗]. Allocation-free.
+    pub fn eval(&self, lam: &[f64; 5], s: &mut PathDynScratch, out: &mut OutputJet) {
+        let [l, l1, l2, l3, l4] = *lam;
+        self.ab.eval_into(
+            l,
+            &mut s.cheb,
+            ChebJet {
+                value: &mut s.v,
+                d1: &mut s.d1,
+                d2: &mut s.d2,
+            },
+        );
+        let d = self.dim;
+        let (l1s, l2s) = (l1 * l1, l2 * l2);
+        for i in 0..d {
+            let (a, a1, a2) = (s.v[i], s.d1[i], s.d2[i]);
+            let (b, b1, b2) = (s.v[d + i], s.d1[d + i], s.d2[d + i]);
+            out.y[i] = a * l2 + b * l1s;
+            out.y_d1[i] = a1 * l1 * l2 + a * l3 + b1 * l1s * l1 + 2.0 * b * l1 * l2;
+            out.y_d2[i] = a2 * l1s * l2
+                + a1 * (l2s + 2.0 * l1 * l3)
+                + a * l4
+                + b2 * l1s * l1s
+                + 5.0 * b1 * l1s * l2
+                + 2.0 * b * (l2s + l1 * l3);
+        }
+        if let Some(g) = &self.g {
+            g.eval_into(
+                l,
+                &mut s.cheb,
+                ChebJet {
+                    value: &mut s.gv,
+                    d1: &mut s.gd1,
+                    d2: &mut s.gd2,
+                },
+            );
+            for i in 0..d {
+                out.y[i] += s.gv[i];
+                out.y_d1[i] += s.gd1[i] * l1;
+                out.y_d2[i] += s.gd2[i] * l1s + s.gd1[i] * l2;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path::JointLine;
+
+    /// A made-up "inverse dynamics" with the right structure: y = M(q) q̈ + c(q, q̇) + g(q).
+    struct Toy;
+    impl RigidEval for Toy {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn eval(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], gravity: bool, out: &mut [f64]) {
+            let m11 = 2.0 + q[1].cos();
+            let m12 = 0.5 + 0.3 * q[0].sin();
+            let m22 = 1.0 + 0.1 * q[0] * q[0];
+            let c0 = q[1].sin() * qd[0] * qd[1] + 0.2 * qd[1] * qd[1];
+            let c1 = -0.4 * q[0].cos() * qd[0] * qd[0];
+            let (g0, g1) = if gravity {
+                (9.81 * q[0].cos(), 3.0 * (q[0] + q[1]).sin())
+            } else {
+                (0.0, 0.0)
+            };
+            out[0] = m11 * qdd[0] + m12 * qdd[1] + c0 + g0;
+            out[1] = m12 * qdd[0] + m22 * qdd[1] + c1 + g1;
+        }
+    }
+
+    /// A smooth time law (not a profile): λ(t) = (1 − cos t)/2 on t ∈ [0, π].
+    fn lam(t: f64) -> [f64; 5] {
+        [
+            0.5 * (1.0 - t.cos()),
+            0.5 * t.sin(),
+            0.5 * t.cos(),
+            -0.5 * t.sin(),
+            -0.5 * t.cos(),
+        ]
+    }
+
+    #[test]
+    fn outputs_and_time_derivatives_match_direct_evaluation() {
+        let path = JointLine::new(&[0.2, -0.5], &[1.1, 0.7]).unwrap();
+        let pd = PathDynamics::fit(&path, &[0.0, 1.0], &mut Toy, true);
+        let mut s = pd.scratch();
+        let mut out = OutputJet::new(2);
+        let direct = |t: f64| {
+            let l = lam(t);
+            let mut jet = Jet::new(2);
+            path.eval(l[0], &mut jet);
+            let q = jet.order(0).to_vec();
+            let qd: Vec<f64> = jet.order(1).iter().map(|x| x * l[1]).collect();
+            let qdd: Vec<f64> = jet.order(1).iter().map(|x| x * l[2]).collect();
+            let mut y = [0.0; 2];
+            Toy.eval(&q, &qd, &qdd, true, &mut y);
+            y
+        };
+        for k in 1..30 {
+            let t = k as f64 * 0.1;
+            pd.eval(&lam(t), &mut s, &mut out);
+            let y = direct(t);
+            let h = 1e-3;
+            let (yp, ym) = (direct(t + h), direct(t - h));
+            for i in 0..2 {
+                assert!((out.y[i] - y[i]).abs() < 1e-12, "y[{i}] at t={t}");
+                let fd1 = (yp[i] - ym[i]) / (2.0 * h);
+                let fd2 = (yp[i] - 2.0 * y[i] + ym[i]) / (h * h);
+                assert!(
+                    (out.y_d1[i] - fd1).abs() < 1e-5,
+                    "ẏ[{i}] at t={t}: {} vs {fd1}",
+                    out.y_d1[i]
+                );
+                assert!(
+                    (out.y_d2[i] - fd2).abs() < 1e-4,
+                    "ÿ[{i}] at t={t}: {} vs {fd2}",
+                    out.y_d2[i]
+                );
+            }
+        }
+    }
+}
