@@ -1,0 +1,42 @@
+//! Errors: invalid input, named with its value and what was expected.
+
+/// Why a profile could not be built.
+///
+/// Every variant names the offending item, its value and what was expected, so that the
+/// message alone tells the user what to change.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ProfileError {
+    /// A limit of η is zero, negative, infinite or NaN.
+    #[error("limit {name} ({quantity}) = {value}, expected a finite value > 0")]
+    InvalidLimit {
+        /// Short name of the limit: `v`, `a`, `j` or `s`.
+        name: &'static str,
+        /// What the limit bounds, e.g. `"velocity |λ̇|"`.
+        quantity: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// The distance is zero, infinite or NaN.
+    #[error("distance D = {value}, expected a finite nonzero value")]
+    InvalidDistance {
+        /// The value given.
+        value: f64,
+    },
+    /// The minimum-time profile has no finite structure for this distance: the velocity limit
+    /// is active, and the time-optimal snap then switches infinitely often (see
+    /// [`crate::optimal`]).
+    #[error(
+        "minimum-time profile for |D| = {distance} has no finite structure: the velocity \
+         limit v = {v} is active for |D| > {max_distance} (it is then entered through \
+         infinitely many snap switches); expected |D| <= {max_distance}, or use the recursive profile"
+    )]
+    OptimalNotFinite {
+        /// The distance asked for, |D|.
+        distance: f64,
+        /// The velocity limit v.
+        v: f64,
+        /// The largest |D| for which the minimum-time profile is finite,
+        /// [`crate::optimal_max_distance`].
+        max_distance: f64,
+    },
+}
