@@ -1,1 +1,39 @@
-//! placeholder
+//! # flextraj-testbed: the single flexible joint on an air-bearing table
+//!
+//! Tools for the experiment of Carabis & Wen (2022), sections 5.2 and 6.2: a position-controlled
+//! motor drives a link through a soft coupling, and vision measures the link angle.
+//!
+//! 1. [`multisine`]: design the identification test, a Schroeder-phased multisine command.
+//! 2. [`record`], [`frf`], [`fit`]: from a measured record (t, q_m, q), the frequency response at
+//!    the excited lines and a second-order fit G(s) = (b₁s + ω_n²)/(s² + 2ζω_n s + ω_n²) with DC
+//!    gain 1 and a left-half-plane zero (or none), with the fit's quality.
+//! 3. [`inversion`]: the motor command q_m(t) that makes the model follow a desired q_d(t),
+//!    sampled for a zero-order-held command.
+//! 4. [`experiment`]: the virtual testbed that reproduces the paper's Table 3 — naive versus
+//!    inverted command, 10 s and 20 s bounded-snap moves, noisy vision, several trials — and
+//!    [`spectrum`], how much of a move's spectrum reaches the flexible mode.
+//!
+//! [`plant`] holds the transfer-function model and its exact zero-order-hold discretisation.
+//!
+//! Conventions: SI units, angles in rad, frequencies in Hz where the name says `_hz` and in
+//! rad/s otherwise. The library validates its inputs and returns [`TestbedError`]; it never
+//! panics on user data, prints, or touches files.
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod fit;
+pub mod frf;
+pub mod inversion;
+pub mod multisine;
+pub mod plant;
+pub mod record;
+pub mod spectrum;
+
+pub use error::{Result, TestbedError};
+pub use fit::{fit_second_order, Fit, FitSettings, FitStatus, LineFit, ModelFamily, Weighting};
+pub use frf::{estimate_frf, FrequencyResponse, FrfLine, FrfSettings};
+pub use inversion::{inverse_command_into, naive_command_into, CommandGrid, HoldSample, Reference};
+pub use multisine::{Multisine, MultisineDesign};
+pub use plant::{Coefficients, Discrete, SecondOrder};
+pub use record::Record;
+pub use spectrum::MoveSpectrum;
