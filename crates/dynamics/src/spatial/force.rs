@@ -1,0 +1,100 @@
+//! Force six-vectors [n; f].
+
+use nalgebra::{Vector3, Vector6};
+use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
+
+/// A force vector (wrench, or momentum) `[n; f]`, angular first, expressed in some frame that
+/// the holder names: f the force (N) and n the moment (N·m) about that frame's origin. For
+/// momenta the units are kg·m²/s and kg·m/s.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Force {
+    /// Angular part n (moment about the frame's origin).
+    pub angular: Vector3<f64>,
+    /// Linear part f.
+    pub linear: Vector3<f64>,
+}
+
+impl Force {
+    /// The force `[angular; linear]`.
+    pub fn new(angular: Vector3<f64>, linear: Vector3<f64>) -> Self {
+        Self { angular, linear }
+    }
+
+    /// The zero force.
+    pub fn zero() -> Self {
+        Self::default()
+    }
+
+    /// From a column `[n; f]`.
+    pub fn from_vector(v: &Vector6<f64>) -> Self {
+        Self::new(v.fixed_rows::<3>(0).into(), v.fixed_rows::<3>(3).into())
+    }
+
+    /// As a column `[n; f]`.
+    pub fn to_vector(&self) -> Vector6<f64> {
+        Vector6::new(
+            self.angular.x,
+            self.angular.y,
+            self.angular.z,
+            self.linear.x,
+            self.linear.y,
+            self.linear.z,
+        )
+    }
+
+    /// True if every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.angular
+            .iter()
+            .chain(self.linear.iter())
+            .all(|x| x.is_finite())
+    }
+}
+
+impl Add for Force {
+    type Output = Force;
+    #[inline]
+    fn add(self, o: Force) -> Force {
+        Force::new(self.angular + o.angular, self.linear + o.linear)
+    }
+}
+
+impl Sub for Force {
+    type Output = Force;
+    #[inline]
+    fn sub(self, o: Force) -> Force {
+        Force::new(self.angular - o.angular, self.linear - o.linear)
+    }
+}
+
+impl Neg for Force {
+    type Output = Force;
+    #[inline]
+    fn neg(self) -> Force {
+        Force::new(-self.angular, -self.linear)
+    }
+}
+
+impl Mul<f64> for Force {
+    type Output = Force;
+    #[inline]
+    fn mul(self, s: f64) -> Force {
+        Force::new(self.angular * s, self.linear * s)
+    }
+}
+
+impl AddAssign for Force {
+    #[inline]
+    fn add_assign(&mut self, o: Force) {
+        self.angular += o.angular;
+        self.linear += o.linear;
+    }
+}
+
+impl SubAssign for Force {
+    #[inline]
+    fn sub_assign(&mut self, o: Force) {
+        self.angular -= o.angular;
+        self.linear -= o.linear;
+    }
+}
