@@ -16,7 +16,21 @@ fn main() {
         std::process::exit(2);
     };
     match Chain::from_urdf_file(urdf, root, tip).and_then(|c| c.to_toml()) {
-        Ok(text) => print!("{text}"),
+        Ok(text) => {
+            let file = std::path::Path::new(urdf)
+                .file_name()
+                .map_or_else(|| urdf.clone(), |f| f.to_string_lossy().into_owned());
+            println!(
+                "# flextraj model file: the chain of {file} from link '{root}' to link '{tip}'."
+            );
+            println!("# Written by `cargo run -p flextraj-dynamics --example export_chain -- {file} {root} {tip}`.");
+            println!("# SI units, angles in rad. Each body's frame is its link's frame; `joint.origin` is the");
+            println!("# joint frame at q = 0 in the parent body's frame (or the root's); inertias are in the");
+            println!("# body frame (COM and rotational inertia about the COM); `merged` lists the links fixed");
+            println!("# to the body, with their poses in its frame. Rotations are matrix rows.");
+            println!();
+            print!("{text}");
+        }
         Err(e) => {
             eprintln!("error: {e}");
             std::process::exit(1);
