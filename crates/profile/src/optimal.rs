@@ -45,6 +45,7 @@
 //! profile is never shorter than this one (checked against a discretised linear programme in
 //! the tests).
 
+use crate::segment::Phase;
 use crate::Limits;
 
 /// Relative overshoot of the velocity peak over v tolerated as rounding at |D| = D*.
@@ -214,21 +215,32 @@ pub(crate) fn optimal_half(limits: &Limits, x: f64) -> Result<HalfProfile, f64> 
     }
 }
 
-/// The 11 phases of the whole minimum-time profile, (snap, duration).
-pub(crate) fn optimal_phases(half: &HalfProfile) -> [(f64, f64); 11] {
-    let [p0, p1, p2, p3, p4, (_, t6)] = half.phases;
-    let mirror = |(snap, tau): (f64, f64)| (0.0 - snap, tau);
+/// The 11 phases of the whole minimum-time profile.
+pub(crate) fn optimal_phases(half: &HalfProfile, limits: &Limits) -> [Phase; 11] {
+    let [(_, t1), (_, t2), _, (_, t_a), (_, t5), (_, t6)] = half.phases;
+    let s = limits.s;
+    let jerk_up = (s * t1).min(limits.j);
+    let bang = |value: f64, duration: f64| Phase {
+        value,
+        duration,
+        hold: None,
+    };
+    let hold = |duration: f64, k: usize, x: f64| Phase {
+        value: 0.0,
+        duration,
+        hold: Some((k, x)),
+    };
     [
-        p0,
-        p1,
-        p2,
-        p3,
-        p4,
-        (0.0, 2.0 * t6),
-        mirror(p4),
-        mirror(p3),
-        mirror(p2),
-        mirror(p1),
-        mirror(p0),
+        bang(s, t1),
+        hold(t2, 3, jerk_up),
+        bang(-s, t1),
+        hold(t_a, 2, half.accel_peak),
+        bang(-s, t5),
+        hold(2.0 * t6, 3, -half.jerk_peak),
+        bang(s, t5),
+        hold(t_a, 2, -half.accel_peak),
+        bang(s, t1),
+        hold(t2, 3, jerk_up),
+        bang(-s, t1),
     ]
 }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::limits::{check_distance, check_limit};
 use crate::optimal::{optimal_half, optimal_phases};
 use crate::recursive::{recursive_phases, recursive_plan, MAX_ORDER};
-use crate::segment::lay_out;
+use crate::segment::{lay_out, Phase};
 use crate::{Limits, ProfileError, Reached, Segment};
 
 /// Most phases any profile has: 2⁴ − 1 for the recursive bounded-snap profile.
@@ -119,7 +119,7 @@ impl Profile {
                 v: limits.v,
                 max_distance,
             })?;
-        let phases = optimal_phases(&half);
+        let phases = optimal_phases(&half, &limits);
         let reached = Reached {
             v: half.velocity_peak >= limits.v,
             a: half.accel_peak >= limits.a,
@@ -145,7 +145,7 @@ impl Profile {
     fn recursive_of_order(limits: &[f64], distance: f64) -> Result<Profile, ProfileError> {
         check_distance(distance)?;
         let plan = recursive_plan(limits, distance.abs());
-        let mut phases = [(0.0, 0.0); MAX_SEGMENTS];
+        let mut phases = [Phase::default(); MAX_SEGMENTS];
         let count = recursive_phases(&plan, &mut phases);
         let reached = Reached {
             v: plan.reached[0],
@@ -170,7 +170,7 @@ impl Profile {
         duration: f64,
         reached: Reached,
         peaks: [f64; MAX_ORDER],
-        phases: &[(f64, f64)],
+        phases: &[Phase],
     ) -> Profile {
         let mut segments = [Segment::default(); MAX_SEGMENTS];
         lay_out(order, phases, &mut segments);

@@ -45,6 +45,7 @@
 //! No time stepping and no iteration: T_f is exact to a few units in the last place.
 
 use crate::roots::chain_root;
+use crate::segment::Phase;
 
 /// The highest order handled (bounded snap).
 pub(crate) const MAX_ORDER: usize = 4;
@@ -152,23 +153,27 @@ pub(crate) fn recursive_plan(limits: &[f64], x: f64) -> RecursivePlan {
     plan
 }
 
-/// The 2ⁿ − 1 phases of a recursive plan as (value of derivative n, duration) pairs.
-pub(crate) fn recursive_phases(plan: &RecursivePlan, out: &mut [(f64, f64)]) -> usize {
+/// The 2ⁿ − 1 phases of a recursive plan, written to `out`; returns their number.
+///
+/// Phase i (1-based) with z trailing zero bits holds derivative n − z at its peak (z = 0: the
+/// n-th derivative at ±Lₙ), with sign (−1)^popcount(i >> (z + 1)).
+pub(crate) fn recursive_phases(plan: &RecursivePlan, out: &mut [Phase]) -> usize {
     let n = plan.order;
     let count = (1usize << n) - 1;
-    let top = plan.peaks[n - 1];
     for (index, phase) in out.iter_mut().enumerate().take(count) {
         let i = index + 1;
         let z = i.trailing_zeros() as usize;
-        *phase = if z == 0 {
-            let sign = if (i >> 1).count_ones() % 2 == 0 {
-                1.0
-            } else {
-                -1.0
-            };
-            (sign * top, plan.holds[n - 1])
+        let sign = if (i >> (z + 1)).count_ones() % 2 == 0 {
+            1.0
         } else {
-            (0.0, plan.holds[n - 1 - z])
+            -1.0
+        };
+        let derivative = n - z;
+        let peak = sign * plan.peaks[derivative - 1];
+        *phase = Phase {
+            value: if z == 0 { peak } else { 0.0 },
+            duration: plan.holds[derivative - 1],
+            hold: (z > 0).then_some((derivative, peak)),
         };
     }
     count

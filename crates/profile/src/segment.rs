@@ -46,23 +46,41 @@ impl Segment {
     }
 }
 
+/// One phase before it is laid out in time.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Phase {
+    /// Value of the highest bounded derivative on the phase (the snap for order 4).
+    pub value: f64,
+    /// Duration, s.
+    pub duration: f64,
+    /// For a hold: (k, x) when derivative k (1 ≤ k < order) holds the exact value x, every
+    /// derivative above it being exactly 0. Imposing it removes the rounding of the preceding
+    /// phases, which a long hold would otherwise amplify (an acceleration of 1e-16 over a cruise
+    /// of 10⁵ s).
+    pub hold: Option<(usize, f64)>,
+}
+
 /// Lays phases end to end from rest at λ = 0, writing `out[..phases.len()]`.
 ///
-/// Each phase is (value, duration) of the highest bounded derivative, derivative number `order`
-/// (1 ≤ order ≤ 4); lower derivatives are continuous across phases.
-pub(crate) fn lay_out(order: usize, phases: &[(f64, f64)], out: &mut [Segment]) {
+/// `order` (1 ≤ order ≤ 4) is the number of bounded derivatives; the lower ones are continuous
+/// across phases, derivative `order` takes each phase's value.
+pub(crate) fn lay_out(order: usize, phases: &[Phase], out: &mut [Segment]) {
     let mut t0 = 0.0;
     let mut state = [0.0; 4];
-    for (segment, &(value, duration)) in out.iter_mut().zip(phases) {
+    for (segment, phase) in out.iter_mut().zip(phases) {
+        if let Some((k, x)) = phase.hold {
+            state[k] = x;
+            state[k + 1..].fill(0.0);
+        }
         let snap = if order == 4 {
-            value
+            phase.value
         } else {
-            state[order] = value;
+            state[order] = phase.value;
             0.0
         };
         *segment = Segment {
             t0,
-            duration,
+            duration: phase.duration,
             snap,
             start: state,
         };
@@ -71,6 +89,6 @@ pub(crate) fn lay_out(order: usize, phases: &[(f64, f64)], out: &mut [Segment]) 
         if order < 4 {
             state[order] = 0.0;
         }
-        t0 += duration;
+        t0 += phase.duration;
     }
 }
