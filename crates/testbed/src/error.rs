@@ -68,6 +68,9 @@ pub enum TestbedError {
         /// Its peak-to-peak value.
         peak_to_peak: f64,
     },
+    /// The motion profile could not be built.
+    #[error("motion profile: {0}")]
+    Profile(#[from] flextraj_profile::ProfileError),
     /// The input is not periodic over the record, so its spectrum has no exact lines.
     #[error("column 'q_m' is not periodic over {duration} s of data, expected a periodic excitation repeated at least twice (a multisine)")]
     NotPeriodic {

@@ -142,7 +142,7 @@ pub fn estimate_frf(record: &Record, settings: &FrfSettings) -> Result<Frequency
         .filter(|&k| {
             settings
                 .band_hz
-                .is_none_or(|[lo, hi]| (lo..=hi).contains(&(k as f64 * f0)))
+                .is_none_or(|[lo, hi]| (lo - 1e-9 * f0..=hi + 1e-9 * f0).contains(&(k as f64 * f0)))
         })
         .collect();
     if excited.len() < 3 {

@@ -21,18 +21,25 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod experiment;
 pub mod fit;
 pub mod frf;
 pub mod inversion;
+pub mod moves;
 pub mod multisine;
 pub mod plant;
 pub mod record;
 pub mod spectrum;
 
 pub use error::{Result, TestbedError};
+pub use experiment::{
+    run_testbed, simulate_measurement, CaseResult, CommandKind, MoveResult, Scenario,
+    TestbedReport, Trace,
+};
 pub use fit::{fit_second_order, Fit, FitSettings, FitStatus, LineFit, ModelFamily, Weighting};
 pub use frf::{estimate_frf, FrequencyResponse, FrfLine, FrfSettings};
 pub use inversion::{inverse_command_into, naive_command_into, CommandGrid, HoldSample, Reference};
+pub use moves::BoundedSnapMove;
 pub use multisine::{Multisine, MultisineDesign};
 pub use plant::{Coefficients, Discrete, SecondOrder};
 pub use record::Record;

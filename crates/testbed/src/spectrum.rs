@@ -80,15 +80,22 @@ impl MoveSpectrum {
         self.distance.abs() * self.ratio(frequency_hz) / (TAU * frequency_hz)
     }
 
-    /// The frequency (Hz) above which S(f) stays below `level` (e.g. 0.1 for −20 dB), searched
-    /// on a grid of spacing 1/(100 T) up to 20/T.
-    pub fn bandwidth_hz(&self, level: f64) -> f64 {
-        let df = 1.0 / (100.0 * self.duration);
-        (0..=2000)
-            .rev()
-            .map(|i| i as f64 * df)
-            .find(|&f| self.ratio(f) >= level)
-            .unwrap_or(0.0)
+    /// The edge of the main lobe (Hz): the first local minimum of S(f), searched on a grid of
+    /// spacing 1/(1000 T) up to 20/T (returns 20/T if S keeps falling). A mode below this edge
+    /// sits inside the band the move excites at full strength; above it only side lobes reach
+    /// it. For a constant-velocity move (S = |sinc fT|) the edge is 1/T.
+    pub fn main_lobe_hz(&self) -> f64 {
+        let df = 1.0 / (1000.0 * self.duration);
+        let mut previous = self.ratio(0.0);
+        for i in 1..=20_000 {
+            let f = i as f64 * df;
+            let s = self.ratio(f);
+            if s > previous {
+                return f - df;
+            }
+            previous = s;
+        }
+        20.0 / self.duration
     }
 }
 
@@ -130,8 +137,8 @@ mod tests {
                 s.ratio(f)
             );
         }
-        // Zeros of the closed form at fT = 2, 3, …: the bandwidth at −40 dB lies past 2/T.
-        assert!(s.bandwidth_hz(0.01) > 2.0 / t_end);
+        // The closed form's first zero is at fT = 2.
+        assert!((s.main_lobe_hz() - 2.0 / t_end).abs() <= 1e-3 / t_end);
     }
 
     #[test]
