@@ -47,9 +47,12 @@ fn max_distance(limits: Limits, d: f64, t: f64) -> f64 {
         [0.0, 0.0, 0.0, 1.0],
     ];
     let gamma = [h.powi(4) / 24.0, h.powi(3) / 6.0, h * h / 2.0, h];
-    // Every variable is scaled by its bound (λ by 1) and every row by its state's scale, so
-    // that the solver sees unit bounds: bounds ratios reach 10¹⁰.
-    let scale = [1.0, bound[0], bound[1], bound[2]];
+    // Variables and rows are scaled by the magnitude each state can reach in unit time, the
+    // smaller of its bound and that of the derivative above it (λ by 1): the bounds span ten
+    // orders of magnitude, and unscaled the solver loses the inactive ones.
+    let jerk = bound[2].min(bound[3]);
+    let accel = bound[1].min(jerk);
+    let scale = [1.0, bound[0].min(accel), accel, jerk];
     for k in 0..n {
         for i in 0..4 {
             rows.push(row);
@@ -80,7 +83,7 @@ fn max_distance(limits: Limits, d: f64, t: f64) -> f64 {
         row += 1;
     }
     let equalities = row;
-    // Bounds: ±u_k ≤ s, ±x_k,i ≤ bound_i.
+    // Bounds: ±u_k ≤ s (u is scaled by s itself), ±x_k,i ≤ bound_i.
     for k in 0..n {
         for sign in [1.0, -1.0] {
             rows.push(row);
@@ -96,7 +99,7 @@ fn max_distance(limits: Limits, d: f64, t: f64) -> f64 {
                 rows.push(row);
                 cols.push(x(node, i));
                 vals.push(sign);
-                rhs.push(1.0);
+                rhs.push(bound[i - 1] / scale[i]);
                 row += 1;
             }
         }
@@ -145,13 +148,20 @@ fn optimal_profile_is_minimal_against_the_lp() {
         let short = max_distance(limits, d, (1.0 - DELTA) * optimal);
         let long = max_distance(limits, d, (1.0 + DELTA) * optimal);
         assert!(short < 1.0, "{label}: LP reaches {short} D in (1 − δ)T_opt");
-        assert!(long > 1.0, "{label}: LP reaches only {long} D in (1 + δ)T_opt");
-        assert!(recursive >= optimal, "{label}: recursive {recursive} < optimal {optimal}");
+        assert!(
+            long > 1.0,
+            "{label}: LP reaches only {long} D in (1 + δ)T_opt"
+        );
+        assert!(
+            recursive >= optimal,
+            "{label}: recursive {recursive} < optimal {optimal}"
+        );
     }
 }
 
-/// Where the velocity limit is active (no finite optimum), the recursive profile is still
-/// never shorter than the LP's minimum.
+/// Where the velocity limit is active (no finite optimum), the recursive profile is never
+/// shorter than the LP's minimum: the LP reaches D within (1 + δ)T_rec. (It may be much
+/// longer: the chattering optimum there can be shorter by more than δ.)
 #[test]
 fn recursive_profile_is_never_shorter_than_the_lp() {
     let mut rng = rng(0x1b_0002);
@@ -160,8 +170,11 @@ fn recursive_profile_is_never_shorter_than_the_lp() {
         let d = optimal_max_distance(limits) * log_uniform(&mut rng, 0.0, 2.0);
         let label = format!("case {case}: {limits:?}, D = {d}");
         let recursive = Profile::recursive(limits, d).unwrap().duration();
-        let short = max_distance(limits, d, (1.0 - DELTA) * recursive);
-        assert!(short < 1.0, "{label}: LP reaches {short} D in (1 − δ)T_rec");
+        let long = max_distance(limits, d, (1.0 + DELTA) * recursive);
+        assert!(
+            long > 1.0,
+            "{label}: LP reaches only {long} D in (1 + δ)T_rec"
+        );
     }
 }
 
@@ -173,4 +186,3 @@ fn paper_limits_against_the_lp() {
     assert!(max_distance(limits, 1.0, (1.0 - DELTA) * recursive) < 1.0);
     assert!(max_distance(limits, 1.0, recursive) > 1.0 - DELTA);
 }
-
