@@ -141,6 +141,20 @@ pub enum Error {
         /// The admissible range, e.g. "< 7".
         expected: String,
     },
+    /// The model has no payload but an algorithm about the payload was called.
+    #[error("the model has no payload, expected one for {what}")]
+    NoPayload {
+        /// What needed it.
+        what: &'static str,
+    },
+    /// A workspace built for a model with another number of joints.
+    #[error("workspace was built for {workspace} joints, the model has {model}")]
+    WorkspaceMismatch {
+        /// Joints the workspace was sized for.
+        workspace: usize,
+        /// Joints of the model passed.
+        model: usize,
+    },
     /// Two items with the same name.
     #[error("name '{name}' is used twice ({what})")]
     DuplicateName {

@@ -1,0 +1,124 @@
+//! Articulated-body forward dynamics for a fixed base (Featherstone 2008, §7.3, Table 7.1).
+
+use super::kinematics::{check_len, joint_motion, update_joint_transforms};
+use crate::spatial::{Force, Motion, Transform};
+use crate::{Error, Model, Workspace};
+use nalgebra::{DVector, Matrix6, Vector3, Vector6};
+
+/// Fixed-base forward dynamics: the joint accelerations q̈ (rad/s²) produced by joint torques
+/// `tau` (N·m) at angles `q` (rad) and rates `qd` (rad/s), the root frame A inertial, the
+/// model's gravity, the payload part of its body. Solves `M(q) q̈ = τ − C(q, q̇) q̇ − g(q)` by
+/// the articulated-body algorithm (see the [module doc](crate::algorithms) for why).
+///
+/// Writes q̈ into the workspace and returns it; also leaves each body's velocity and
+/// acceleration (gravity offset) valid.
+///
+/// Errors: a vector without one entry per joint, a workspace of another model, or a
+/// non-positive articulated pivot D_i (impossible for a validated model in exact arithmetic).
+pub fn forward_dynamics<'w>(
+    model: &Model,
+    ws: &'w mut Workspace,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> Result<&'w DVector<f64>, Error> {
+    ws.check(model)?;
+    let n = model.dof();
+    check_len("q", q, n)?;
+    check_len("qd", qd, n)?;
+    check_len("tau", tau, n)?;
+    update_joint_transforms(model, ws, q);
+    velocity_pass(model, ws, qd, &Motion::zero());
+    articulated_pass(model, ws, tau)?;
+    let a_root = Motion::new(Vector3::zeros(), -model.gravity());
+    acceleration_pass(model, ws, &a_root);
+    Ok(&ws.qdd)
+}
+
+/// ABA pass 1: velocities v_i, velocity-product accelerations c_i = v_i × S_i q̇_i, and the
+/// rigid-body articulated inertias I^A_i = I_i and bias forces p^A_i = v_i ×* I_i v_i, with the
+/// root frame moving at `v_root` (in A).
+pub(crate) fn velocity_pass(model: &Model, ws: &mut Workspace, qd: &[f64], v_root: &Motion) {
+    let b = &mut ws.bodies;
+    let art = &mut ws.articulated;
+    for (i, joint) in model.chain().joints().iter().enumerate() {
+        let v_p = joint.parent.map_or(*v_root, |p| b.v[p]);
+        let v_joint = joint_motion(&joint.axis, qd[i]);
+        let v = b.x_parent[i].inverse_apply_motion(&v_p) + v_joint;
+        let inertia = model.body_inertia(i);
+        art.c[i] = v.cross_motion(&v_joint);
+        art.inertia[i] = inertia.matrix();
+        art.bias[i] = v.cross_force(&inertia.apply(&v));
+        b.v[i] = v;
+    }
+}
+
+/// ABA pass 2, tip to root: U_i = I^A_i S_i, D_i = S_iᵀ U_i, u_i = τ_i − S_iᵀ p^A_i, and the
+/// articulated inertia and bias handed to the parent,
+/// `I^a = I^A − U Uᵀ/D`, `p^a = p^A + I^a c + U u/D`. Returns the sums handed to the root frame
+/// A (for a floating base), in A.
+pub(crate) fn articulated_pass(
+    model: &Model,
+    ws: &mut Workspace,
+    tau: &[f64],
+) -> Result<(Matrix6<f64>, Force), Error> {
+    let art = &mut ws.articulated;
+    let mut root_inertia = Matrix6::zeros();
+    let mut root_bias = Force::zero();
+    for (i, joint) in model.chain().joints().iter().enumerate().rev() {
+        let ia = &art.inertia[i];
+        let u: Vector6<f64> = ia.fixed_columns::<3>(0) * joint.axis;
+        let d = joint.axis.dot(&u.fixed_rows::<3>(0));
+        if d.is_nan() || d <= 0.0 {
+            return Err(Error::NotPositiveDefinite {
+                algorithm: "articulated-body algorithm",
+                index: i,
+                value: d,
+            });
+        }
+        let u_tau = tau[i] - joint.axis.dot(&art.bias[i].angular);
+        let ia_handed = ia - u * (u.transpose() / d);
+        let pa_handed = Force::from_vector(
+            &(art.bias[i].to_vector() + ia_handed * art.c[i].to_vector() + u * (u_tau / d)),
+        );
+        art.u[i] = u;
+        art.d[i] = d;
+        art.u_tau[i] = u_tau;
+        let x = &ws.bodies.x_parent[i];
+        let ia_parent = congruence(x, &ia_handed);
+        let pa_parent = x.apply_force(&pa_handed);
+        match joint.parent {
+            Some(p) => {
+                art.inertia[p] += ia_parent;
+                art.bias[p] += pa_parent;
+            }
+            None => {
+                root_inertia += ia_parent;
+                root_bias += pa_parent;
+            }
+        }
+    }
+    Ok((root_inertia, root_bias))
+}
+
+/// ABA pass 3, root to tip: `a' = ⁱX_p a_p + c_i`, `q̈_i = (u_i − U_iᵀ a')/D_i`,
+/// `a_i = a' + S_i q̈_i`, the root frame accelerating at `a_root` (in A, gravity offset).
+pub(crate) fn acceleration_pass(model: &Model, ws: &mut Workspace, a_root: &Motion) {
+    let b = &mut ws.bodies;
+    let art = &ws.articulated;
+    for (i, joint) in model.chain().joints().iter().enumerate() {
+        let a_p = joint.parent.map_or(*a_root, |p| b.a[p]);
+        let a = b.x_parent[i].inverse_apply_motion(&a_p) + art.c[i];
+        let qdd = (art.u_tau[i] - art.u[i].dot(&a.to_vector())) / art.d[i];
+        ws.qdd[i] = qdd;
+        b.a[i] = a + joint_motion(&joint.axis, qdd);
+    }
+}
+
+/// An articulated inertia given in frame c, expressed in frame p (`x_p_c` the pose of c in p):
+/// `ᵖX_c* I ᶜX_p = F I Fᵀ` with `F = ᵖX_c*`.
+#[inline]
+pub(crate) fn congruence(x_p_c: &Transform, inertia: &Matrix6<f64>) -> Matrix6<f64> {
+    let f = x_p_c.force_matrix();
+    f * inertia * f.transpose()
+}
