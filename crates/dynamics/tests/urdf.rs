@@ -40,6 +40,7 @@ fn assert_transform_close(a: &Transform, b: &Transform, what: &str) {
 }
 
 #[test]
+#[allow(clippy::approx_constant)] // the URDF's own figure for left_w1's lower limit
 fn baxter_urdf_agrees_with_model_file() {
     let Some(path) = shared_urdf() else { return };
     let from_urdf = Chain::from_urdf_file(&path, "left_arm_mount", "left_hand").unwrap();
