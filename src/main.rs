@@ -22,6 +22,8 @@ enum Command {
     Inspect(cli::inspect::Args),
     /// Bounded-snap motion profile λ(t) for limits η = [v, a, j, s].
     Profile(cli::profile::Args),
+    #[command(flatten)]
+    Testbed(cli::testbed::Command),
 }
 
 fn main() {
@@ -29,6 +31,7 @@ fn main() {
     let result = match cli.command {
         Command::Inspect(args) => cli::inspect::run(args),
         Command::Profile(args) => cli::profile::run(args),
+        Command::Testbed(cmd) => cli::testbed::run(cmd),
     };
     if let Err(err) = result {
         eprintln!("error: {err:#}");

@@ -14,9 +14,9 @@
 //! min_θ Σ_k w_k² |G(jω_k; θ) − Ĝ_k|²,   θ = (ln ω_n, ln ζ, b₁),
 //! ```
 //!
-//! with w_k = √2/σ_k from the per-line standard errors when the estimate has them (each real
-//! component then has unit variance, so the cost per degree of freedom is ≈ 1 for a model that
-//! fits to the noise), else w_k = 1/|Ĝ_k| (relative error). Logarithms keep ω_n and ζ positive.
+//! with w_k = √2/σ̄_k from the per-line standard errors when the estimate has them, pooled over
+//! neighbouring lines (each real component then has unit variance, so the cost per degree of
+//! freedom is ≈ 1 for a model that fits to the noise), else w_k = 1/|Ĝ_k| (relative error). Logarithms keep ω_n and ζ positive.
 //!
 //! 1. Start: Levy's linearised fit. Multiplying by the denominator makes the error linear in
 //!    (a₁, a₀, b₁) = (2ζω_n, ω_n², b₁):  a₁ (jω Ĝ) + a₀ (Ĝ − 1) − b₁ (jω) = ω² Ĝ, solved in the
@@ -79,7 +79,7 @@ pub enum FitStatus {
 /// How the lines were weighted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Weighting {
-    /// By the per-line standard errors: w_k = √2/σ_k.
+    /// By the per-line standard errors pooled over neighbouring lines: w_k = √2/σ̄_k.
     StandardError,
     /// By the measured magnitude: w_k = 1/|Ĝ_k| (one period, no noise estimate).
     Relative,
@@ -218,12 +218,10 @@ impl FitData {
         let measured: Vec<Complex<f64>> = frf.lines.iter().map(|l| l.response).collect();
         let sigmas: Option<Vec<f64>> = frf.lines.iter().map(|l| l.std_error).collect();
         let (weight, weighting) = match sigmas {
-            Some(s) if median(&s) > 0.0 => {
-                // Floor at a tenth of the median so that a lucky line cannot dominate.
-                let floor = 0.1 * median(&s);
-                let w = s
-                    .iter()
-                    .map(|&x| std::f64::consts::SQRT_2 / x.max(floor))
+            Some(s) if s.iter().all(|&x| x > 0.0) => {
+                let w = smoothed(&s)
+                    .into_iter()
+                    .map(|x| std::f64::consts::SQRT_2 / x)
                     .collect();
                 (w, Weighting::StandardError)
             }
@@ -241,11 +239,22 @@ impl FitData {
     }
 }
 
-fn median(x: &[f64]) -> f64 {
-    let mut v = x.to_vec();
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+/// Per-line standard errors pooled over their neighbours: σ̄_k² is the mean of σ_j² over
+/// |j − k| ≤ [`POOL_HALF_WIDTH`]. From P periods each σ_k carries only 2(P − 1) degrees of
+/// freedom; pooling five lines gives five times more, and the noise spectrum is smooth across a
+/// few line spacings.
+fn smoothed(sigma: &[f64]) -> Vec<f64> {
+    (0..sigma.len())
+        .map(|k| {
+            let window = &sigma
+                [k.saturating_sub(POOL_HALF_WIDTH)..(k + POOL_HALF_WIDTH + 1).min(sigma.len())];
+            (window.iter().map(|s| s * s).sum::<f64>() / window.len() as f64).sqrt()
+        })
+        .collect()
 }
+
+/// Half-width (in lines) of the window over which standard errors are pooled.
+const POOL_HALF_WIDTH: usize = 2;
 
 /// Levy's linearised fit, returning the start θ = (ln ω_n, ln ζ, b₁).
 fn levy_start(data: &FitData, with_zero: bool) -> Vector3<f64> {

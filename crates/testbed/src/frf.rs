@@ -204,11 +204,12 @@ pub fn zero_order_hold_response(omega: f64, h: f64) -> Complex<f64> {
     Complex::from_polar(sinc, -x)
 }
 
-/// The shortest N ≥ 4 such that u[i + N] = u[i] (to 10⁻⁶ of the peak) over the record, with at
+/// The shortest N ≥ 4 such that u[i + N] = u[i] (to 10⁻³ of the peak, so that data printed
+/// with a few digits still qualify) over the record, with at
 /// least two whole periods in it.
 fn find_period(u: &[f64]) -> Option<usize> {
     let peak = u.iter().fold(0.0f64, |p, v| p.max(v.abs()));
-    let tol = 1e-6 * peak;
+    let tol = 1e-3 * peak;
     (4..=u.len() / 2).find(|&n| u.iter().zip(&u[n..]).all(|(a, b)| (a - b).abs() <= tol))
 }
 

@@ -226,3 +226,26 @@ fn too_few_samples_fail_loudly() {
     let e = estimate_frf(&record, &FrfSettings::default()).unwrap_err();
     assert!(e.to_string().contains("not periodic"), "{e}");
 }
+
+#[test]
+fn reported_standard_errors_are_calibrated() {
+    // Over many noisy identifications, (estimate − truth)/std must have unit RMS: the reported
+    // uncertainty is neither optimistic nor pessimistic. 40 cases, 80 normalised errors: the RMS
+    // of a unit normal sample that size lies in [0.8, 1.2] with probability > 0.99.
+    let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+    let mut z2 = Vec::new();
+    for case in 0..40 {
+        let f_n = rng.random_range(0.04..0.25);
+        let zeta = rng.random_range(0.04..0.4);
+        let truth = SecondOrder::new(TAU * f_n, zeta).unwrap();
+        let record = measure(&truth, 4, 0.01, 100 + case);
+        let frf = estimate_frf(&record, &FrfSettings::default()).unwrap();
+        let fit = fit_second_order(&frf, &FitSettings::default()).unwrap();
+        let zw =
+            (fit.model.natural_frequency() - truth.natural_frequency()) / fit.natural_frequency_std;
+        let zz = (fit.model.damping_ratio() - zeta) / fit.damping_ratio_std;
+        z2.extend([zw * zw, zz * zz]);
+    }
+    let rms = (z2.iter().sum::<f64>() / z2.len() as f64).sqrt();
+    assert!((0.8..1.2).contains(&rms), "RMS of normalised errors {rms}");
+}

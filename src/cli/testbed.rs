@@ -1,0 +1,581 @@
+//! `flextraj testbed`, `flextraj identify` and `flextraj multisine`: the single flexible-joint
+//! testbed of the paper's sections 5.2 and 6.2.
+//!
+//! - `multisine` designs the identification command (CSV `t,q_m`) and can also write a virtual
+//!   measurement of it through a plant (CSV `t,q_m,q`).
+//! - `identify` reads a record (CSV with columns `t`, `q_m`, `q`), prints the fitted G(s), its
+//!   natural frequency and damping and the fit's quality; `--bode-csv` writes the measured and
+//!   fitted frequency response.
+//! - `testbed` runs the virtual experiment of a scenario (default: the paper's, as in
+//!   `scenarios/testbed.toml`) and prints the virtual Table 3; `--out DIR` writes `table3.csv`,
+//!   `moves.csv`, `spectrum.csv`, `trace_<T>s.csv` and `summary.json`.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use flextraj::testbed::{
+    estimate_frf, fit_second_order, run_testbed, simulate_measurement, Coefficients, Fit,
+    FitSettings, FrfSettings, ModelFamily, Multisine, MultisineDesign, Record, Scenario,
+    SecondOrder, TestbedReport,
+};
+
+/// The paper's Table 3: mean RMSE and STD (rad) for 10 s naive, 10 s inverted, 20 s naive,
+/// 20 s inverted.
+const PAPER_TABLE_3: [[f64; 4]; 2] = [[0.308, 0.242, 0.107, 0.082], [0.03, 0.02, 0.01, 0.003]];
+
+/// The testbed subcommands, flattened into the top-level command list.
+#[derive(clap::Subcommand)]
+pub enum Command {
+    /// Virtual air-bearing testbed: naive vs inverted command, the paper's Table 3.
+    Testbed(TestbedArgs),
+    /// Identify G(s) = q/q_m from a multisine record (CSV with columns t, q_m, q).
+    Identify(IdentifyArgs),
+    /// Design a Schroeder-phased multisine identification command (CSV t,q_m).
+    Multisine(MultisineArgs),
+}
+
+/// Arguments of `flextraj testbed`.
+#[derive(clap::Args)]
+pub struct TestbedArgs {
+    /// Scenario file (TOML, the format of scenarios/testbed.toml); default: the paper's experiment.
+    pub scenario: Option<PathBuf>,
+    /// Folder for table3.csv, moves.csv, spectrum.csv, trace_<T>s.csv and summary.json.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the report as JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `flextraj identify`.
+#[derive(clap::Args)]
+pub struct IdentifyArgs {
+    /// Record: CSV with a header naming columns t (s), q_m (rad) and q (rad), uniformly sampled.
+    pub data: PathBuf,
+    /// Use only lines in this band, LO,HI in Hz.
+    #[arg(long, value_parser = parse_pair)]
+    pub band: Option<[f64; 2]>,
+    /// Excitation period in seconds (default: found from the command's exact periodicity).
+    #[arg(long)]
+    pub period: Option<f64>,
+    /// Leading periods discarded as start-up transient.
+    #[arg(long, default_value_t = 1)]
+    pub discard: usize,
+    /// Fit a left-half-plane zero too: G = (b1 s + ω²)/(s² + 2ζω s + ω²), b1 ≥ 0.
+    #[arg(long)]
+    pub zero: bool,
+    /// The command was not zero-order held (skip the hold correction).
+    #[arg(long)]
+    pub no_hold: bool,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the Bode data (measured and fitted, per line) to this CSV file.
+    #[arg(long)]
+    pub bode_csv: Option<PathBuf>,
+}
+
+/// Arguments of `flextraj multisine`.
+#[derive(clap::Args)]
+pub struct MultisineArgs {
+    /// Base frequency f0 (Hz): line spacing and inverse period; rate / f0 must be an integer.
+    #[arg(long, default_value_t = 0.01)]
+    pub f0: f64,
+    /// Excited band LO,HI (Hz).
+    #[arg(long, value_parser = parse_pair, default_value = "0.01,0.4")]
+    pub band: [f64; 2],
+    /// Peak motor command (rad).
+    #[arg(long, default_value_t = 0.3)]
+    pub peak: f64,
+    /// Number of periods (the first is discarded by `identify` as transient).
+    #[arg(long, default_value_t = 4)]
+    pub periods: usize,
+    /// Command rate (Hz).
+    #[arg(long, default_value_t = 20.0)]
+    pub rate: f64,
+    /// Output CSV t,q_m.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also write a virtual measurement t,q_m,q of the command through the paper's plant.
+    #[arg(long)]
+    pub measured: Option<PathBuf>,
+    /// Vision noise of the virtual measurement (rad, standard deviation).
+    #[arg(long, default_value_t = 0.01)]
+    pub noise: f64,
+    /// Seed of the virtual measurement's noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+/// Runs one testbed subcommand.
+pub fn run(command: Command) -> anyhow::Result<()> {
+    match command {
+        Command::Testbed(args) => testbed(args),
+        Command::Identify(args) => identify(args),
+        Command::Multisine(args) => multisine(args),
+    }
+}
+
+fn parse_pair(text: &str) -> Result<[f64; 2], String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [lo, hi] = parts.as_slice() else {
+        return Err(format!("'{text}': expected two numbers LO,HI"));
+    };
+    let parse = |s: &str| s.parse::<f64>().map_err(|e| format!("'{s}': {e}"));
+    let (lo, hi) = (parse(lo)?, parse(hi)?);
+    if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
+        return Err(format!("'{text}': expected 0 ≤ LO < HI"));
+    }
+    Ok([lo, hi])
+}
+
+fn testbed(args: TestbedArgs) -> anyhow::Result<()> {
+    let scenario = match &args.scenario {
+        Some(path) => {
+            let text = fs::read_to_string(path)
+                .with_context(|| format!("reading scenario {}", path.display()))?;
+            toml::from_str::<Scenario>(&text)
+                .with_context(|| format!("scenario {}", path.display()))?
+        }
+        None => Scenario::default(),
+    };
+    let report = run_testbed(&scenario)?;
+    if let Some(dir) = &args.out {
+        write_testbed_outputs(dir, &report)?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", testbed_table(&report));
+        if let Some(dir) = &args.out {
+            println!("results written to {}", dir.display());
+        }
+    }
+    Ok(())
+}
+
+fn testbed_table(report: &TestbedReport) -> String {
+    let mut s = String::new();
+    let trials = report.cases.first().map_or(0, |c| c.rmse.len());
+    let _ = writeln!(s, "{}", report.name);
+    let _ = writeln!(
+        s,
+        "true plant: f_n = {:.4} Hz (ω_n = {:.4} rad/s), ζ = {:.4}\n",
+        report.plant_natural_frequency_hz,
+        report.plant_natural_frequency,
+        report.plant_damping_ratio
+    );
+    let _ = writeln!(
+        s,
+        "Table 3 (virtual): tracking error RMSE over {trials} trials, rad"
+    );
+    let mut header = format!("{:<22}", "");
+    for c in &report.cases {
+        header += &format!("{:>15}", format!("{} s {}", c.duration, c.command.label()));
+    }
+    let _ = writeln!(s, "{header}");
+    type Column = fn(&flextraj::testbed::CaseResult) -> f64;
+    let rows: [(&str, Column); 5] = [
+        ("RMSE (mean)", |c| c.mean_rmse),
+        ("STD", |c| c.std_rmse),
+        ("RMSE without noise", |c| c.noise_free_rmse),
+        ("max |q − q_d|", |c| c.max_error),
+        ("residual amplitude", |c| c.residual_amplitude),
+    ];
+    for (label, value) in rows {
+        let mut line = format!("{label:<22}");
+        for c in &report.cases {
+            line += &format!("{:>15.4}", value(c));
+        }
+        let _ = writeln!(s, "{line}");
+    }
+    let paper_layout = report.cases.len() == 4
+        && report
+            .cases
+            .iter()
+            .zip([10.0, 10.0, 20.0, 20.0])
+            .all(|(c, d)| c.duration == d);
+    if paper_layout {
+        for (label, row) in [
+            ("paper RMSE", PAPER_TABLE_3[0]),
+            ("paper STD", PAPER_TABLE_3[1]),
+        ] {
+            let mut line = format!("{label:<22}");
+            for v in row {
+                line += &format!("{v:>15.3}");
+            }
+            let _ = writeln!(s, "{line}");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nmove spectra against the mode at {:.4} Hz:",
+        report.plant_natural_frequency_hz
+    );
+    for m in &report.moves {
+        let reaches = if m.main_lobe_hz > report.plant_natural_frequency_hz {
+            "reaches the mode"
+        } else {
+            "stops short of the mode"
+        };
+        let _ = writeln!(
+            s,
+            "  {:>5} s move: peak rate {:.4} rad/s, S(f_n) = {:.3} ({:.1} dB), main lobe up to \
+             {:.4} Hz: {reaches}",
+            m.duration,
+            m.peak_rate,
+            m.spectrum_at_mode,
+            20.0 * m.spectrum_at_mode.log10(),
+            m.main_lobe_hz
+        );
+    }
+    s
+}
+
+fn write_testbed_outputs(dir: &Path, report: &TestbedReport) -> anyhow::Result<()> {
+    fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let trials = report.cases.first().map_or(0, |c| c.rmse.len());
+    let mut table = String::from(
+        "duration,command,mean_rmse,std_rmse,noise_free_rmse,max_error,residual_amplitude",
+    );
+    for i in 1..=trials {
+        let _ = write!(table, ",rmse_trial_{i}");
+    }
+    table.push('\n');
+    for c in &report.cases {
+        let _ = write!(
+            table,
+            "{},{},{},{},{},{},{}",
+            c.duration,
+            c.command.label(),
+            c.mean_rmse,
+            c.std_rmse,
+            c.noise_free_rmse,
+            c.max_error,
+            c.residual_amplitude
+        );
+        for r in &c.rmse {
+            let _ = write!(table, ",{r}");
+        }
+        table.push('\n');
+    }
+    write_file(&dir.join("table3.csv"), &table)?;
+
+    let mut moves =
+        String::from("duration,eta_v,eta_a,eta_j,eta_s,peak_rate,spectrum_at_mode,main_lobe_hz\n");
+    for m in &report.moves {
+        let [v, a, j, sn] = m.eta;
+        let _ = writeln!(
+            moves,
+            "{},{v},{a},{j},{sn},{},{},{}",
+            m.duration, m.peak_rate, m.spectrum_at_mode, m.main_lobe_hz
+        );
+    }
+    write_file(&dir.join("moves.csv"), &moves)?;
+
+    if let Some(first) = report.traces.first() {
+        let mut spectrum = String::from("f_hz");
+        for tr in &report.traces {
+            let _ = write!(spectrum, ",S_{0}s,Qd_mag_{0}s", tr.duration);
+        }
+        spectrum.push('\n');
+        let distance =
+            report.traces[0].q_d.last().copied().unwrap_or(0.0) - report.traces[0].q_d[0];
+        for (i, f) in first.spectrum_hz.iter().enumerate() {
+            let _ = write!(spectrum, "{f}");
+            for tr in &report.traces {
+                let ratio = tr.spectrum_ratio[i];
+                let magnitude = distance.abs() * ratio / (std::f64::consts::TAU * f);
+                let _ = write!(spectrum, ",{ratio},{magnitude}");
+            }
+            spectrum.push('\n');
+        }
+        write_file(&dir.join("spectrum.csv"), &spectrum)?;
+    }
+
+    for tr in &report.traces {
+        let mut csv = String::from(
+            "t,q_d,q_m_naive,q_naive,q_measured_naive,q_m_inverted,q_inverted,q_measured_inverted\n",
+        );
+        for k in 0..tr.t.len() {
+            // The last sample closes the window: no command is held after it.
+            let command = |u: &[f64]| u.get(k).map_or(String::new(), |v| v.to_string());
+            let _ = writeln!(
+                csv,
+                "{},{},{},{},{},{},{},{}",
+                tr.t[k],
+                tr.q_d[k],
+                command(&tr.naive_command),
+                tr.naive_link[k],
+                tr.naive_measured[k],
+                command(&tr.inverted_command),
+                tr.inverted_link[k],
+                tr.inverted_measured[k]
+            );
+        }
+        write_file(&dir.join(format!("trace_{}s.csv", tr.duration)), &csv)?;
+    }
+    write_file(
+        &dir.join("summary.json"),
+        &(serde_json::to_string_pretty(report)? + "\n"),
+    )
+}
+
+fn write_file(path: &Path, contents: &str) -> anyhow::Result<()> {
+    fs::write(path, contents).with_context(|| format!("writing {}", path.display()))
+}
+
+fn read_record(path: &Path) -> anyhow::Result<Record> {
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .with_context(|| format!("reading {}", path.display()))?;
+    let headers = reader.headers()?.clone();
+    let column = |name: &str| {
+        headers.iter().position(|h| h == name).with_context(|| {
+            format!(
+                "{}: no column '{name}' (columns: {}), expected t, q_m and q",
+                path.display(),
+                headers.iter().collect::<Vec<_>>().join(", ")
+            )
+        })
+    };
+    let idx = [column("t")?, column("q_m")?, column("q")?];
+    let mut cols: [Vec<f64>; 3] = Default::default();
+    for (row, record) in reader.records().enumerate() {
+        let record = record.with_context(|| format!("{}: data row {}", path.display(), row + 1))?;
+        for (values, (&i, name)) in cols.iter_mut().zip(idx.iter().zip(["t", "q_m", "q"])) {
+            let field = record.get(i).unwrap_or("");
+            let value = field.parse::<f64>().with_context(|| {
+                format!(
+                    "{}: data row {}, column '{name}': '{field}' is not a number",
+                    path.display(),
+                    row + 1
+                )
+            })?;
+            values.push(value);
+        }
+    }
+    let [t, q_m, q] = cols;
+    Record::new(t, q_m, q).with_context(|| format!("{}", path.display()))
+}
+
+fn identify(args: IdentifyArgs) -> anyhow::Result<()> {
+    let record = read_record(&args.data)?;
+    let samples_per_period = match args.period {
+        Some(p) => {
+            let n = p / record.step();
+            if !(n.is_finite() && (n - n.round()).abs() < 1e-6 * n && n.round() >= 4.0) {
+                bail!(
+                    "--period {p} s is {n} samples of {} s, expected a whole number ≥ 4",
+                    record.step()
+                );
+            }
+            Some(n.round() as usize)
+        }
+        None => None,
+    };
+    let frf = estimate_frf(
+        &record,
+        &FrfSettings {
+            samples_per_period,
+            discard_periods: args.discard,
+            band_hz: args.band,
+            zero_order_hold: !args.no_hold,
+            ..FrfSettings::default()
+        },
+    )?;
+    let settings = FitSettings {
+        family: if args.zero {
+            ModelFamily::LeftHalfPlaneZero
+        } else {
+            ModelFamily::NoZero
+        },
+        ..FitSettings::default()
+    };
+    let fit = fit_second_order(&frf, &settings)?;
+    if let Some(path) = &args.bode_csv {
+        write_file(path, &bode_csv(&fit))?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&fit_json(&fit, &frf))?);
+        return Ok(());
+    }
+    let g = &fit.model;
+    let (a1, a0) = g.denominator();
+    let numerator = if g.zero_coefficient() > 0.0 {
+        format!("{:.5} s + {a0:.5}", g.zero_coefficient())
+    } else {
+        format!("{a0:.5}")
+    };
+    println!("G(s) = q/q_m = ({numerator}) / (s² + {a1:.5} s + {a0:.5})");
+    let paper = g.coefficients(Coefficients::PAPER.b0);
+    println!(
+        "       in the paper's scaling: {:.4} / ({:.4} s² + {:.4} s + {:.4}){}",
+        paper.b0,
+        paper.a2,
+        paper.a1,
+        paper.b0,
+        if paper.b1 > 0.0 {
+            format!(", numerator + {:.4} s", paper.b1)
+        } else {
+            String::new()
+        }
+    );
+    println!(
+        "natural frequency: {:.5} Hz = {:.5} rad/s (± {:.2e} rad/s)",
+        g.natural_frequency_hz(),
+        g.natural_frequency(),
+        fit.natural_frequency_std
+    );
+    println!(
+        "damping ratio:     {:.5} (± {:.2e})",
+        g.damping_ratio(),
+        fit.damping_ratio_std
+    );
+    if let Some(z) = g.zero() {
+        println!("zero:              {z:.5} rad/s");
+    }
+    if fit.zero_constraint_active {
+        println!("zero constraint b1 ≥ 0 active: the data favour no zero");
+    }
+    println!(
+        "fit: {} lines {:.4}–{:.4} Hz, {} periods of {} samples averaged, {:?} weighting, \
+         {:?} after {} iterations",
+        fit.lines.len(),
+        fit.lines.first().map_or(0.0, |l| l.frequency_hz),
+        fit.lines.last().map_or(0.0, |l| l.frequency_hz),
+        frf.periods_used,
+        frf.samples_per_period,
+        fit.weighting,
+        fit.status,
+        fit.iterations
+    );
+    let worst = fit
+        .lines
+        .iter()
+        .fold(0.0f64, |m, l| m.max(l.relative_error));
+    println!(
+        "quality: normalised residual {:.3e}, cost per degree of freedom {:.3}, worst line \
+         error {:.2} %",
+        fit.normalised_residual,
+        fit.cost_per_dof,
+        100.0 * worst
+    );
+    Ok(())
+}
+
+fn bode_csv(fit: &Fit) -> String {
+    let mut s = String::from(
+        "f_hz,measured_mag_db,measured_phase_deg,model_mag_db,model_phase_deg,relative_error\n",
+    );
+    for l in &fit.lines {
+        let db = |c: nalgebra::Complex<f64>| 20.0 * c.norm().log10();
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{}",
+            l.frequency_hz,
+            db(l.measured),
+            l.measured.arg().to_degrees(),
+            db(l.model),
+            l.model.arg().to_degrees(),
+            l.relative_error
+        );
+    }
+    s
+}
+
+fn fit_json(fit: &Fit, frf: &flextraj::testbed::FrequencyResponse) -> serde_json::Value {
+    let g = &fit.model;
+    let (a1, a0) = g.denominator();
+    serde_json::json!({
+        "model": {
+            "numerator": [g.zero_coefficient(), a0],
+            "denominator": [1.0, a1, a0],
+            "natural_frequency_rad_s": g.natural_frequency(),
+            "natural_frequency_hz": g.natural_frequency_hz(),
+            "damping_ratio": g.damping_ratio(),
+            "zero_rad_s": g.zero(),
+        },
+        "natural_frequency_std_rad_s": fit.natural_frequency_std,
+        "damping_ratio_std": fit.damping_ratio_std,
+        "family": format!("{:?}", fit.family),
+        "status": format!("{:?}", fit.status),
+        "iterations": fit.iterations,
+        "zero_constraint_active": fit.zero_constraint_active,
+        "weighting": format!("{:?}", fit.weighting),
+        "normalised_residual": fit.normalised_residual,
+        "cost_per_dof": fit.cost_per_dof,
+        "samples_per_period": frf.samples_per_period,
+        "periods_used": frf.periods_used,
+        "lines": fit.lines.iter().map(|l| serde_json::json!({
+            "f_hz": l.frequency_hz,
+            "measured": [l.measured.re, l.measured.im],
+            "model": [l.model.re, l.model.im],
+            "relative_error": l.relative_error,
+            "magnitude_error_db": l.magnitude_error_db,
+            "phase_error_deg": l.phase_error_deg,
+        })).collect::<Vec<_>>(),
+    })
+}
+
+fn multisine(args: MultisineArgs) -> anyhow::Result<()> {
+    let signal = Multisine::design(MultisineDesign {
+        base_frequency_hz: args.f0,
+        band_hz: args.band,
+        peak: args.peak,
+        periods: args.periods,
+        rate_hz: args.rate,
+    })?;
+    let mut u = Vec::new();
+    signal.sample_into(&mut u);
+    let mut csv = String::from("t,q_m\n");
+    for (k, uk) in u.iter().enumerate() {
+        let _ = writeln!(csv, "{},{uk}", k as f64 / args.rate);
+    }
+    write_file(&args.out, &csv)?;
+    let h = signal.harmonics();
+    println!(
+        "multisine: {} lines {}–{} Hz (spacing {} Hz), line amplitude {:.5} rad, peak {} rad, \
+         crest factor {:.3}, {} periods of {} s = {} samples at {} Hz → {}",
+        h.len(),
+        h[0] as f64 * args.f0,
+        h[h.len() - 1] as f64 * args.f0,
+        args.f0,
+        signal.line_amplitude(),
+        args.peak,
+        signal.crest_factor(),
+        args.periods,
+        1.0 / args.f0,
+        u.len(),
+        args.rate,
+        args.out.display()
+    );
+    if let Some(path) = &args.measured {
+        let record =
+            simulate_measurement(&SecondOrder::paper(), &u, args.rate, args.noise, args.seed)?;
+        let mut file = std::io::BufWriter::new(
+            fs::File::create(path).with_context(|| format!("writing {}", path.display()))?,
+        );
+        writeln!(file, "t,q_m,q")?;
+        for k in 0..record.len() {
+            writeln!(
+                file,
+                "{},{},{}",
+                record.t()[k],
+                record.q_m()[k],
+                record.q()[k]
+            )?;
+        }
+        file.flush()?;
+        println!(
+            "virtual measurement through the paper's G(s), vision noise {} rad → {}",
+            args.noise,
+            path.display()
+        );
+    }
+    Ok(())
+}
