@@ -15,3 +15,7 @@ pub use flextraj_profile as profile;
 pub use flextraj_testbed as testbed;
 
 pub mod chebyshev;
+pub mod path;
+pub mod pathdyn;
+pub mod scenario;
+pub mod sim;

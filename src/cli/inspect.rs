@@ -1,10 +1,142 @@
-//! `flextraj inspect` (being written).
+//! `flextraj inspect`: the rigid-body dynamics of a scenario's robot at one state, as one JSON
+//! object on standard output.
+
+use anyhow::{bail, Context};
+use flextraj::dynamics::algorithms as alg;
+use flextraj::dynamics::{Motion, Workspace};
+use flextraj::scenario::Scenario;
+use nalgebra::DMatrix;
+use serde_json::{json, Value};
+use std::path::PathBuf;
 
 /// Arguments of `flextraj inspect`.
 #[derive(clap::Args)]
-pub struct Args {}
+#[command(after_help = "\
+Output keys (SI units; joints root to tip; six-vectors angular first, in the base frame B):
+  mass_matrix                 fixed-base joint-space mass matrix M(q), payload included
+  bias                        RNEA(q, q̇, 0): Coriolis, centrifugal and gravity torques
+  tau                         RNEA(q, q̇, q̈)
+  floating_mass_matrix        (6+n)×(6+n) in [ω_B; v_B; q̇] order
+  hold_wrench                 wrench on the base [n; f] holding it still (V_B = 0, α_B = 0)
+  free_base_acc, free_qdd     free-floating forward dynamics for TAU at base twist W
+  free_tau_zero_momentum      free-floating inverse dynamics at zero system momentum, with
+  free_base_twist_zero_momentum and free_base_acc_zero_momentum
+  momentum                    system momentum [angular about the base COM; linear] at W
+  kinetic_energy              at base twist W, J
+Vectors are comma-separated: --q 0,-0.6,0,1.2,0,0.6,0 (or --q=-0.1,…).")]
+pub struct Args {
+    /// Scenario file (TOML); the built-in case study when omitted.
+    pub scenario: Option<PathBuf>,
+    /// Joint angles q, rad (default zeros).
+    #[arg(long, allow_hyphen_values = true, value_name = "Q")]
+    pub q: Option<String>,
+    /// Joint rates q̇, rad/s (default zeros).
+    #[arg(long, allow_hyphen_values = true, value_name = "QD")]
+    pub qd: Option<String>,
+    /// Joint accelerations q̈, rad/s² (default zeros).
+    #[arg(long, allow_hyphen_values = true, value_name = "QDD")]
+    pub qdd: Option<String>,
+    /// Joint torques τ for the free-floating forward dynamics, N·m (default zeros).
+    #[arg(long, allow_hyphen_values = true, value_name = "TAU")]
+    pub tau: Option<String>,
+    /// Base twist W = [ω_B; v_B] in B, rad/s and m/s (default zeros).
+    #[arg(long, allow_hyphen_values = true, value_name = "W")]
+    pub base_twist: Option<String>,
+}
+
+/// Parses a comma-separated vector of `len` finite numbers; `None` gives zeros.
+pub fn parse_vector(name: &str, text: Option<&str>, len: usize) -> anyhow::Result<Vec<f64>> {
+    let Some(text) = text else {
+        return Ok(vec![0.0; len]);
+    };
+    let values = text
+        .split(',')
+        .enumerate()
+        .map(|(i, s)| {
+            let s = s.trim();
+            let v: f64 = s
+                .parse()
+                .with_context(|| format!("--{name}: entry {i} is '{s}', expected a number"))?;
+            if !v.is_finite() {
+                bail!("--{name}: entry {i} is {v}, expected a finite number");
+            }
+            Ok(v)
+        })
+        .collect::<anyhow::Result<Vec<f64>>>()?;
+    if values.len() != len {
+        bail!("--{name}: {} values given, expected {len}", values.len());
+    }
+    Ok(values)
+}
+
+fn matrix(m: &DMatrix<f64>) -> Value {
+    Value::from(
+        m.row_iter()
+            .map(|r| r.iter().copied().collect::<Vec<f64>>())
+            .collect::<Vec<_>>(),
+    )
+}
+
+fn six(m: &[f64]) -> Value {
+    Value::from(m.to_vec())
+}
 
 /// Runs `flextraj inspect`.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`flextraj inspect` is not available yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let scenario = Scenario::load(args.scenario.as_deref())?;
+    let model = &scenario.model;
+    let n = model.dof();
+    let q = parse_vector("q", args.q.as_deref(), n)?;
+    let qd = parse_vector("qd", args.qd.as_deref(), n)?;
+    let qdd = parse_vector("qdd", args.qdd.as_deref(), n)?;
+    let tau_in = parse_vector("tau", args.tau.as_deref(), n)?;
+    let w = parse_vector("base-twist", args.base_twist.as_deref(), 6)?;
+    let w = Motion::from_slice(&w).context("--base-twist: expected 6 values")?;
+
+    let mut ws = Workspace::new(model);
+    let mass_matrix = matrix(alg::crba(model, &mut ws, &q)?);
+    let bias = alg::rnea(model, &mut ws, &q, &qd, &vec![0.0; n])?
+        .as_slice()
+        .to_vec();
+    let tau = alg::rnea(model, &mut ws, &q, &qd, &qdd)?
+        .as_slice()
+        .to_vec();
+    let floating = matrix(alg::floating_mass_matrix(model, &mut ws, &q)?.matrix());
+    let hold = alg::hold_wrench(model, &mut ws, &q, &qd, &qdd)?.to_vector();
+    let (free_acc, free_qdd) = {
+        let (acc, qdd) = alg::free_forward_dynamics(model, &mut ws, &q, &qd, &tau_in, &w)?;
+        (acc.to_vector(), qdd.as_slice().to_vec())
+    };
+    let zm = alg::free_inverse_dynamics_zero_momentum(model, &mut ws, &q, &qd, &qdd)?;
+    let (zm_tau, zm_twist, zm_acc) = (
+        zm.tau.as_slice().to_vec(),
+        zm.base_twist.to_vector(),
+        zm.base_acc.to_vector(),
+    );
+    let momentum = alg::momentum(model, &mut ws, &q, &qd, &w)?.to_vector();
+    let energy = alg::kinetic_energy(model, &mut ws, &q, &qd, &w)?;
+
+    let out = json!({
+        "scenario": scenario.name,
+        "joints": scenario.joint_names,
+        "q": q,
+        "qd": qd,
+        "qdd": qdd,
+        "tau_in": tau_in,
+        "base_twist": six(w.to_vector().as_slice()),
+        "mass_matrix": mass_matrix,
+        "bias": bias,
+        "tau": tau,
+        "floating_mass_matrix": floating,
+        "hold_wrench": six(hold.as_slice()),
+        "free_base_acc": six(free_acc.as_slice()),
+        "free_qdd": free_qdd,
+        "free_tau_zero_momentum": zm_tau,
+        "free_base_twist_zero_momentum": six(zm_twist.as_slice()),
+        "free_base_acc_zero_momentum": six(zm_acc.as_slice()),
+        "momentum": six(momentum.as_slice()),
+        "kinetic_energy": energy,
+    });
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
 }

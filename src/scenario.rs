@@ -1,0 +1,818 @@
+//! Scenarios: everything a run needs, in one TOML file — the robot model, its elastic drives,
+//! the base, the payload, the path, the time-law limits, the control rate and the limits that
+//! the plan must respect.
+//!
+//! The built-in scenario ([`BUILTIN_NAME`]) is the case study of Carabis & Wen (2022), section
+//! 5.1, compiled into the binary together with its model file, so that flextraj runs with no file
+//! from outside.
+//!
+//! # File format
+//!
+//! ```toml
+//! name = "baxter-satellite"
+//! [robot]
+//! model = "builtin:baxter_left_arm"   # or a model file (TOML, relative to the scenario),
+//! # urdf = "robot.urdf", root = "left_arm_mount", tip = "left_hand"   # or a URDF chain
+//! gravity = [0.0, 0.0, 0.0]           # m/s², in the arm's root frame (fixed/controlled base)
+//! [drives]                            # one value for every joint, or one per joint
+//! stiffness = [843.0, …]              # K, N·m/rad
+//! link_damping = 0.0                  # b_l, N·m·s/rad
+//! gear_ratio = [20.0, …]              # N
+//! motor_inertia = 1.58e-4             # I_m, kg·m²
+//! motor_damping = [8.0, …]            # b_m, N·m·s/rad
+//! [base]
+//! mode = "free"                       # fixed | controlled | free
+//! body = { cylinder = { mass = 6600.0, radius = 1.5, length = 5.0 } }
+//! mount = { xyz = [1.0, 0.0, 2.5], rpy = [0.0, 0.0, 0.0] }   # root link in B
+//! [payload]                           # optional
+//! link = "left_hand"
+//! body = { cylinder = { mass = 2200.0, radius = 0.7, length = 4.3 } }
+//! pose = { xyz = [0.5, 0.0, 2.15], rpy = [0.0, 0.0, 0.0] }   # payload COM frame in the link
+//! [path]
+//! waypoints = [[…], […]]              # rad; two give a line, more a C⁴ spline
+//! [profile]
+//! eta = [0.04, 0.05, 0.02, 0.3]       # [v, a, j, s] of λ
+//! kind = "recursive"                  # or "optimal"
+//! [control]
+//! rate = 400.0                        # Hz
+//! [limits]                            # all optional
+//! motor_torque = [75.0, …]            # N·m, motor side
+//! joint_speed = 0.1                   # rad/s, link side
+//! base_torque = 1500.0                # N·m per component (controlled base)
+//! base_force = 200.0                  # N per component (controlled base)
+//! margin = 0.0                        # percent of every limit kept in reserve
+//! ```
+//!
+//! A body is `{ cylinder = { mass, radius, length } }` (uniform, axis z), `{ box = { mass, size =
+//! [x, y, z] } }` or `{ inertia = { mass, com = [x, y, z], inertia = [ixx, iyy, izz, ixy, ixz,
+//! iyz] } }` (about the COM, in the body frame).
+//!
+//! Every check names the field, the value and what was expected; see [`ScenarioError`].
+
+use serde::Deserialize;
+use std::path::{Path as FsPath, PathBuf};
+
+/// Name of the built-in scenario.
+pub const BUILTIN_NAME: &str = "baxter-satellite";
+
+/// The built-in scenario file, as shipped.
+pub const BUILTIN_SCENARIO: &str = include_str!("../scenarios/baxter_satellite.toml");
+
+/// Errors in a scenario file.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("cannot read scenario file '{path}': {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The TOML does not parse or does not match the format.
+    #[error("scenario '{origin}' is not valid: {message}")]
+    Parse {
+        /// Where the scenario came from.
+        origin: String,
+        /// What the parser said.
+        message: String,
+    },
+    /// A value is out of its range.
+    #[error("scenario field '{field}': {message}")]
+    Invalid {
+        /// The field, as a TOML path (`drives.stiffness[3]`).
+        field: String,
+        /// The value and what was expected.
+        message: String,
+    },
+    /// The robot model could not be built.
+    #[error("scenario robot model: {0}")]
+    Model(String),
+}
+
+/// Base mode: how the base moves and what acts on it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum BaseMode {
+    /// Base welded to inertial space.
+    Fixed,
+    /// Base held still by an ideal wrench f_b (thrusters, reaction wheels), which is reported.
+    Controlled,
+    /// No base actuation (f_b = 0): the base moves.
+    Free,
+}
+
+impl std::fmt::Display for BaseMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            BaseMode::Fixed => "fixed",
+            BaseMode::Controlled => "controlled",
+            BaseMode::Free => "free",
+        })
+    }
+}
+
+/// A scalar broadcast to every joint, or one value per joint.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum PerJoint {
+    /// One value for every joint.
+    All(f64),
+    /// One value per joint, root to tip.
+    Each(Vec<f64>),
+}
+
+impl PerJoint {
+    /// The values for `n` joints; an error names `field` if the length is wrong.
+    pub fn resolve(&self, field: &str, n: usize) -> Result<Vec<f64>, ScenarioError> {
+        match self {
+            PerJoint::All(v) => Ok(vec![*v; n]),
+            PerJoint::Each(v) if v.len() == n => Ok(v.clone()),
+            PerJoint::Each(v) => Err(ScenarioError::Invalid {
+                field: field.to_owned(),
+                message: format!(
+                    "{} values given, expected {n} (one per joint) or a single number",
+                    v.len()
+                ),
+            }),
+        }
+    }
+}
+
+/// A rigid body's mass properties as written in a scenario.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+pub enum BodySpec {
+    /// Uniform solid cylinder, axis along z, centred at its COM.
+    Cylinder {
+        /// kg.
+        mass: f64,
+        /// m.
+        radius: f64,
+        /// m.
+        length: f64,
+    },
+    /// Uniform solid box centred at its COM.
+    Box {
+        /// kg.
+        mass: f64,
+        /// Edge lengths along x, y, z, m.
+        size: [f64; 3],
+    },
+    /// Explicit mass properties.
+    Inertia {
+        /// kg.
+        mass: f64,
+        /// COM in the body frame, m.
+        #[serde(default)]
+        com: [f64; 3],
+        /// [ixx, iyy, izz, ixy, ixz, iyz] about the COM, body axes, kg·m².
+        inertia: [f64; 6],
+    },
+}
+
+/// A frame pose: translation (m) and roll–pitch–yaw (rad, URDF convention R = Rz(y) Ry(p) Rx(r)).
+#[derive(Clone, Copy, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSpec {
+    /// Translation, m.
+    #[serde(default)]
+    pub xyz: [f64; 3],
+    /// Roll, pitch, yaw, rad.
+    #[serde(default)]
+    pub rpy: [f64; 3],
+}
+
+/// `[robot]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// `builtin:NAME` or a model file path (relative to the scenario file).
+    pub model: Option<String>,
+    /// A URDF file (relative to the scenario file), with `root` and `tip`.
+    pub urdf: Option<String>,
+    /// Root link of the chain in the URDF.
+    pub root: Option<String>,
+    /// Tip link of the chain in the URDF.
+    pub tip: Option<String>,
+    /// Gravity in the arm's root frame, m/s².
+    #[serde(default)]
+    pub gravity: [f64; 3],
+}
+
+/// `[drives]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DrivesSpec {
+    /// K, N·m/rad.
+    pub stiffness: PerJoint,
+    /// b_l, N·m·s/rad (default 0).
+    pub link_damping: Option<PerJoint>,
+    /// N.
+    pub gear_ratio: PerJoint,
+    /// I_m, kg·m².
+    pub motor_inertia: PerJoint,
+    /// b_m, N·m·s/rad.
+    pub motor_damping: PerJoint,
+}
+
+/// `[base]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaseSpec {
+    /// Default base mode of the scenario.
+    #[serde(default = "default_mode")]
+    pub mode: BaseMode,
+    /// The base body's mass properties (frame B at its COM).
+    pub body: BodySpec,
+    /// Pose of the arm's root link in B.
+    #[serde(default)]
+    pub mount: PoseSpec,
+}
+
+fn default_mode() -> BaseMode {
+    BaseMode::Fixed
+}
+
+/// `[payload]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadSpec {
+    /// The link that grasps it (any link of the URDF chain, merged or not).
+    pub link: String,
+    /// Its mass properties about its COM, in the payload frame.
+    pub body: BodySpec,
+    /// Pose of the payload frame in the link frame.
+    #[serde(default)]
+    pub pose: PoseSpec,
+}
+
+/// `[path]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathSpec {
+    /// Joint-space waypoints, rad, at least two.
+    pub waypoints: Vec<Vec<f64>>,
+}
+
+/// `[profile]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProfileSpec {
+    /// η = [v, a, j, s].
+    pub eta: [f64; 4],
+    /// Profile family.
+    #[serde(default = "default_kind")]
+    pub kind: flextraj_profile::Kind,
+}
+
+fn default_kind() -> flextraj_profile::Kind {
+    flextraj_profile::Kind::Recursive
+}
+
+/// `[control]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlSpec {
+    /// Motor control rate, Hz.
+    pub rate: f64,
+}
+
+/// `[limits]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSpec {
+    /// |τ_m| bound per joint, N·m (motor side).
+    pub motor_torque: Option<PerJoint>,
+    /// |q̇| bound per joint, rad/s (link side).
+    pub joint_speed: Option<PerJoint>,
+    /// |τ_b| bound per component, N·m: one number or [x, y, z].
+    pub base_torque: Option<PerAxis>,
+    /// |F_b| bound per component, N: one number or [x, y, z].
+    pub base_force: Option<PerAxis>,
+    /// Safety margin, percent of every limit held in reserve (0 ≤ margin < 100).
+    #[serde(default)]
+    pub margin: f64,
+}
+
+/// One value for x, y and z, or three.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum PerAxis {
+    /// The same bound on each axis.
+    All(f64),
+    /// A bound per axis.
+    Each([f64; 3]),
+}
+
+impl PerAxis {
+    /// The three bounds.
+    pub fn values(self) -> [f64; 3] {
+        match self {
+            PerAxis::All(v) => [v; 3],
+            PerAxis::Each(v) => v,
+        }
+    }
+}
+
+/// A scenario file, as written.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Short name, used in outputs.
+    pub name: String,
+    /// One line of description.
+    #[serde(default)]
+    pub description: String,
+    /// `[robot]`.
+    pub robot: RobotSpec,
+    /// `[drives]`.
+    pub drives: DrivesSpec,
+    /// `[base]`.
+    pub base: BaseSpec,
+    /// `[payload]`.
+    pub payload: Option<PayloadSpec>,
+    /// `[path]`.
+    pub path: PathSpec,
+    /// `[profile]`.
+    pub profile: ProfileSpec,
+    /// `[control]`.
+    pub control: ControlSpec,
+    /// `[limits]`.
+    #[serde(default)]
+    pub limits: LimitsSpec,
+}
+
+/// Where a scenario came from, for messages and for resolving relative paths.
+#[derive(Clone, Debug)]
+pub enum Origin {
+    /// Compiled into the binary.
+    Builtin,
+    /// Read from this file.
+    File(PathBuf),
+}
+
+impl std::fmt::Display for Origin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Origin::Builtin => write!(f, "builtin:{BUILTIN_NAME}"),
+            Origin::File(p) => write!(f, "{}", p.display()),
+        }
+    }
+}
+
+impl ScenarioFile {
+    /// Parses a scenario from TOML text.
+    pub fn parse(text: &str, origin: &Origin) -> Result<Self, ScenarioError> {
+        toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string().trim_end().to_owned(),
+        })
+    }
+
+    /// Reads a scenario: `None` or `builtin` (or `builtin:baxter-satellite`) gives the
+    /// built-in one.
+    pub fn load(path: Option<&FsPath>) -> Result<(Self, Origin), ScenarioError> {
+        match path {
+            None => Ok((
+                Self::parse(BUILTIN_SCENARIO, &Origin::Builtin)?,
+                Origin::Builtin,
+            )),
+            Some(p) if is_builtin_name(p) => Ok((
+                Self::parse(BUILTIN_SCENARIO, &Origin::Builtin)?,
+                Origin::Builtin,
+            )),
+            Some(p) => {
+                let text = std::fs::read_to_string(p).map_err(|source| ScenarioError::Read {
+                    path: p.to_owned(),
+                    source,
+                })?;
+                let origin = Origin::File(p.to_owned());
+                Ok((Self::parse(&text, &origin)?, origin))
+            }
+        }
+    }
+}
+
+fn is_builtin_name(p: &FsPath) -> bool {
+    matches!(
+        p.to_str(),
+        Some("builtin") | Some("builtin:baxter-satellite") | Some(BUILTIN_NAME)
+    ) && !p.exists()
+}
+
+/// Limits that a plan must respect, resolved per joint and with the margin applied.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct PlanLimits {
+    /// |τ_m,i| ≤ motor_torque[i], N·m (motor side), or `None` when the scenario sets none.
+    pub motor_torque: Option<Vec<f64>>,
+    /// |q̇_i| ≤ joint_speed[i], rad/s.
+    pub joint_speed: Option<Vec<f64>>,
+    /// |τ_b| ≤ base_torque per axis of B, N·m (controlled base).
+    pub base_torque: Option<[f64; 3]>,
+    /// |F_b| ≤ base_force per axis of B, N (controlled base).
+    pub base_force: Option<[f64; 3]>,
+    /// The safety margin that was applied, percent.
+    pub margin: f64,
+}
+
+/// The joint-space path of a scenario.
+#[derive(Clone, Debug)]
+pub enum ScenarioPath {
+    /// Two waypoints: the straight joint-space line.
+    Line(crate::path::JointLine),
+    /// Three or more waypoints: the C⁴ quintic spline through them (chord-length knots).
+    Spline(crate::path::QuinticSpline),
+}
+
+impl ScenarioPath {
+    /// The path as a trait object.
+    pub fn as_path(&self) -> &dyn crate::path::Path {
+        match self {
+            ScenarioPath::Line(p) => p,
+            ScenarioPath::Spline(p) => p,
+        }
+    }
+
+    /// The λ values that bound the path's smooth pieces, 0 and 1 included.
+    pub fn breaks(&self) -> Vec<f64> {
+        match self {
+            ScenarioPath::Line(_) => vec![0.0, 1.0],
+            ScenarioPath::Spline(p) => p.knots().to_vec(),
+        }
+    }
+}
+
+/// A scenario, checked and built: the model, the path and every setting a run needs.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// Short name.
+    pub name: String,
+    /// One line of description.
+    pub description: String,
+    /// Where it came from.
+    pub origin: Origin,
+    /// The robot with drives, base and payload.
+    pub model: flextraj_dynamics::Model,
+    /// Joint names, root to tip.
+    pub joint_names: Vec<String>,
+    /// The scenario's base mode.
+    pub base_mode: BaseMode,
+    /// The path.
+    pub path: ScenarioPath,
+    /// The scenario's time-law limits η.
+    pub eta: flextraj_profile::Limits,
+    /// The scenario's profile family.
+    pub profile_kind: flextraj_profile::Kind,
+    /// Motor control rate, Hz.
+    pub rate: f64,
+    /// Plan limits, margin applied.
+    pub limits: PlanLimits,
+    /// The file as read.
+    pub file: ScenarioFile,
+}
+
+/// The project's own model files, compiled in.
+const BUILTIN_MODELS: &[(&str, &str)] = &[(
+    "baxter_left_arm",
+    include_str!("../models/baxter_left_arm.toml"),
+)];
+
+fn invalid(field: impl Into<String>, message: impl Into<String>) -> ScenarioError {
+    ScenarioError::Invalid {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+fn model_err(e: impl std::fmt::Display) -> ScenarioError {
+    ScenarioError::Model(e.to_string())
+}
+
+fn check_finite(field: &str, v: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(invalid(field, format!("value {v} is not a finite number")))
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(
+            field,
+            format!("value {v}, expected a finite number > 0"),
+        ))
+    }
+}
+
+fn per_joint_positive(field: &str, spec: &PerJoint, n: usize) -> Result<Vec<f64>, ScenarioError> {
+    let v = spec.resolve(field, n)?;
+    for (i, x) in v.iter().enumerate() {
+        positive(&format!("{field}[{i}]"), *x)?;
+    }
+    Ok(v)
+}
+
+fn pose(field: &str, p: &PoseSpec) -> Result<flextraj_dynamics::Transform, ScenarioError> {
+    for (i, x) in p.xyz.iter().chain(p.rpy.iter()).enumerate() {
+        let name = if i < 3 { "xyz" } else { "rpy" };
+        check_finite(&format!("{field}.{name}[{}]", i % 3), *x)?;
+    }
+    Ok(flextraj_dynamics::Transform::from_xyz_rpy(
+        p.xyz.into(),
+        p.rpy.into(),
+    ))
+}
+
+/// Mass, COM (in the body frame) and rotational inertia about the COM of a body spec.
+fn body(
+    field: &str,
+    spec: &BodySpec,
+) -> Result<(f64, nalgebra::Vector3<f64>, nalgebra::Matrix3<f64>), ScenarioError> {
+    use flextraj_dynamics::model::shapes;
+    use nalgebra::{Matrix3, Vector3};
+    let err = |e: flextraj_dynamics::Error| invalid(field, e.to_string());
+    match spec {
+        BodySpec::Cylinder {
+            mass,
+            radius,
+            length,
+        } => Ok((
+            *mass,
+            Vector3::zeros(),
+            shapes::solid_cylinder(*mass, *radius, *length).map_err(err)?,
+        )),
+        BodySpec::Box { mass, size } => Ok((
+            *mass,
+            Vector3::zeros(),
+            shapes::solid_box(*mass, Vector3::from(*size)).map_err(err)?,
+        )),
+        BodySpec::Inertia { mass, com, inertia } => {
+            let [ixx, iyy, izz, ixy, ixz, iyz] = *inertia;
+            positive(&format!("{field}.mass"), *mass)?;
+            for (i, c) in com.iter().enumerate() {
+                check_finite(&format!("{field}.com[{i}]"), *c)?;
+            }
+            Ok((
+                *mass,
+                Vector3::from(*com),
+                Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz),
+            ))
+        }
+    }
+}
+
+fn resolve_relative(origin: &Origin, file: &str) -> PathBuf {
+    let p = PathBuf::from(file);
+    match origin {
+        Origin::File(s) if p.is_relative() => s.parent().map(|d| d.join(&p)).unwrap_or(p),
+        _ => p,
+    }
+}
+
+fn chain(robot: &RobotSpec, origin: &Origin) -> Result<flextraj_dynamics::Chain, ScenarioError> {
+    use flextraj_dynamics::Chain;
+    match (&robot.model, &robot.urdf) {
+        (Some(_), Some(_)) => Err(invalid(
+            "robot",
+            "both 'model' and 'urdf' are given, expected exactly one",
+        )),
+        (None, None) => Err(invalid(
+            "robot",
+            "neither 'model' nor 'urdf' is given, expected one of them",
+        )),
+        (Some(m), None) => {
+            if let Some(name) = m.strip_prefix("builtin:") {
+                let text = BUILTIN_MODELS
+                    .iter()
+                    .find(|(n, _)| *n == name)
+                    .map(|(_, t)| *t)
+                    .ok_or_else(|| {
+                        let known: Vec<_> = BUILTIN_MODELS.iter().map(|(n, _)| *n).collect();
+                        invalid(
+                            "robot.model",
+                            format!("unknown built-in model '{name}', expected one of {known:?}"),
+                        )
+                    })?;
+                Chain::from_toml_str(text).map_err(model_err)
+            } else {
+                let path = resolve_relative(origin, m);
+                let text =
+                    std::fs::read_to_string(&path).map_err(|source| ScenarioError::Read {
+                        path: path.clone(),
+                        source,
+                    })?;
+                Chain::from_toml_str(&text).map_err(|e| {
+                    ScenarioError::Model(format!("model file '{}': {e}", path.display()))
+                })
+            }
+        }
+        (None, Some(u)) => {
+            let root = robot.root.as_deref().ok_or_else(|| {
+                invalid("robot.root", "missing: a URDF chain needs its root link")
+            })?;
+            let tip = robot
+                .tip
+                .as_deref()
+                .ok_or_else(|| invalid("robot.tip", "missing: a URDF chain needs its tip link"))?;
+            let path = resolve_relative(origin, u);
+            Chain::from_urdf_file(&path, root, tip)
+                .map_err(|e| ScenarioError::Model(format!("URDF '{}': {e}", path.display())))
+        }
+    }
+}
+
+impl Scenario {
+    /// Loads and builds a scenario: `None` for the built-in case study, else a TOML file.
+    pub fn load(path: Option<&FsPath>) -> Result<Scenario, ScenarioError> {
+        let (file, origin) = ScenarioFile::load(path)?;
+        Self::build(file, origin)
+    }
+
+    /// Checks a parsed scenario and builds its model and path.
+    pub fn build(file: ScenarioFile, origin: Origin) -> Result<Scenario, ScenarioError> {
+        use flextraj_dynamics::{Base, Drive, Inertia, Model, ModelSpec, Payload};
+
+        let chain = chain(&file.robot, &origin)?;
+        let n = chain.dof();
+        let joint_names: Vec<String> = chain.joints().iter().map(|j| j.name.clone()).collect();
+
+        // Drives.
+        let d = &file.drives;
+        let stiffness = per_joint_positive("drives.stiffness", &d.stiffness, n)?;
+        let gear = per_joint_positive("drives.gear_ratio", &d.gear_ratio, n)?;
+        let link_damping = d
+            .link_damping
+            .clone()
+            .unwrap_or(PerJoint::All(0.0))
+            .resolve("drives.link_damping", n)?;
+        let motor_inertia = d.motor_inertia.resolve("drives.motor_inertia", n)?;
+        let motor_damping = d.motor_damping.resolve("drives.motor_damping", n)?;
+        for (field, v) in [
+            ("drives.link_damping", &link_damping),
+            ("drives.motor_inertia", &motor_inertia),
+            ("drives.motor_damping", &motor_damping),
+        ] {
+            for (i, x) in v.iter().enumerate() {
+                if !(x.is_finite() && *x >= 0.0) {
+                    return Err(invalid(
+                        format!("{field}[{i}]"),
+                        format!("value {x}, expected a finite number ≥ 0"),
+                    ));
+                }
+            }
+        }
+        let drives: Vec<Drive> = (0..n)
+            .map(|i| Drive {
+                stiffness: stiffness[i],
+                link_damping: link_damping[i],
+                gear_ratio: gear[i],
+                motor_inertia: motor_inertia[i],
+                motor_damping: motor_damping[i],
+            })
+            .collect();
+
+        // Limits.
+        let lim = &file.limits;
+        if !(lim.margin.is_finite() && (0.0..100.0).contains(&lim.margin)) {
+            return Err(invalid(
+                "limits.margin",
+                format!("value {}, expected a percentage in [0, 100)", lim.margin),
+            ));
+        }
+        let keep = 1.0 - lim.margin / 100.0;
+        let scale = |v: Vec<f64>| v.into_iter().map(|x| x * keep).collect::<Vec<_>>();
+        let motor_torque = lim
+            .motor_torque
+            .as_ref()
+            .map(|s| per_joint_positive("limits.motor_torque", s, n).map(scale))
+            .transpose()?;
+        let joint_speed = lim
+            .joint_speed
+            .as_ref()
+            .map(|s| per_joint_positive("limits.joint_speed", s, n).map(scale))
+            .transpose()?;
+        let axis = |field: &str, a: Option<PerAxis>| -> Result<Option<[f64; 3]>, ScenarioError> {
+            a.map(|a| {
+                let v = a.values();
+                for (i, x) in v.iter().enumerate() {
+                    positive(&format!("{field}[{i}]"), *x)?;
+                }
+                Ok(v.map(|x| x * keep))
+            })
+            .transpose()
+        };
+        let limits = PlanLimits {
+            motor_torque,
+            joint_speed,
+            base_torque: axis("limits.base_torque", lim.base_torque)?,
+            base_force: axis("limits.base_force", lim.base_force)?,
+            margin: lim.margin,
+        };
+
+        // Base: the base body plus the arm's root link (and the links fixed to it), which are
+        // rigidly attached to the base.
+        let (bm, bcom, bi) = body("base.body", &file.base.body)?;
+        positive("base.body.mass", bm)?;
+        let root_pose = pose("base.mount", &file.base.mount)?;
+        let base_inertia =
+            Inertia::from_com(bm, bcom, bi) + chain.root_inertia().transform(&root_pose);
+        let base = Base {
+            inertia: base_inertia,
+            root_pose,
+        };
+
+        // Payload.
+        let payload = match &file.payload {
+            None => None,
+            Some(p) => {
+                let (m, com, i) = body("payload.body", &p.body)?;
+                positive("payload.body.mass", m)?;
+                let mut at = pose("payload.pose", &p.pose)?;
+                if com != nalgebra::Vector3::zeros() {
+                    at = at * flextraj_dynamics::Transform::from_translation(com);
+                }
+                Some(
+                    Payload::at_link(&chain, &p.link, at, m, i)
+                        .map_err(|e| invalid("payload.link", e.to_string()))?,
+                )
+            }
+        };
+
+        let gravity = nalgebra::Vector3::from(file.robot.gravity);
+        for (i, g) in file.robot.gravity.iter().enumerate() {
+            check_finite(&format!("robot.gravity[{i}]"), *g)?;
+        }
+        let motor_torque_limit = limits
+            .motor_torque
+            .clone()
+            .unwrap_or_else(|| vec![f64::INFINITY; n]);
+        let model = Model::new(ModelSpec {
+            chain: chain.clone(),
+            drives,
+            motor_torque_limit,
+            base,
+            payload,
+            gravity,
+        })
+        .map_err(model_err)?;
+
+        // Path.
+        let wp = &file.path.waypoints;
+        for (k, w) in wp.iter().enumerate() {
+            if w.len() != n {
+                return Err(invalid(
+                    format!("path.waypoints[{k}]"),
+                    format!("{} values, expected {n} (one per joint)", w.len()),
+                ));
+            }
+            for (i, x) in w.iter().enumerate() {
+                check_finite(&format!("path.waypoints[{k}][{i}]"), *x)?;
+            }
+        }
+        let path_err = |e: crate::path::PathError| invalid("path", e.to_string());
+        let path = match wp.len() {
+            0 | 1 => {
+                return Err(invalid(
+                    "path.waypoints",
+                    format!("{} waypoints, expected at least 2", wp.len()),
+                ))
+            }
+            2 => ScenarioPath::Line(crate::path::JointLine::new(&wp[0], &wp[1]).map_err(path_err)?),
+            _ => ScenarioPath::Spline(
+                crate::path::QuinticSpline::new(wp, crate::path::Knots::ChordLength)
+                    .map_err(path_err)?,
+            ),
+        };
+        let lower: Vec<f64> = chain.joints().iter().map(|j| j.lower).collect();
+        let upper: Vec<f64> = chain.joints().iter().map(|j| j.upper).collect();
+        crate::path::check_limits(path.as_path(), &lower, &upper, &joint_names)
+            .map_err(path_err)?;
+
+        // Time law and control.
+        let [v, a, j, s] = file.profile.eta;
+        let eta = flextraj_profile::Limits { v, a, j, s };
+        for (name, x) in ["v", "a", "j", "s"].iter().zip(file.profile.eta) {
+            positive(&format!("profile.eta.{name}"), x)?;
+        }
+        let rate = positive("control.rate", file.control.rate)?;
+
+        Ok(Scenario {
+            name: file.name.clone(),
+            description: file.description.clone(),
+            origin,
+            model,
+            joint_names,
+            base_mode: file.base.mode,
+            path,
+            eta,
+            profile_kind: file.profile.kind,
+            rate,
+            limits,
+            file,
+        })
+    }
+}

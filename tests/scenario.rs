@@ -1,0 +1,104 @@
+//! Scenario loading: the built-in case study, and clear errors for bad input.
+
+use flextraj::scenario::{BaseMode, Origin, Scenario, ScenarioFile, BUILTIN_SCENARIO};
+
+fn edited(from: &str, to: &str) -> Result<Scenario, String> {
+    assert!(
+        BUILTIN_SCENARIO.contains(from),
+        "test edit target '{from}' not in the scenario"
+    );
+    let text = BUILTIN_SCENARIO.replacen(from, to, 1);
+    let file = ScenarioFile::parse(&text, &Origin::Builtin).map_err(|e| e.to_string())?;
+    Scenario::build(file, Origin::Builtin).map_err(|e| e.to_string())
+}
+
+#[test]
+fn builtin_case_study_has_the_papers_figures() {
+    let s = Scenario::load(None).expect("built-in scenario");
+    assert_eq!(s.model.dof(), 7);
+    assert_eq!(
+        s.joint_names,
+        ["left_s0", "left_s1", "left_e0", "left_e1", "left_w0", "left_w1", "left_w2"]
+    );
+    assert_eq!(s.base_mode, BaseMode::Free);
+    assert_eq!(s.rate, 400.0);
+    let d = &s.model.drives()[4];
+    assert_eq!(
+        (d.stiffness, d.gear_ratio, d.motor_damping),
+        (250.0, 18.0, 6.0)
+    );
+    assert!((d.motor_inertia - 0.5 * 10f64.powf(-3.5)).abs() < 1e-18);
+    // Base: the 6600 kg cylinder plus the arm's mount link (rigidly on the base).
+    let base = s.model.base().inertia;
+    assert!((base.mass() - 6600.0).abs() < 1e-3);
+    let p = s.model.payload().expect("payload");
+    assert_eq!(p.mass, 2200.0);
+    // I_zz = m r²/2 for the target cylinder.
+    assert!((p.inertia_com[(2, 2)] - 2200.0 * 0.49 / 2.0).abs() < 1e-9);
+    assert_eq!(
+        s.limits.motor_torque.as_deref(),
+        Some(&[75.0, 75.0, 75.0, 75.0, 50.0, 50.0, 50.0][..])
+    );
+}
+
+#[test]
+fn margin_scales_every_limit() {
+    let s = edited("[limits]\n", "[limits]\nmargin = 20.0\njoint_speed = 0.1\n").unwrap();
+    assert_eq!(s.limits.motor_torque.as_ref().unwrap()[0], 60.0);
+    assert!((s.limits.joint_speed.as_ref().unwrap()[3] - 0.08).abs() < 1e-15);
+}
+
+#[test]
+fn bad_values_are_named() {
+    let cases = [
+        (
+            "stiffness = [843.0, 843.0,",
+            "stiffness = [-843.0, 843.0,",
+            "drives.stiffness[0]",
+        ),
+        (
+            "stiffness = [843.0, 843.0,",
+            "stiffness = [843.0,",
+            "drives.stiffness",
+        ),
+        (
+            "link_damping = 0.0",
+            "link_damping = -1.0",
+            "drives.link_damping[0]",
+        ),
+        (
+            "link = \"left_hand\"",
+            "link = \"no_such_link\"",
+            "no_such_link",
+        ),
+        ("rate = 400.0", "rate = 0.0", "control.rate"),
+        ("rate = 400.0", "rate = nan", "control.rate"),
+        ("eta = [0.04,", "eta = [-0.04,", "profile.eta.v"),
+        ("mass = 6600.0", "mass = -6600.0", "base.body"),
+        (
+            "[0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0]",
+            "[0.0, -0.6, 0.0, 1.2, 0.0, 0.6]",
+            "path.waypoints[0]",
+        ),
+        (
+            "[0.7, -0.85, 0.5, 1.45, -0.6, 0.85, 0.9]",
+            "[0.7, -0.85, 0.5, 3.0, -0.6, 0.85, 0.9]",
+            "left_e1",
+        ),
+        ("mode = \"free\"", "mode = \"floating\"", "mode"),
+        ("[limits]\n", "[limits]\nmargin = 100.0\n", "limits.margin"),
+    ];
+    for (from, to, needle) in cases {
+        let err = edited(from, to).expect_err(&format!("'{to}' must be rejected"));
+        assert!(
+            err.contains(needle),
+            "error for '{to}' should name '{needle}': {err}"
+        );
+    }
+}
+
+#[test]
+fn unknown_fields_are_rejected() {
+    let err = edited("[control]\n", "[control]\nrat = 3\n").unwrap_err();
+    assert!(err.contains("rat"), "{err}");
+}
