@@ -45,7 +45,7 @@
 //! profile is never shorter than this one (checked against a discretised linear programme in
 //! the tests).
 
-use crate::segment::Phase;
+use crate::segment::{Phase, SIXTH, TWENTY_FOURTH};
 use crate::Limits;
 
 /// Relative overshoot of the velocity peak over v tolerated as rounding at |D| = D*.
@@ -90,9 +90,9 @@ fn half_profile(limits: &Limits, accel_peak: f64, hold: f64) -> HalfProfile {
     for &(snap, tau) in &phases {
         let [p, v, a, jk] = state;
         state = [
-            p + tau * (v + tau * (a / 2.0 + tau * (jk / 6.0 + tau * snap / 24.0))),
-            v + tau * (a + tau * (jk / 2.0 + tau * snap / 6.0)),
-            a + tau * (jk + tau * snap / 2.0),
+            p + tau * (v + tau * (0.5 * a + tau * (SIXTH * jk + tau * TWENTY_FOURTH * snap))),
+            v + tau * (a + tau * (0.5 * jk + tau * SIXTH * snap)),
+            a + tau * (jk + tau * 0.5 * snap),
             jk + tau * snap,
         ];
         half_duration += tau;

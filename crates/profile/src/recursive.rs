@@ -65,21 +65,23 @@ pub(crate) struct RecursivePlan {
     pub duration: f64,
 }
 
-/// Rise times c_i = T_{n−i}(L_i) of each derivative when it just reaches its limit.
+/// The chains of the sub-profiles that rise to each limit, and their rise times.
 ///
-/// `c[i]` is the duration of the rest-to-rest profile of distance `limits[i]` under
-/// `limits[i + 1..]`; `c[n − 1] = 0`.
-fn rise_times(limits: &[f64]) -> [f64; MAX_ORDER] {
+/// `c[i] = T_{n−i}(L_i)` is the duration of the rest-to-rest profile of distance `limits[i]`
+/// under `limits[i + 1..]` (`c[n − 1] = 0`), and `chains[i]` its regime, computed bottom-up.
+fn rise_chains(limits: &[f64]) -> ([f64; MAX_ORDER], [Chain; MAX_ORDER]) {
     let n = limits.len();
     let mut c = [0.0; MAX_ORDER];
+    let mut chains = [Chain::default(); MAX_ORDER];
     for i in (0..n - 1).rev() {
-        c[i] = chain(limits[i], &limits[i + 1..], &c[i + 1..n]).duration;
+        chains[i] = chain(limits[i], &limits[i + 1..], &c[i + 1..n]);
+        c[i] = chains[i].duration;
     }
-    c
+    (c, chains)
 }
 
 /// The regime of one level of the recursion and its root.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct Chain {
     /// Number of leading derivatives that do not reach their limits.
     k: usize,
@@ -105,14 +107,14 @@ fn chain(x: f64, limits: &[f64], c: &[f64]) -> Chain {
 
 /// Duration T_f of the recursive profile of distance `x > 0` under `limits` (1 to 4 of them).
 pub(crate) fn recursive_duration(limits: &[f64], x: f64) -> f64 {
-    let c = rise_times(limits);
+    let (c, _) = rise_chains(limits);
     chain(x, limits, &c[..limits.len()]).duration
 }
 
 /// Peaks, holds and duration of the recursive profile of distance `x > 0` under `limits`.
 pub(crate) fn recursive_plan(limits: &[f64], x: f64) -> RecursivePlan {
     let n = limits.len();
-    let c = rise_times(limits);
+    let (c, rises) = rise_chains(limits);
     let mut plan = RecursivePlan {
         order: n,
         peaks: [0.0; MAX_ORDER],
@@ -121,13 +123,15 @@ pub(crate) fn recursive_plan(limits: &[f64], x: f64) -> RecursivePlan {
         duration: 0.0,
     };
     // Walk down the levels: each chain fixes the peaks of the derivatives below their limits
-    // and ends at one that reaches its limit, whose own rise is the next chain.
+    // and ends at one that reaches its limit, whose own rise is the next chain (already
+    // solved for its rise time).
     let mut base = 0;
     let mut distance = x;
+    let mut level = chain(x, limits, &c[..n]);
+    plan.duration = level.duration;
     while base < n {
-        let level = chain(distance, &limits[base..], &c[base..n]);
-        if base == 0 {
-            plan.duration = level.duration;
+        if base > 0 {
+            level = rises[base - 1];
         }
         let top = base + level.k;
         // Derivatives base+1 … top (0-based base … top−1) stay below their limits: no hold.

@@ -13,6 +13,10 @@
 
 use serde::{Deserialize, Serialize};
 
+/// 1/3!, 1/4!: multiplications instead of divisions on the hot path.
+pub(crate) const SIXTH: f64 = 1.0 / 6.0;
+pub(crate) const TWENTY_FOURTH: f64 = 1.0 / 24.0;
+
 /// One phase of a profile: constant snap over `[t0, t0 + duration]`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Segment {
@@ -32,9 +36,9 @@ impl Segment {
         let [p, v, a, j] = self.start;
         let s = self.snap;
         [
-            p + tau * (v + tau * (a / 2.0 + tau * (j / 6.0 + tau * s / 24.0))),
-            v + tau * (a + tau * (j / 2.0 + tau * s / 6.0)),
-            a + tau * (j + tau * s / 2.0),
+            p + tau * (v + tau * (0.5 * a + tau * (SIXTH * j + tau * TWENTY_FOURTH * s))),
+            v + tau * (a + tau * (0.5 * j + tau * SIXTH * s)),
+            a + tau * (j + tau * 0.5 * s),
             j + tau * s,
             s,
         ]
