@@ -1,0 +1,701 @@
+//! The simulation loop: settings, initial state, the fixed-step ETDRK4/RK4 + CF4 step, the
+//! record at the control instants, health checks.
+
+use super::etd::EtdCoefficients;
+use super::modes::locked_motor_frequencies;
+use super::se3::BasePose;
+use super::signal::Signal;
+use super::system::{Aux, DriveKind, Energy, Layout, System};
+use super::SimError;
+use crate::scenario::BaseMode;
+use flextraj_dynamics::algorithms::{hold_wrench, momentum};
+use flextraj_dynamics::{Force, Model, Motion, Workspace};
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+
+/// What drives the joints.
+#[derive(Clone, Copy)]
+pub enum Command<'a> {
+    /// Motor angles q_m(t) prescribed (perfect motor control), motor side, rad; the signal's
+    /// rate and acceleration are q̇_m and q̈_m.
+    MotorPosition(&'a dyn Signal),
+    /// Motor torques τ_m(t) prescribed, motor side, N·m, acting through the motor dynamics
+    /// (eq. 6).
+    MotorTorque(&'a dyn Signal),
+}
+
+impl<'a> Command<'a> {
+    fn signal(&self) -> &'a dyn Signal {
+        match *self {
+            Command::MotorPosition(s) | Command::MotorTorque(s) => s,
+        }
+    }
+
+    fn kind(&self) -> DriveKind {
+        match self {
+            Command::MotorPosition(_) => DriveKind::Position,
+            Command::MotorTorque(_) => DriveKind::Torque,
+        }
+    }
+}
+
+/// How many integration steps a control period is cut into.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Substeps {
+    /// The fewest steps with ω_max h ≤ `max_phase`, where ω_max (rad/s) is the fastest
+    /// locked-motor mode at the initial configuration ([`locked_motor_frequencies`]).
+    Auto {
+        /// Largest phase advance of the fastest mode per step, rad.
+        max_phase: f64,
+    },
+    /// Exactly this many steps per control period.
+    Fixed(usize),
+}
+
+/// Default phase bound of [`Substeps::Auto`]: with it the self-convergence error of the
+/// case study stays below 1e-8 rad (module docs of [`super`]).
+pub const DEFAULT_MAX_PHASE: f64 = 0.05;
+
+impl Default for Substeps {
+    fn default() -> Self {
+        Substeps::Auto {
+            max_phase: DEFAULT_MAX_PHASE,
+        }
+    }
+}
+
+/// What the user asks of a simulation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// How the base moves.
+    pub base: BaseMode,
+    /// End of the motion T_f, s: the metrics split there.
+    pub motion_end: f64,
+    /// Time simulated after T_f, the command held at its last value, s.
+    pub settle: f64,
+    /// Integration steps per control period.
+    pub substeps: Substeps,
+}
+
+impl Settings {
+    /// The run ends at the first control instant at or after T_f + settle, s.
+    pub fn intervals(&self, period: f64) -> usize {
+        ((self.motion_end + self.settle) / period - 1e-9)
+            .ceil()
+            .max(0.0) as usize
+    }
+
+    fn validate(&self) -> Result<(), SimError> {
+        let check = |item: &str, value: f64| {
+            if value.is_finite() && value >= 0.0 {
+                Ok(())
+            } else {
+                Err(SimError::Invalid {
+                    item: item.into(),
+                    value,
+                    expected: "finite and ≥ 0".into(),
+                })
+            }
+        };
+        check("motion end T_f (s)", self.motion_end)?;
+        check("settle time (s)", self.settle)?;
+        match self.substeps {
+            Substeps::Fixed(0) => Err(SimError::Invalid {
+                item: "substeps per control period".into(),
+                value: 0.0,
+                expected: "≥ 1".into(),
+            }),
+            Substeps::Auto { max_phase } if !(max_phase.is_finite() && max_phase > 0.0) => {
+                Err(SimError::Invalid {
+                    item: "largest phase per step (rad)".into(),
+                    value: max_phase,
+                    expected: "finite and > 0".into(),
+                })
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// State of the elastic system.
+#[derive(Clone, Debug, PartialEq)]
+pub struct State {
+    /// Link angles q, rad.
+    pub q: DVector<f64>,
+    /// Link rates q̇, rad/s.
+    pub qd: DVector<f64>,
+    /// Motor angles q_m, motor side, rad (torque drive; in the position drive the command's).
+    pub q_m: DVector<f64>,
+    /// Motor rates q̇_m, motor side, rad/s (torque drive).
+    pub qd_m: DVector<f64>,
+    /// Base body twist V_B = [ω_B; v_B] in B (free base), rad/s, m/s.
+    pub base_twist: Vector6<f64>,
+    /// Base pose in the inertial frame (free base).
+    pub base_pose: BasePose,
+}
+
+impl State {
+    /// Links at rest at `q` (rad), motors at rest at `q_m` (motor side, rad), base at rest at
+    /// the inertial origin.
+    pub fn at_rest(q: DVector<f64>, q_m: DVector<f64>) -> State {
+        let n = q.len();
+        State {
+            q,
+            qd: DVector::zeros(n),
+            q_m,
+            qd_m: DVector::zeros(n),
+            base_twist: Vector6::zeros(),
+            base_pose: BasePose::identity(),
+        }
+    }
+
+    fn validate(&self, n: usize) -> Result<(), SimError> {
+        let parts: [(&str, &[f64]); 5] = [
+            ("q", self.q.as_slice()),
+            ("qd", self.qd.as_slice()),
+            ("q_m", self.q_m.as_slice()),
+            ("qd_m", self.qd_m.as_slice()),
+            ("base twist", self.base_twist.as_slice()),
+        ];
+        for (name, v) in parts {
+            let expected = if name == "base twist" { 6 } else { n };
+            if v.len() != expected {
+                return Err(SimError::Length {
+                    what: format!("initial {name}"),
+                    len: v.len(),
+                    expected,
+                });
+            }
+            if let Some((i, &x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                return Err(SimError::Invalid {
+                    item: format!("initial {name}_{}", i + 1),
+                    value: x,
+                    expected: "finite".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The simulated motion at the control instants t_j = j T_c, j = 0 … J. Matrices are
+/// joints × instants (column j = instant j).
+#[derive(Clone, Debug)]
+pub struct Record {
+    /// t_j, s.
+    pub t: Vec<f64>,
+    /// Link angles q, rad.
+    pub q: DMatrix<f64>,
+    /// Link rates q̇, rad/s.
+    pub qd: DMatrix<f64>,
+    /// Motor angles q_m, motor side, rad (the command's right limit in the position drive).
+    pub q_m: DMatrix<f64>,
+    /// Base pose in the inertial frame; empty unless the base is free.
+    pub base_pose: Vec<BasePose>,
+    /// Base body twist in B; empty unless the base is free.
+    pub base_twist: Vec<Vector6<f64>>,
+    /// The wrench [n_b; F_b] (B, about the base COM, N·m and N) that holds a controlled base
+    /// still, from the simulated q̈ (the right limit at a command jump); empty unless the base is
+    /// controlled.
+    pub hold_wrench: Vec<Vector6<f64>>,
+}
+
+impl Record {
+    fn with_capacity(n: usize, rows: usize, base: BaseMode) -> Record {
+        let free = if base == BaseMode::Free { rows } else { 0 };
+        let held = if base == BaseMode::Controlled {
+            rows
+        } else {
+            0
+        };
+        Record {
+            t: Vec::with_capacity(rows),
+            q: DMatrix::zeros(n, rows),
+            qd: DMatrix::zeros(n, rows),
+            q_m: DMatrix::zeros(n, rows),
+            base_pose: Vec::with_capacity(free),
+            base_twist: Vec::with_capacity(free),
+            hold_wrench: Vec::with_capacity(held),
+        }
+    }
+
+    /// Number of instants recorded.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True when nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    fn truncate(&mut self) {
+        let rows = self.t.len();
+        for m in [&mut self.q, &mut self.qd, &mut self.q_m] {
+            if m.ncols() != rows {
+                *m = m.columns(0, rows).into_owned();
+            }
+        }
+    }
+}
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Status {
+    /// The run reached its end time.
+    Completed,
+    /// The state stopped being finite (or the dynamics failed) at time `t`; the record stops
+    /// at the last good instant.
+    Diverged {
+        /// Time of the failing step, s.
+        t: f64,
+        /// What failed.
+        reason: String,
+    },
+}
+
+/// Health checks of a run: quantities the exact solution conserves or balances.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Health {
+    /// max_t |E(t) − E(0) − w(t)| (J): the energy balance of [`super::system`].
+    pub energy_residual: f64,
+    /// max_t of kinetic + elastic energy, J (the scale of the residual).
+    pub energy_scale: f64,
+    /// Free base: max_t |h_I(t) − h_I(0)| of the system momentum in the inertial frame
+    /// (angular about the inertial origin N·m·s, linear N·s).
+    pub momentum_drift: Option<[f64; 2]>,
+    /// Free base: max_t of the base body's own momentum |I_B V_B| (angular, linear): the scale
+    /// of the drift — the momentum the arm's motion gives each part.
+    pub momentum_scale: Option<[f64; 2]>,
+}
+
+impl Health {
+    /// Energy residual relative to its scale.
+    pub fn relative_energy_residual(&self) -> f64 {
+        self.energy_residual / self.energy_scale.max(f64::MIN_POSITIVE)
+    }
+
+    /// Largest of the angular and linear momentum drifts relative to their scales.
+    pub fn relative_momentum_drift(&self) -> Option<f64> {
+        let (d, s) = (self.momentum_drift?, self.momentum_scale?);
+        Some((d[0] / s[0].max(f64::MIN_POSITIVE)).max(d[1] / s[1].max(f64::MIN_POSITIVE)))
+    }
+}
+
+/// The outcome of [`Simulator::run`].
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// The motion at the control instants.
+    pub record: Record,
+    /// How the run ended.
+    pub status: Status,
+    /// Control period T_c, s.
+    pub period: f64,
+    /// Integration steps per control period.
+    pub substeps: usize,
+    /// Peak |τ_m| per joint over the run, N·m, motor side: the prescribed torque (torque drive)
+    /// or the torque eq. 6 needs for the command, I_m q̈_m + b_m q̇_m + τ/N, sampled at every
+    /// step (position drive; the impulses at the jumps of a zero-order hold left out).
+    pub peak_motor_torque: DVector<f64>,
+    /// Health checks.
+    pub health: Health,
+}
+
+impl Run {
+    /// Integration step h = T_c / substeps, s.
+    pub fn step(&self) -> f64 {
+        self.period / self.substeps as f64
+    }
+}
+
+/// Progress of a run: simulated time and end time, s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    /// Simulated time reached, s.
+    pub t: f64,
+    /// End time of the run, s.
+    pub end: f64,
+}
+
+/// A simulator for one model, holding every buffer a run needs.
+pub struct Simulator<'m> {
+    model: &'m Model,
+    ws: Workspace,
+}
+
+/// The per-run buffers of the integrator.
+struct Stages {
+    z: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    n1: Vec<f64>,
+    n2: Vec<f64>,
+    n3: Vec<f64>,
+    n4: Vec<f64>,
+    aux: Aux,
+    scratch: Aux,
+}
+
+impl Stages {
+    fn new(len: usize, n: usize) -> Self {
+        let v = || vec![0.0; len];
+        Self {
+            z: v(),
+            a: v(),
+            b: v(),
+            c: v(),
+            n1: v(),
+            n2: v(),
+            n3: v(),
+            n4: v(),
+            aux: Aux::new(n),
+            scratch: Aux::new(n),
+        }
+    }
+}
+
+/// The step's linear propagators: identity on the link part, ETD on each motor pair.
+struct Propagator {
+    h: f64,
+    motor_start: usize,
+    motor: Vec<EtdCoefficients>,
+}
+
+impl Propagator {
+    /// out = e^{Lh/2} x + (h/2) φ₁(Lh/2) f.
+    fn half(&self, out: &mut [f64], x: &[f64], f: &[f64]) {
+        let h2 = 0.5 * self.h;
+        for i in 0..self.motor_start {
+            out[i] = x[i] + h2 * f[i];
+        }
+        for (j, c) in self.motor.iter().enumerate() {
+            let k = self.motor_start + 2 * j;
+            let xv = nalgebra::Vector2::new(x[k], x[k + 1]);
+            let fv = nalgebra::Vector2::new(f[k], f[k + 1]);
+            let r = c.half * xv + c.half_input * fv;
+            out[k] = r[0];
+            out[k + 1] = r[1];
+        }
+    }
+
+    /// out = e^{Lh/2} a + (h/2) φ₁(Lh/2) (2 f3 − f1).
+    fn third(&self, out: &mut [f64], a: &[f64], f3: &[f64], f1: &[f64]) {
+        let h2 = 0.5 * self.h;
+        for i in 0..self.motor_start {
+            out[i] = a[i] + h2 * (2.0 * f3[i] - f1[i]);
+        }
+        for (j, c) in self.motor.iter().enumerate() {
+            let k = self.motor_start + 2 * j;
+            let av = nalgebra::Vector2::new(a[k], a[k + 1]);
+            let fv = nalgebra::Vector2::new(2.0 * f3[k] - f1[k], 2.0 * f3[k + 1] - f1[k + 1]);
+            let r = c.half * av + c.half_input * fv;
+            out[k] = r[0];
+            out[k + 1] = r[1];
+        }
+    }
+
+    /// z ← e^{Lh} z + w₁ f1 + 2 w₂₃ (f2 + f3) + w₄ f4.
+    fn finish(&self, z: &mut [f64], f: [&[f64]; 4]) {
+        let h6 = self.h / 6.0;
+        for i in 0..self.motor_start {
+            z[i] += h6 * (f[0][i] + 2.0 * (f[1][i] + f[2][i]) + f[3][i]);
+        }
+        for (j, c) in self.motor.iter().enumerate() {
+            let k = self.motor_start + 2 * j;
+            let v = |s: &[f64]| nalgebra::Vector2::new(s[k], s[k + 1]);
+            let r =
+                c.full * v(z) + c.w1 * v(f[0]) + c.w23 * (v(f[1]) + v(f[2])) * 2.0 + c.w4 * v(f[3]);
+            z[k] = r[0];
+            z[k + 1] = r[1];
+        }
+    }
+}
+
+impl<'m> Simulator<'m> {
+    /// A simulator for `model`.
+    pub fn new(model: &'m Model) -> Self {
+        Self {
+            model,
+            ws: Workspace::new(model),
+        }
+    }
+
+    /// The model simulated.
+    pub fn model(&self) -> &'m Model {
+        self.model
+    }
+
+    /// The dynamics workspace (for follow-up computations on the same model).
+    pub fn workspace(&mut self) -> &mut Workspace {
+        &mut self.ws
+    }
+
+    /// Simulates the elastic system driven by `command` from `initial` for T_f + settle
+    /// seconds (see [`Settings`]), calling `progress` after every control interval.
+    ///
+    /// The step is fixed, h = T_c / substeps, so command discontinuities fall on step
+    /// boundaries; see the [module docs](super) for the method and its measured accuracy.
+    ///
+    /// Errors: a command or state of the wrong size or not finite, invalid settings, a torque
+    /// drive on a joint without motor inertia. A numerical failure is a [`Status`].
+    pub fn run(
+        &mut self,
+        command: Command<'_>,
+        initial: &State,
+        settings: &Settings,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<Run, SimError> {
+        let model = self.model;
+        let n = model.dof();
+        settings.validate()?;
+        initial.validate(n)?;
+        let signal = command.signal();
+        if signal.channels() != n {
+            return Err(SimError::Length {
+                what: "command channels".into(),
+                len: signal.channels(),
+                expected: n,
+            });
+        }
+        let period = signal.period();
+        if command.kind() == DriveKind::Torque {
+            for (d, j) in model.drives().iter().zip(model.chain().joints()) {
+                if d.motor_inertia <= 0.0 {
+                    return Err(SimError::MotorInertia {
+                        joint: j.name.clone(),
+                        value: d.motor_inertia,
+                    });
+                }
+            }
+        }
+        let substeps = match settings.substeps {
+            Substeps::Fixed(m) => m,
+            Substeps::Auto { max_phase } => {
+                let f = locked_motor_frequencies(
+                    model,
+                    &mut self.ws,
+                    initial.q.as_slice(),
+                    settings.base,
+                )?;
+                let omega_max = 2.0 * std::f64::consts::PI * f.iter().cloned().fold(0.0, f64::max);
+                ((period * omega_max / max_phase).ceil() as usize).max(1)
+            }
+        };
+        let h = period / substeps as f64;
+        let system = System::new(model, settings.base, command.kind(), signal);
+        let layout = system.layout;
+        let propagator = Propagator {
+            h,
+            motor_start: layout.motor,
+            motor: match command.kind() {
+                DriveKind::Position => Vec::new(),
+                DriveKind::Torque => (0..n)
+                    .map(|i| EtdCoefficients::new(&system.motor_matrix(i), h))
+                    .collect(),
+            },
+        };
+        let intervals = settings.intervals(period);
+        let mut st = Stages::new(layout.len, n);
+        load_state(&layout, initial, &mut st.z);
+        let mut pose = initial.base_pose;
+        let mut record = Record::with_capacity(n, intervals + 1, settings.base);
+        let mut health = Health::default();
+        let mut monitor = Monitor::default();
+        let mut peak = DVector::zeros(n);
+        let end = intervals as f64 * period;
+        let mut status = Status::Completed;
+        let ws = &mut self.ws;
+
+        'intervals: for j in 0..=intervals {
+            let t_j = j as f64 * period;
+            if j > 0 && command.kind() == DriveKind::Position {
+                // the spring energy a jump of the command adds (zero for continuous holds)
+                signal.eval(j - 1, period, &mut st.scratch.command);
+                let before = system.spring_energy(&st.z[..n], st.scratch.command.value.as_slice());
+                signal.eval(j, 0.0, &mut st.scratch.command);
+                let after = system.spring_energy(&st.z[..n], st.scratch.command.value.as_slice());
+                st.z[layout.work] += after - before;
+            }
+            for s in 0..substeps {
+                let local = s as f64 * h;
+                let t = t_j + local;
+                if let Err(e) = system.eval(ws, j, local, &st.z, &mut st.n1, &mut st.aux) {
+                    status = Status::Diverged {
+                        t,
+                        reason: e.to_string(),
+                    };
+                    break 'intervals;
+                }
+                for (p, v) in peak.iter_mut().zip(st.aux.tau_m.iter()) {
+                    *p = f64::max(*p, v.abs());
+                }
+                if s == 0 {
+                    let recorded = record_instant(
+                        &system,
+                        ws,
+                        &st.z,
+                        &st.aux,
+                        &pose,
+                        t_j,
+                        &mut record,
+                        &mut health,
+                        &mut monitor,
+                    );
+                    if let Err(e) = recorded {
+                        status = Status::Diverged {
+                            t,
+                            reason: e.to_string(),
+                        };
+                        break 'intervals;
+                    }
+                    progress(Progress { t: t_j, end });
+                    if j == intervals {
+                        break 'intervals;
+                    }
+                }
+                if let Err(e) = step(&system, ws, &propagator, j, local, &mut st, &mut pose) {
+                    status = Status::Diverged {
+                        t,
+                        reason: e.to_string(),
+                    };
+                    break 'intervals;
+                }
+                if !st.z.iter().all(|x| x.is_finite()) {
+                    status = Status::Diverged {
+                        t: t + h,
+                        reason: "the state is no longer finite".into(),
+                    };
+                    break 'intervals;
+                }
+            }
+        }
+        record.truncate();
+        Ok(Run {
+            record,
+            status,
+            period,
+            substeps,
+            peak_motor_torque: peak,
+            health,
+        })
+    }
+}
+
+fn load_state(layout: &Layout, s: &State, z: &mut [f64]) {
+    let n = layout.n;
+    z.fill(0.0);
+    z[..n].copy_from_slice(s.q.as_slice());
+    z[layout.qd..layout.qd + n].copy_from_slice(s.qd.as_slice());
+    z[layout.twist..layout.twist + 6].copy_from_slice(s.base_twist.as_slice());
+    if layout.len > layout.motor {
+        for i in 0..n {
+            z[layout.motor + 2 * i] = s.q_m[i];
+            z[layout.motor + 2 * i + 1] = s.qd_m[i];
+        }
+    }
+}
+
+/// One ETDRK4 step (RK4 on the link part) from (interval, local) with `st.n1` already
+/// evaluated at the step's start; advances `st.z` and the base pose.
+fn step(
+    system: &System<'_>,
+    ws: &mut Workspace,
+    prop: &Propagator,
+    interval: usize,
+    local: f64,
+    st: &mut Stages,
+    pose: &mut BasePose,
+) -> Result<(), flextraj_dynamics::Error> {
+    let h = prop.h;
+    let mid = local + 0.5 * h;
+    prop.half(&mut st.a, &st.z, &st.n1);
+    system.eval(ws, interval, mid, &st.a, &mut st.n2, &mut st.scratch)?;
+    prop.half(&mut st.b, &st.z, &st.n2);
+    system.eval(ws, interval, mid, &st.b, &mut st.n3, &mut st.scratch)?;
+    prop.third(&mut st.c, &st.a, &st.n3, &st.n1);
+    system.eval(ws, interval, local + h, &st.c, &mut st.n4, &mut st.scratch)?;
+    if system.base == BaseMode::Free {
+        let l = &system.layout;
+        let xi = [
+            l.twist(&st.z),
+            l.twist(&st.a),
+            l.twist(&st.b),
+            l.twist(&st.c),
+        ];
+        pose.advance_cf4(h, [&xi[0], &xi[1], &xi[2], &xi[3]]);
+    }
+    prop.finish(&mut st.z, [&st.n1, &st.n2, &st.n3, &st.n4]);
+    Ok(())
+}
+
+/// Reference values of the health checks, taken at t = 0.
+#[derive(Default)]
+struct Monitor {
+    energy0: Option<f64>,
+    momentum0: Option<Vector6<f64>>,
+}
+
+/// Appends instant t_j to the record and updates the health checks; `aux` holds the
+/// evaluation at this state (the right limit of the command).
+#[allow(clippy::too_many_arguments)]
+fn record_instant(
+    system: &System<'_>,
+    ws: &mut Workspace,
+    z: &[f64],
+    aux: &Aux,
+    pose: &BasePose,
+    t: f64,
+    record: &mut Record,
+    health: &mut Health,
+    monitor: &mut Monitor,
+) -> Result<(), flextraj_dynamics::Error> {
+    let l = system.layout;
+    let n = l.n;
+    let j = record.t.len();
+    let (q, qd) = (&z[..n], &z[l.qd..l.qd + n]);
+    record.t.push(t);
+    record.q.column_mut(j).copy_from_slice(q);
+    record.qd.column_mut(j).copy_from_slice(qd);
+    record.q_m.column_mut(j).copy_from(&aux.q_m);
+    let model = system.model;
+    match system.base {
+        BaseMode::Free => {
+            let twist = l.twist(z);
+            record.base_pose.push(*pose);
+            record.base_twist.push(twist);
+            let h_b = momentum(model, ws, q, qd, &Motion::from_vector(&twist))?;
+            let h_i = inertial_momentum(&h_b, pose);
+            let h0 = *monitor.momentum0.get_or_insert(h_i);
+            let d = h_i - h0;
+            let drift = health.momentum_drift.get_or_insert([0.0; 2]);
+            drift[0] = drift[0].max(d.fixed_rows::<3>(0).norm());
+            drift[1] = drift[1].max(d.fixed_rows::<3>(3).norm());
+            let own = model.base().inertia.apply(&Motion::from_vector(&twist));
+            let scale = health.momentum_scale.get_or_insert([0.0; 2]);
+            scale[0] = scale[0].max(own.angular.norm());
+            scale[1] = scale[1].max(own.linear.norm());
+        }
+        BaseMode::Controlled => {
+            let f = hold_wrench(model, ws, q, qd, aux.qdd.as_slice())?;
+            record.hold_wrench.push(f.to_vector());
+        }
+        BaseMode::Fixed => {}
+    }
+    let energy: Energy = system.energy(ws, z, aux)?;
+    let e0 = *monitor.energy0.get_or_insert(energy.total());
+    let residual = energy.total() - e0 - z[l.work];
+    health.energy_residual = health.energy_residual.max(residual.abs());
+    health.energy_scale = health.energy_scale.max(energy.scale());
+    Ok(())
+}
+
+/// Momentum [angular about the base COM; linear] in B → inertial frame, angular about the
+/// inertial origin.
+fn inertial_momentum(h_b: &Force, pose: &BasePose) -> Vector6<f64> {
+    let linear: Vector3<f64> = pose.attitude * h_b.linear;
+    let angular = pose.attitude * h_b.angular + pose.position.cross(&linear);
+    let mut v = Vector6::zeros();
+    v.fixed_rows_mut::<3>(0).copy_from(&angular);
+    v.fixed_rows_mut::<3>(3).copy_from(&linear);
+    v
+}
