@@ -223,18 +223,15 @@ fn dft_bin(x: &[f64], k: usize) -> Complex<f64> {
         .fold(Complex::new(0.0, 0.0), |acc, &xi| acc * w + xi)
 }
 
-/// Mean over `periods` periods of DFT bin k.
-fn dft_bin_mean(x: &[f64], n: usize, periods: usize, k: usize) -> Complex<f64> {
-    x.chunks_exact(n)
-        .take(periods)
-        .map(|p| dft_bin(p, k))
-        .sum::<Complex<f64>>()
-        / periods as f64
-}
-
-/// Mean over periods of DFT bins 0 … ⌈N/2⌉ − 1 (below the Nyquist bin).
+/// Magnitudes are not needed per period to find the excited bins: the DFT is linear, so the
+/// bins of the mean period are the mean of the periods' bins. Returns bins 0 … ⌈N/2⌉ − 1 (below
+/// the Nyquist bin) of the mean period.
 fn dft_bins(x: &[f64], n: usize, periods: usize) -> Vec<Complex<f64>> {
-    (0..n.div_ceil(2))
-        .map(|k| dft_bin_mean(x, n, periods, k))
-        .collect()
+    let mut mean = vec![0.0; n];
+    for period in x.chunks_exact(n).take(periods) {
+        mean.iter_mut()
+            .zip(period)
+            .for_each(|(m, v)| *m += v / periods as f64);
+    }
+    (0..n.div_ceil(2)).map(|k| dft_bin(&mean, k)).collect()
 }

@@ -15,6 +15,15 @@
 //!
 //! [`plant`] holds the transfer-function model and its exact zero-order-hold discretisation.
 //!
+//! Command line: `flextraj multisine`, `flextraj identify` and `flextraj testbed`.
+//!
+//! Evidence: unit tests against closed forms (step response, resonance, move spectra); end-to-end
+//! identification from simulated noisy vision, with calibrated standard errors; inversion
+//! convergence orders; the Table 3 pattern on the shipped scenario and under model error. The
+//! random identification stress test reads its case count from `FLEXTRAJ_STRESS_CASES`
+//! (default 8): `FLEXTRAJ_STRESS_CASES=500 cargo test --release -p flextraj-testbed`.
+//! Benchmarks: `cargo bench -p flextraj-testbed --bench testbed`.
+//!
 //! Conventions: SI units, angles in rad, frequencies in Hz where the name says `_hz` and in
 //! rad/s otherwise. The library validates its inputs and returns [`TestbedError`]; it never
 //! panics on user data, prints, or touches files.
