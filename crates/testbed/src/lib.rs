@@ -15,6 +15,28 @@
 //!
 //! [`plant`] holds the transfer-function model and its exact zero-order-hold discretisation.
 //!
+//! ```
+//! use flextraj_testbed::*;
+//!
+//! // Design the test, run it on a virtual plant with 0.01 rad vision noise, identify.
+//! let design = MultisineDesign {
+//!     base_frequency_hz: 0.01, band_hz: [0.01, 0.4], peak: 0.3, periods: 4, rate_hz: 20.0,
+//! };
+//! let mut command = Vec::new();
+//! Multisine::design(design)?.sample_into(&mut command);
+//! let record = simulate_measurement(&SecondOrder::paper(), &command, 20.0, 0.01, 7)?;
+//! let frf = estimate_frf(&record, &FrfSettings::default())?;
+//! let fit = fit_second_order(&frf, &FitSettings::default())?;
+//! assert!((fit.model.natural_frequency_hz() - 0.0792).abs() < 1e-3);
+//!
+//! // The virtual Table 3 of the paper's experiment.
+//! let report = run_testbed(&Scenario::default())?;
+//! let naive = report.case(10.0, CommandKind::Naive).unwrap().mean_rmse;
+//! let inverted = report.case(10.0, CommandKind::Inverted).unwrap().mean_rmse;
+//! assert!(inverted < 0.5 * naive);
+//! # Ok::<(), TestbedError>(())
+//! ```
+//!
 //! Command line: `flextraj multisine`, `flextraj identify` and `flextraj testbed`.
 //!
 //! Evidence: unit tests against closed forms (step response, resonance, move spectra); end-to-end
