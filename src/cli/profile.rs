@@ -30,10 +30,20 @@ pub struct Args {
     eta: Vec<f64>,
     /// Distance D travelled from rest to rest (units; finite, nonzero; negative moves
     /// backwards).
-    #[arg(long, value_name = "D", default_value_t = 1.0, allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "D",
+        default_value_t = 1.0,
+        allow_hyphen_values = true
+    )]
     distance: f64,
     /// Sample rate of the CSV file, Hz.
-    #[arg(long, value_name = "HZ", default_value_t = 400.0, allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "HZ",
+        default_value_t = 400.0,
+        allow_hyphen_values = true
+    )]
     rate: f64,
     /// Construction: `recursive` (the paper's, Nguyen-Ng-Chen) or `optimal` (minimum time;
     /// exists while the velocity limit is inactive).
@@ -124,10 +134,10 @@ fn print_text(profile: &Profile, limits: Limits, recursive: Option<&Profile>, ar
         limits.s,
         profile.distance()
     );
-    println!("T_f = {:.12} s", profile.duration());
+    println!("T_f = {} s", profile.duration());
     if let Some(recursive) = recursive {
         println!(
-            "recursive T_f = {:.12} s: the minimum-time profile is {:.4} % shorter",
+            "recursive T_f = {} s: the minimum-time profile is {:.4} % shorter",
             recursive.duration(),
             100.0 * (1.0 - profile.duration() / recursive.duration())
         );
@@ -139,7 +149,10 @@ fn print_text(profile: &Profile, limits: Limits, recursive: Option<&Profile>, ar
         yes_no(reached.j)
     );
     println!("phases:");
-    println!("  {:>2}  {:>20}  {:>20}  {:>10}", "#", "t0 [s]", "duration [s]", "snap");
+    println!(
+        "  {:>2}  {:>20}  {:>20}  {:>10}",
+        "#", "t0 [s]", "duration [s]", "snap"
+    );
     for (i, s) in profile.segments().iter().enumerate() {
         println!(
             "  {:>2}  {:>20.12}  {:>20.12}  {:>10}",
@@ -176,10 +189,9 @@ fn write_csv(profile: &Profile, rate: f64, path: &Path) -> anyhow::Result<()> {
     temporary_name.push(name);
     temporary_name.push(format!(".{}.tmp", std::process::id()));
     let temporary = path.with_file_name(temporary_name);
-    let result = write_rows(&samples, rate, &temporary).and_then(|()| {
-        fs::rename(&temporary, path)
-            .with_context(|| format!("cannot move {} into place", path.display()))
-    });
+    let result = write_rows(&samples, rate, &temporary)
+        .and_then(|()| fs::rename(&temporary, path).context("cannot move it into place"))
+        .with_context(|| format!("--out {}", path.display()));
     if result.is_err() {
         // Best effort: the temporary file may not exist if its creation failed.
         let _ = fs::remove_file(&temporary);
