@@ -167,13 +167,15 @@ pub enum Error {
     #[error("model file: {0}")]
     ModelFile(String),
     /// A factorisation met a pivot that is not positive: the matrix is not numerically positive
-    /// definite (a model whose inertias are too extreme for f64).
-    #[error("{algorithm}: pivot {index} is {value:e}, expected > 0 (matrix not numerically positive definite)")]
+    /// definite (a model whose inertias are too extreme for f64, or NaN input).
+    #[error(
+        "{algorithm}: {quantity} = {value:e}, expected > 0 (not numerically positive definite)"
+    )]
     NotPositiveDefinite {
-        /// The algorithm ("crba Cholesky", "aba", ...).
+        /// The algorithm ("articulated-body algorithm", ...).
         algorithm: &'static str,
-        /// Which pivot (degree of freedom).
-        index: usize,
+        /// The offending quantity ("pivot D_3", "smallest eigenvalue").
+        quantity: String,
         /// Its value.
         value: f64,
     },

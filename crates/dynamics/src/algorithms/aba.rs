@@ -1,9 +1,9 @@
 //! Articulated-body forward dynamics for a fixed base (Featherstone 2008, §7.3, Table 7.1).
 
 use super::kinematics::{check_len, joint_motion, update_joint_transforms};
-use crate::spatial::{Force, Motion, Transform};
+use crate::spatial::{skew, Force, Motion, Transform};
 use crate::{Error, Model, Workspace};
-use nalgebra::{DVector, Matrix6, Vector3, Vector6};
+use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
 
 /// Fixed-base forward dynamics: the joint accelerations q̈ (rad/s²) produced by joint torques
 /// `tau` (N·m) at angles `q` (rad) and rates `qd` (rad/s), the root frame A inertial, the
@@ -72,7 +72,7 @@ pub(crate) fn articulated_pass(
         if d.is_nan() || d <= 0.0 {
             return Err(Error::NotPositiveDefinite {
                 algorithm: "articulated-body algorithm",
-                index: i,
+                quantity: format!("pivot D_{i} of joint '{}'", joint.name),
                 value: d,
             });
         }
@@ -116,9 +116,49 @@ pub(crate) fn acceleration_pass(model: &Model, ws: &mut Workspace, a_root: &Moti
 }
 
 /// An articulated inertia given in frame c, expressed in frame p (`x_p_c` the pose of c in p):
-/// `ᵖX_c* I ᶜX_p = F I Fᵀ` with `F = ᵖX_c*`.
+/// `ᵖX_c* I ᶜX_p`. With `I = [[A, B], [Bᵀ, C]]`, first rotated (`A' = R A Rᵀ`, ...) and then
+/// shifted by p̃ (`p̃ᵀ = −p̃`):
+///
+/// ```text
+/// [ A' + p̃ B'ᵀ − B' p̃ − p̃ C' p̃    B' + p̃ C' ]
+/// [ (B' + p̃ C')ᵀ                  C'         ]
+/// ```
 #[inline]
 pub(crate) fn congruence(x_p_c: &Transform, inertia: &Matrix6<f64>) -> Matrix6<f64> {
-    let f = x_p_c.force_matrix();
-    f * inertia * f.transpose()
+    let r = x_p_c.rotation();
+    let p = skew(x_p_c.translation());
+    let rotate = |row: usize, col: usize| -> Matrix3<f64> {
+        r * inertia.fixed_view::<3, 3>(row, col) * r.transpose()
+    };
+    let (a, b, c) = (rotate(0, 0), rotate(0, 3), rotate(3, 3));
+    let pc = p * c;
+    let top_right = b + pc;
+    let top_left = a + p * b.transpose() - b * p - pc * p;
+    let mut out = Matrix6::zeros();
+    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&top_left);
+    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&top_right);
+    out.fixed_view_mut::<3, 3>(3, 0)
+        .copy_from(&top_right.transpose());
+    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&c);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Rotation3, Unit};
+
+    #[test]
+    fn congruence_matches_matrix_product() {
+        let x = Transform::new(
+            Rotation3::from_axis_angle(&Unit::new_normalize(Vector3::new(0.3, -1.0, 0.4)), 0.8),
+            Vector3::new(0.2, -0.5, 1.1),
+        );
+        // A symmetric 6×6 that is not a rigid-body inertia (as articulated inertias are not).
+        let m = Matrix6::from_fn(|i, j| {
+            1.0 / (1.0 + i as f64 + j as f64) + if i == j { 2.0 } else { 0.0 }
+        });
+        let expected = x.force_matrix() * m * x.force_matrix().transpose();
+        assert!((congruence(&x, &m) - expected).amax() < 1e-13 * expected.amax());
+    }
 }

@@ -43,11 +43,13 @@ pub fn free_forward_dynamics<'w>(
     let inertia_b = base.matrix() + congruence(x_b_a, &arm_inertia_a);
     let bias_b = base_twist.cross_force(&base.apply(base_twist)) + x_b_a.apply_force(&arm_bias_a);
     // Fictitious base acceleration (true minus gravity's) from I^A_B a' + p^A_B = 0.
-    let chol = inertia_b.cholesky().ok_or(Error::NotPositiveDefinite {
-        algorithm: "floating-base articulated inertia",
-        index: 0,
-        value: inertia_b.symmetric_eigenvalues().min(),
-    })?;
+    let chol = inertia_b
+        .cholesky()
+        .ok_or_else(|| Error::NotPositiveDefinite {
+            algorithm: "floating-base articulated inertia",
+            quantity: "smallest eigenvalue".into(),
+            value: inertia_b.symmetric_eigenvalues().min(),
+        })?;
     let a_fict_b = Motion::from_vector(&(-chol.solve(&bias_b.to_vector())));
     acceleration_pass(model, ws, &x_b_a.inverse_apply_motion(&a_fict_b));
     let g_b = x_b_a.apply_motion(&Motion::new(Vector3::zeros(), *model.gravity()));

@@ -36,6 +36,19 @@ pub fn floating_rnea<'w>(
     check_len("qd", qd, n)?;
     check_len("qdd", qdd, n)?;
     update_joint_transforms(model, ws, q);
+    let f_b = floating_newton_euler(model, ws, qd, qdd, base_twist, base_acc);
+    Ok((f_b, &ws.tau))
+}
+
+/// [`floating_rnea`] on the current joint transforms: writes τ and returns f_b.
+pub(crate) fn floating_newton_euler(
+    model: &Model,
+    ws: &mut Workspace,
+    qd: &[f64],
+    qdd: &[f64],
+    base_twist: &Motion,
+    base_acc: &Motion,
+) -> Force {
     let x_b_a = &model.base().root_pose;
     let g_a = Motion::new(Vector3::zeros(), *model.gravity());
     let g_b = x_b_a.apply_motion(&g_a);
@@ -49,7 +62,7 @@ pub fn floating_rnea<'w>(
             f_b += x_b_a.apply_force(&ws.bodies.x_parent[i].apply_force(&ws.bodies.f[i]));
         }
     }
-    Ok((f_b, &ws.tau))
+    f_b
 }
 
 /// The wrench f_b = [n_b; F_b] (N·m, N; in B, about the base COM) that holds the base still

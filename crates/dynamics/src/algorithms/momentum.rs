@@ -23,6 +23,16 @@ pub fn momentum(
     check_len("q", q, model.dof())?;
     check_len("qd", qd, model.dof())?;
     update_joint_transforms(model, ws, q);
+    Ok(system_momentum(model, ws, qd, base_twist))
+}
+
+/// [`momentum`] on the current joint transforms.
+pub(crate) fn system_momentum(
+    model: &Model,
+    ws: &mut Workspace,
+    qd: &[f64],
+    base_twist: &Motion,
+) -> Force {
     let x_b_a = &model.base().root_pose;
     propagate_velocities(model, ws, qd, &x_b_a.inverse_apply_motion(base_twist));
     let joints = model.chain().joints();
@@ -38,7 +48,7 @@ pub fn momentum(
             None => h += x_b_a.apply_force(&h_up),
         }
     }
-    Ok(h)
+    h
 }
 
 /// The kinetic energy ½ νᵀ M ν (J) of base, arm and payload, summed body by body as

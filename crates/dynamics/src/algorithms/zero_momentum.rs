@@ -3,9 +3,9 @@
 
 use super::crba::composite_inertias;
 use super::floating_crba::system_inertia;
-use super::floating_rnea::floating_rnea;
+use super::floating_rnea::floating_newton_euler;
 use super::kinematics::{check_len, update_joint_transforms};
-use super::momentum::momentum;
+use super::momentum::system_momentum;
 use crate::spatial::Motion;
 use crate::{Error, Model, Workspace};
 use nalgebra::DVector;
@@ -30,8 +30,9 @@ pub struct ZeroMomentumDynamics<'w> {
 /// τ   = M_brᵀ α_B + M_r q̈ + C_r(q, q̇, V_B) (bottom row)
 /// ```
 ///
-/// M_b is formed from composite inertias, `M_br q̇` is the momentum at V_B = 0 ([`momentum`]),
-/// and both rows come from [`floating_rnea`]. Leaves each body's velocity and acceleration
+/// M_b is formed from composite inertias, `M_br q̇` is the momentum at V_B = 0
+/// ([`momentum`](super::momentum)), and both rows come from
+/// [`floating_rnea`](super::floating_rnea). Leaves each body's velocity and acceleration
 /// valid for the returned base motion.
 ///
 /// Errors: a vector without one entry per joint, a workspace of another model, or M_b not
@@ -51,18 +52,18 @@ pub fn free_inverse_dynamics_zero_momentum<'w>(
     update_joint_transforms(model, ws, q);
     composite_inertias(model, ws);
     let m_b = system_inertia(model, ws).matrix();
-    let chol = m_b.cholesky().ok_or(Error::NotPositiveDefinite {
+    let chol = m_b.cholesky().ok_or_else(|| Error::NotPositiveDefinite {
         algorithm: "base block M_b of the floating mass matrix",
-        index: 0,
+        quantity: "smallest eigenvalue".into(),
         value: m_b.symmetric_eigenvalues().min(),
     })?;
-    let h_joints = momentum(model, ws, q, qd, &Motion::zero())?;
+    let h_joints = system_momentum(model, ws, qd, &Motion::zero());
     let base_twist = Motion::from_vector(&(-chol.solve(&h_joints.to_vector())));
-    let (f_no_base_acc, _) = floating_rnea(model, ws, q, qd, qdd, &base_twist, &Motion::zero())?;
+    let f_no_base_acc = floating_newton_euler(model, ws, qd, qdd, &base_twist, &Motion::zero());
     let base_acc = Motion::from_vector(&(-chol.solve(&f_no_base_acc.to_vector())));
-    let (_, tau) = floating_rnea(model, ws, q, qd, qdd, &base_twist, &base_acc)?;
+    floating_newton_euler(model, ws, qd, qdd, &base_twist, &base_acc);
     Ok(ZeroMomentumDynamics {
-        tau,
+        tau: &ws.tau,
         base_twist,
         base_acc,
     })
