@@ -30,6 +30,9 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// One algorithm call on the workspace.
+type Call<'a> = dyn FnMut(&mut Workspace) + 'a;
+
 /// Allocations made by `f`.
 fn allocations(f: impl FnOnce()) -> usize {
     let before = ALLOCATIONS.load(Ordering::SeqCst);
@@ -49,7 +52,7 @@ fn algorithms_do_not_allocate() {
         Vector3::new(0.001, -0.002, 0.0005),
         Vector3::new(0.01, 0.0, -0.005),
     );
-    let calls: [(&str, &mut dyn FnMut(&mut Workspace)); 13] = [
+    let calls: [(&str, &mut Call); 13] = [
         ("rnea", &mut |ws| {
             assert!(rnea(&model, ws, &q, &qd, &qdd).is_ok())
         }),
