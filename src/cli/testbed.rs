@@ -5,10 +5,11 @@
 //!   measurement of it through a plant (CSV `t,q_m,q`).
 //! - `identify` reads a record (CSV with columns `t`, `q_m`, `q`), prints the fitted G(s), its
 //!   natural frequency and damping and the fit's quality; `--bode-csv` writes the measured and
-//!   fitted frequency response.
+//!   fitted frequency response and `--plot FILE.png|svg` draws the Bode diagram.
 //! - `testbed` runs the virtual experiment of a scenario (default: the paper's, as in
 //!   `scenarios/testbed.toml`) and prints the virtual Table 3; `--out DIR` writes `table3.csv`,
-//!   `moves.csv`, `spectrum.csv`, `trace_<T>s.csv` and `summary.json`.
+//!   `moves.csv`, `spectrum.csv` and `spectrum.png` (the moves' spectra against the mode, the
+//!   paper's Figure 10), `trace_<T>s.csv` and `summary.json`.
 
 use std::fmt::Write as _;
 use std::fs;
@@ -42,7 +43,8 @@ pub enum Command {
 pub struct TestbedArgs {
     /// Scenario file (TOML, the format of scenarios/testbed.toml); default: the paper's experiment.
     pub scenario: Option<PathBuf>,
-    /// Folder for table3.csv, moves.csv, spectrum.csv, trace_<T>s.csv and summary.json.
+    /// Folder for table3.csv, moves.csv, spectrum.csv, spectrum.png, trace_<T>s.csv and
+    /// summary.json.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print the report as JSON instead of the table.
@@ -76,6 +78,9 @@ pub struct IdentifyArgs {
     /// Write the Bode data (measured and fitted, per line) to this CSV file.
     #[arg(long)]
     pub bode_csv: Option<PathBuf>,
+    /// Draw the Bode diagram (fitted model and measured lines) to this PNG or SVG file.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
 /// Arguments of `flextraj multisine`.
@@ -294,6 +299,36 @@ fn write_testbed_outputs(dir: &Path, report: &TestbedReport) -> anyhow::Result<(
             spectrum.push('\n');
         }
         write_file(&dir.join("spectrum.csv"), &spectrum)?;
+        let labels: Vec<String> = report
+            .traces
+            .iter()
+            .map(|tr| format!("{} s move", tr.duration))
+            .collect();
+        let magnitudes: Vec<Vec<f64>> = report
+            .traces
+            .iter()
+            .map(|tr| {
+                tr.spectrum_hz
+                    .iter()
+                    .zip(&tr.spectrum_ratio)
+                    .map(|(f, r)| distance.abs() * r / (std::f64::consts::TAU * f))
+                    .collect()
+            })
+            .collect();
+        let curves: Vec<flextraj::plot::figures::Curve> = report
+            .traces
+            .iter()
+            .zip(&labels)
+            .zip(&magnitudes)
+            .map(|((tr, label), y)| flextraj::plot::figures::Curve {
+                label,
+                x: &tr.spectrum_hz,
+                y,
+            })
+            .collect();
+        let figure =
+            flextraj::plot::figures::spectrum(&curves, &[report.plant_natural_frequency_hz])?;
+        render(&figure, &dir.join("spectrum.png"))?;
     }
 
     for tr in &report.traces {
@@ -400,6 +435,9 @@ fn identify(args: IdentifyArgs) -> anyhow::Result<()> {
     if let Some(path) = &args.bode_csv {
         write_file(path, &bode_csv(&fit))?;
     }
+    if let Some(path) = &args.plot {
+        render(&bode_figure(&fit)?, path)?;
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&fit_json(&fit, &frf))?);
         return Ok(());
@@ -486,6 +524,69 @@ fn bode_csv(fit: &Fit) -> String {
         );
     }
     s
+}
+
+/// Bode diagram of the fitted model (a line over a log grid spanning the lines, widened by 2 on
+/// each side) and of the measured lines (markers), phases unwrapped.
+fn bode_figure(fit: &Fit) -> anyhow::Result<flextraj::plot::Figure> {
+    let lo = fit.lines.first().map_or(0.01, |l| l.frequency_hz) / 2.0;
+    let hi = fit.lines.last().map_or(1.0, |l| l.frequency_hz) * 2.0;
+    let model_f: Vec<f64> = (0..400)
+        .map(|i| lo * (hi / lo).powf(i as f64 / 399.0))
+        .collect();
+    let model_g: Vec<nalgebra::Complex<f64>> = model_f
+        .iter()
+        .map(|f| fit.model.response(std::f64::consts::TAU * f))
+        .collect();
+    let data_f: Vec<f64> = fit.lines.iter().map(|l| l.frequency_hz).collect();
+    let data_g: Vec<nalgebra::Complex<f64>> = fit.lines.iter().map(|l| l.measured).collect();
+    let gains = |g: &[nalgebra::Complex<f64>]| g.iter().map(|c| c.norm()).collect::<Vec<_>>();
+    let (model_gain, model_phase) = (gains(&model_g), unwrapped_phase(&model_g));
+    let (data_gain, data_phase) = (gains(&data_g), unwrapped_phase(&data_g));
+    let label = format!(
+        "model: f_n = {:.4} Hz, ζ = {:.4}",
+        fit.model.natural_frequency_hz(),
+        fit.model.damping_ratio()
+    );
+    let model = flextraj::plot::figures::FrequencyResponse {
+        label: &label,
+        frequency: &model_f,
+        gain: &model_gain,
+        phase: &model_phase,
+    };
+    let data = flextraj::plot::figures::FrequencyResponse {
+        label: "measured",
+        frequency: &data_f,
+        gain: &data_gain,
+        phase: &data_phase,
+    };
+    Ok(flextraj::plot::figures::bode(&model, Some(&data))?)
+}
+
+/// Phases (rad) of `g` unwrapped along the sequence, starting in (−π, π].
+fn unwrapped_phase(g: &[nalgebra::Complex<f64>]) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::with_capacity(g.len());
+    for c in g {
+        let raw = c.arg();
+        let phase = match out.last() {
+            Some(&prev) => {
+                raw + std::f64::consts::TAU * ((prev - raw) / std::f64::consts::TAU).round()
+            }
+            None => raw,
+        };
+        out.push(phase);
+    }
+    out
+}
+
+/// Renders a figure as PNG or SVG by the file's extension.
+fn render(figure: &flextraj::plot::Figure, path: &Path) -> anyhow::Result<()> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("png") => flextraj::plot::render_png(figure, path)?,
+        Some("svg") => flextraj::plot::render_svg(figure, path)?,
+        _ => bail!("{}: expected a .png or .svg file name", path.display()),
+    }
+    Ok(())
 }
 
 fn fit_json(fit: &Fit, frf: &flextraj::testbed::FrequencyResponse) -> serde_json::Value {
