@@ -64,3 +64,28 @@ fn newton_step(k: usize, c: f64, r: f64, tau: f64) -> f64 {
         tau
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::chain_root;
+
+    /// The root satisfies its equation to rounding, over twenty orders of magnitude of c and r,
+    /// for every degree including the general Newton branch (k = 3 with c > 0).
+    #[test]
+    fn roots_satisfy_their_equations() {
+        let values = [1e-10, 3e-4, 0.5, 1.0, 7.0, 2e3, 1e10];
+        for k in 0..4 {
+            for &c in values.iter().chain(&[0.0]) {
+                for &r in &values {
+                    let tau = chain_root(k, c, r);
+                    assert!(tau >= c, "k {k} c {c} r {r}: τ = {tau}");
+                    let f = |t: f64| (t - c) * t.powi(k as i32);
+                    // f increases: r lies between f just below and just above τ.
+                    let below = f(tau * (1.0 - 1e-13));
+                    let above = f(tau * (1.0 + 1e-13));
+                    assert!(below <= r && r <= above, "k {k} c {c} r {r}: τ = {tau}");
+                }
+            }
+        }
+    }
+}

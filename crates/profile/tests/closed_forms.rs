@@ -251,3 +251,22 @@ fn profile_is_send_sync_and_small() {
     check::<Profile>();
     assert!(std::mem::size_of::<Profile>() < 1024);
 }
+
+/// Regression: a cruise of 4·10⁵ s used to amplify the rounding left in λ̈ by the rise
+/// (10⁻¹⁶ units/s² over the cruise moved λ(T) by 3·10⁻¹¹ relative). Holds now start from the
+/// exact held state.
+#[test]
+fn regression_long_cruise_keeps_the_final_position() {
+    let limits = Limits::new(
+        0.001749591143776963,
+        2.964826553945339,
+        0.04233041842356814,
+        0.4979148706941627,
+    )
+    .unwrap();
+    let d = 768.456714243807;
+    let profile = Profile::recursive(limits, d).unwrap();
+    let end = profile.segments().last().unwrap().end();
+    assert!((end[0] - d).abs() <= 1e-13 * d, "λ(T) = {}", end[0]);
+    assert!(end[1].abs() <= 1e-13 * limits.v && end[2].abs() <= 1e-13 * limits.a);
+}

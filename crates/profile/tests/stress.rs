@@ -10,6 +10,9 @@ use std::collections::BTreeSet;
 use common::{check_profile, log_uniform, random_limits, rng, stress_cases};
 use flextraj_profile::{duration, optimal_max_distance, Limits, Profile, ProfileError};
 
+/// The nested bisections of [`reference_duration`] are slow: check one case in this many.
+const REFERENCE_EVERY: usize = 4;
+
 /// T_f of the recursive profile straight from the definition, with bisection instead of the
 /// closed forms: Tₙ(x) = x/p + Tₙ₋₁(p), p = min(L₁, g⁻¹(x)), g(p) = p·Tₙ₋₁(p).
 fn reference_duration(limits: &[f64], x: f64) -> f64 {
@@ -74,12 +77,14 @@ fn stress_recursive_invariants_every_regime() {
         regimes.insert((reached.v, reached.a, reached.j));
         // The free function and the profile agree, and both match the definition.
         assert_eq!(duration(limits, d).unwrap(), profile.duration(), "{label}");
-        let reference = reference_duration(&limits.to_array(), d);
-        assert!(
-            close(profile.duration(), reference, 1e-9),
-            "{label}: T_f {} vs definition {reference}",
-            profile.duration()
-        );
+        if case % REFERENCE_EVERY == 0 {
+            let reference = reference_duration(&limits.to_array(), d);
+            assert!(
+                close(profile.duration(), reference, 1e-9),
+                "{label}: T_f {} vs definition {reference}",
+                profile.duration()
+            );
+        }
         // Backwards: the mirror image, same duration.
         let back = Profile::recursive(limits, -d).unwrap();
         assert_eq!(back.duration(), profile.duration(), "{label}");
@@ -215,8 +220,10 @@ fn stress_lower_orders() {
         let s_curve = Profile::s_curve(limits.v, limits.a, limits.j, d).unwrap();
         assert_eq!(s_curve.segments().len(), 7, "{label}");
         check_profile(&s_curve, limits.to_array(), &label);
-        let reference = reference_duration(&[limits.v, limits.a, limits.j], d);
-        assert!(close(s_curve.duration(), reference, 1e-9), "{label}");
+        if case % REFERENCE_EVERY == 0 {
+            let reference = reference_duration(&[limits.v, limits.a, limits.j], d);
+            assert!(close(s_curve.duration(), reference, 1e-9), "{label}");
+        }
         // Each added bound can only slow the motion down.
         let snap = Profile::recursive(limits, d).unwrap();
         assert!(
