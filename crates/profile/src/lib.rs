@@ -40,9 +40,10 @@
 //! Scaling laws, exact for both kinds: η scaled by (c, c², c³, c⁴) divides T_f by c; D and η
 //! both scaled by k leave T_f unchanged.
 //!
-//! Tests: `cargo test -p flextraj-profile` runs a few hundred seeded random cases per stress
-//! test; `FLEXTRAJ_STRESS_CASES=1000000 cargo test --release -p flextraj-profile stress` runs a
-//! million.
+//! Tests: `cargo test -p flextraj-profile` runs 300 seeded random cases per stress test and
+//! 10 linear programmes per minimality test;
+//! `FLEXTRAJ_STRESS_CASES=1000000 cargo test --release -p flextraj-profile --test stress` runs a
+//! million, `FLEXTRAJ_LP_CASES=300 … --test minimality` three hundred LPs.
 #![warn(missing_docs)]
 
 mod error;

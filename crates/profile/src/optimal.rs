@@ -44,9 +44,17 @@
 //! [`crate::Profile::optimal`] returns [`crate::ProfileError::OptimalNotFinite`]. The recursive
 //! profile is never shorter than this one (checked against a discretised linear programme in
 //! the tests).
+//!
+//! How much shorter it is: 7.457 % in the pure-snap regime (T_rec/T_opt = 1.074570, both
+//! closed form), a fraction of a percent when the jerk phases are short compared with the
+//! acceleration phases (0.52 % for η0 of the paper at D = 0.05). For η0 at D = 1 the velocity
+//! limit is active (D* = 0.1132), so no finite optimum exists there; the discretised LP puts the
+//! chattering optimum within its resolution (0.02 %) of the recursive T_f = 27.896 s, but for
+//! other limits it finds it several percent shorter (2.3 % for η = [42.4, 561, 9.81, 0.0525],
+//! D = 1138): beyond D* the recursive profile is not minimal either.
 
 use crate::segment::{Phase, SIXTH, TWENTY_FOURTH};
-use crate::Limits;
+use crate::{Limits, ProfileError};
 
 /// Relative overshoot of the velocity peak over v tolerated as rounding at |D| = D*.
 const VELOCITY_TOLERANCE: f64 = 1e-13;
@@ -197,11 +205,17 @@ fn solve_accel_peak(limits: &Limits, target: Target, lo: f64, hi: f64) -> HalfPr
 
 /// The largest |D| for which the minimum-time profile under `limits` is finite, D*.
 ///
-/// It is the distance at which the velocity peak of the profile described in the module docs
-/// equals v; beyond it the velocity limit is active and the optimum chatters. `limits` are
-/// assumed valid (finite, > 0).
-pub fn optimal_max_distance(limits: Limits) -> f64 {
-    2.0 * solve_family(&limits, Target::Velocity(limits.v)).half_distance
+/// It is the distance (units) at which the velocity peak of the profile described in the module
+/// docs equals v; beyond it the velocity limit is active and the optimum chatters. Errors name
+/// an invalid limit.
+pub fn optimal_max_distance(limits: Limits) -> Result<f64, ProfileError> {
+    limits.validate()?;
+    Ok(max_distance(&limits))
+}
+
+/// D* for valid limits.
+fn max_distance(limits: &Limits) -> f64 {
+    2.0 * solve_family(limits, Target::Velocity(limits.v)).half_distance
 }
 
 /// The first half of the minimum-time profile for distance `x > 0`, or D* when the velocity
@@ -209,7 +223,7 @@ pub fn optimal_max_distance(limits: Limits) -> f64 {
 pub(crate) fn optimal_half(limits: &Limits, x: f64) -> Result<HalfProfile, f64> {
     let half = solve_family(limits, Target::Distance(x));
     if half.velocity_peak > limits.v * (1.0 + VELOCITY_TOLERANCE) {
-        Err(optimal_max_distance(*limits))
+        Err(max_distance(limits))
     } else {
         Ok(half)
     }

@@ -141,7 +141,7 @@ fn optimal_profile_is_minimal_against_the_lp() {
     let mut rng = rng(0x1b_0001);
     for case in 0..lp_cases() {
         let limits = random_limits(&mut rng);
-        let d = optimal_max_distance(limits) * log_uniform(&mut rng, -3.0, 0.0);
+        let d = optimal_max_distance(limits).unwrap() * log_uniform(&mut rng, -3.0, 0.0);
         let label = format!("case {case}: {limits:?}, D = {d}");
         let optimal = Profile::optimal(limits, d).unwrap().duration();
         let recursive = Profile::recursive(limits, d).unwrap().duration();
@@ -167,7 +167,7 @@ fn recursive_profile_is_never_shorter_than_the_lp() {
     let mut rng = rng(0x1b_0002);
     for case in 0..lp_cases() {
         let limits = random_limits(&mut rng);
-        let d = optimal_max_distance(limits) * log_uniform(&mut rng, 0.0, 2.0);
+        let d = optimal_max_distance(limits).unwrap() * log_uniform(&mut rng, 0.0, 2.0);
         let label = format!("case {case}: {limits:?}, D = {d}");
         let recursive = Profile::recursive(limits, d).unwrap().duration();
         let long = max_distance(limits, d, (1.0 + DELTA) * recursive);

@@ -131,7 +131,7 @@ fn stress_scaling_laws() {
             t / c
         );
         assert!(close(t_big, t, 1e-12), "{label}: {t_big} vs {t}");
-        let d_opt = d.min(0.999 * optimal_max_distance(limits));
+        let d_opt = d.min(0.999 * optimal_max_distance(limits).unwrap());
         let t = Profile::optimal(limits, d_opt).unwrap().duration();
         let t_fast = Profile::optimal(faster, d_opt).unwrap().duration();
         let t_big = Profile::optimal(bigger, k * d_opt).unwrap().duration();
@@ -151,7 +151,7 @@ fn stress_optimal_invariants_and_never_slower() {
     let mut regimes = BTreeSet::new();
     for case in 0..cases {
         let limits = random_limits(&mut rng);
-        let d_max = optimal_max_distance(limits);
+        let d_max = optimal_max_distance(limits).unwrap();
         let d = d_max * log_uniform(&mut rng, -6.0, 0.0);
         let label = format!("case {case}: {limits:?}, D = {d}, D* = {d_max}");
         let optimal = Profile::optimal(limits, d).unwrap();
