@@ -19,3 +19,6 @@ pub mod path;
 pub mod pathdyn;
 pub mod scenario;
 pub mod sim;
+pub mod feedforward;
+pub mod output;
+pub mod plan;

@@ -22,6 +22,8 @@ enum Command {
     Inspect(cli::inspect::Args),
     /// Bounded-snap motion profile λ(t) for limits η = [v, a, j, s].
     Profile(cli::profile::Args),
+    /// Feedforward motor trajectory, motor torque and base wrench for one η.
+    Plan(cli::plan::Args),
     #[command(flatten)]
     Testbed(cli::testbed::Command),
 }
@@ -31,6 +33,7 @@ fn main() {
     let result = match cli.command {
         Command::Inspect(args) => cli::inspect::run(args),
         Command::Profile(args) => cli::profile::run(args),
+        Command::Plan(args) => cli::plan::run(args),
         Command::Testbed(cmd) => cli::testbed::run(cmd),
     };
     if let Err(err) = result {

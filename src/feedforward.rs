@@ -1,0 +1,316 @@
+//! The feedforward: from a time law λ(t) along a path to the motor command q_m(t), the motor
+//! torque τ_m(t) it costs and, for a controlled base, the base wrench f_b(t) (paper section 4,
+//! eqs. 7–11).
+//!
+//! # Stages
+//!
+//! 1. **Desired trajectory.** q_d(t) = q(λ(t)) and its time derivatives by the chain rule.
+//! 2. **Rigid-body terms.** The link-side torque demand τ(t) = A(λ) λ̈ + B(λ) λ̇² + G(λ) from the
+//!    [`PathDynamics`] fitted once per path: fixed base (eq. 7), controlled base (the same, plus
+//!    f_b from the top row of eq. 3 with α_B = 0), free base started at rest (eqs. 10–11, base
+//!    twist from zero momentum).
+//! 3. **Inversion of the joint elasticity** (eq. 8). With v = τ + K q + b_l q̇ the spring law
+//!    gives (K/N) q_m + (b_l/N) q̇_m = v. For b_l = 0 this is algebraic, q_m = N v / K, and
+//!    q̇_m, q̈_m follow from v̇, v̈ exactly (they need q⃛ and q⁗: the profile's jerk and snap).
+//!    For b_l > 0 it is a stable first-order filter, solved exactly on each control interval
+//!    (see [`crate::motor`]).
+//! 4. **Motor torque** (eq. 6): τ_m = I_m q̈_m + b_m q̇_m + (K/N)(q_m/N − q) + (b_l/N)(q̇_m/N − q̇),
+//!    in continuous time.
+//!
+//! # Which instant a command sample stands for
+//!
+//! The motor command is applied by a zero-order hold: sample k is held over [t_k, t_k + h),
+//! h = 1/rate. Holding q_m(t_k) would delay the command by h/2 on average, an O(h) error that
+//! the elastic links turn into a tracking error. flextraj therefore sends q_m(t_k + h/2), the
+//! value at the middle of the hold: its difference from the true command has zero mean over the
+//! interval to O(h²), which is what the slow link dynamics see. The trajectory file's `t` column
+//! keeps t_k (when the sample is applied); q, q̇ and τ_m in that row are at t_k.
+
+use crate::path::Jet;
+use crate::pathdyn::{OutputJet, PathDynScratch, PathDynamics, RigidEval};
+use crate::scenario::{BaseMode, ScenarioPath};
+use flextraj_dynamics::algorithms as alg;
+use flextraj_dynamics::{Model, ModelSpec, Workspace};
+
+/// Errors of the feedforward.
+#[derive(Debug, thiserror::Error)]
+pub enum FeedforwardError {
+    /// The dynamics rejected the model or a state.
+    #[error("dynamics: {0}")]
+    Dynamics(#[from] flextraj_dynamics::Error),
+    /// A setting is out of range.
+    #[error("{name} = {value}: expected {expected}")]
+    Setting {
+        /// The setting.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// The path and the model disagree.
+    #[error("the path has {path} joints but the model has {model}")]
+    Dof {
+        /// Joints of the path.
+        path: usize,
+        /// Joints of the model.
+        model: usize,
+    },
+}
+
+/// Inverse dynamics along the path for one base mode, as [`RigidEval`] for the path fit.
+struct Rigid<'m> {
+    model: &'m Model,
+    /// The same model without gravity.
+    model_free: Model,
+    ws: Workspace,
+    mode: BaseMode,
+}
+
+impl<'m> Rigid<'m> {
+    fn new(model: &'m Model, mode: BaseMode) -> Result<Self, FeedforwardError> {
+        let spec = ModelSpec {
+            gravity: nalgebra::Vector3::zeros(),
+            ..model.spec().clone()
+        };
+        Ok(Self {
+            model,
+            model_free: Model::new(spec)?,
+            ws: Workspace::new(model),
+            mode,
+        })
+    }
+}
+
+impl RigidEval for Rigid<'_> {
+    fn dim(&self) -> usize {
+        self.model.dof()
+            + if self.mode == BaseMode::Controlled {
+                6
+            } else {
+                0
+            }
+    }
+
+    fn eval(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], gravity: bool, out: &mut [f64]) {
+        let model = if gravity {
+            self.model
+        } else {
+            &self.model_free
+        };
+        let n = model.dof();
+        // The inputs come from a validated path and model: the dynamics cannot fail on them
+        // (lengths match by construction); a failure would be a bug, reported as NaN outputs.
+        let ok = match self.mode {
+            BaseMode::Fixed => alg::rnea(model, &mut self.ws, q, qd, qdd)
+                .map(|tau| out[..n].copy_from_slice(tau.as_slice()))
+                .is_ok(),
+            BaseMode::Controlled => match alg::hold_wrench(model, &mut self.ws, q, qd, qdd) {
+                Ok(f) => {
+                    out[..n].copy_from_slice(self.ws.tau().as_slice());
+                    out[n..n + 6].copy_from_slice(f.to_vector().as_slice());
+                    true
+                }
+                Err(_) => false,
+            },
+            BaseMode::Free => {
+                alg::free_inverse_dynamics_zero_momentum(model, &mut self.ws, q, qd, qdd)
+                    .map(|r| out[..n].copy_from_slice(r.tau.as_slice()))
+                    .is_ok()
+            }
+        };
+        if !ok {
+            out.fill(f64::NAN);
+        }
+    }
+}
+
+/// Everything the feedforward needs that depends on the path and the model only: built once,
+/// reused for every time law (every candidate η of the optimiser).
+#[derive(Clone, Debug)]
+pub struct Feedforward {
+    n: usize,
+    mode: BaseMode,
+    path: ScenarioPath,
+    pathdyn: PathDynamics,
+    drives: Vec<flextraj_dynamics::Drive>,
+}
+
+/// Per-thread scratch buffers of a [`Feedforward`].
+#[derive(Clone, Debug)]
+pub struct Scratch {
+    path: Jet,
+    pd: PathDynScratch,
+    y: OutputJet,
+}
+
+/// The feedforward state at one instant (all vectors one entry per joint, except `f_b`).
+#[derive(Clone, Debug)]
+pub struct Instant {
+    /// [λ, λ̇, λ̈, λ⃛, λ⁗].
+    pub lambda: [f64; 5],
+    /// q_d and its four time derivatives.
+    pub q: Jet,
+    /// Link-side joint torque τ (rigid-body demand), N·m.
+    pub tau: Vec<f64>,
+    /// Motor angle q_m (motor side), rad; b_l = 0 only (else see [`crate::motor`]).
+    pub q_m: Vec<f64>,
+    /// Motor rate q̇_m, rad/s.
+    pub q_m_d1: Vec<f64>,
+    /// Motor acceleration q̈_m, rad/s².
+    pub q_m_d2: Vec<f64>,
+    /// Motor torque τ_m (eq. 6), N·m.
+    pub tau_m: Vec<f64>,
+    /// Base wrench [n; f] in B (controlled base), N·m and N.
+    pub f_b: [f64; 6],
+}
+
+impl Instant {
+    /// Zeros for `n` joints.
+    pub fn new(n: usize) -> Self {
+        Self {
+            lambda: [0.0; 5],
+            q: Jet::new(n),
+            tau: vec![0.0; n],
+            q_m: vec![0.0; n],
+            q_m_d1: vec![0.0; n],
+            q_m_d2: vec![0.0; n],
+            tau_m: vec![0.0; n],
+            f_b: [0.0; 6],
+        }
+    }
+}
+
+impl Feedforward {
+    /// Fits the path dynamics of `path` on `model` for base mode `mode`.
+    pub fn new(
+        model: &Model,
+        path: &ScenarioPath,
+        mode: BaseMode,
+    ) -> Result<Self, FeedforwardError> {
+        let n = model.dof();
+        if path.as_path().dof() != n {
+            return Err(FeedforwardError::Dof {
+                path: path.as_path().dof(),
+                model: n,
+            });
+        }
+        let mut rigid = Rigid::new(model, mode)?;
+        let gravity = mode != BaseMode::Free && model.gravity().norm() > 0.0;
+        let pathdyn = PathDynamics::fit(path.as_path(), &path.breaks(), &mut rigid, gravity);
+        Ok(Self {
+            n,
+            mode,
+            path: path.clone(),
+            pathdyn,
+            drives: model.drives().to_vec(),
+        })
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+
+    /// The base mode the terms were fitted for.
+    pub fn base_mode(&self) -> BaseMode {
+        self.mode
+    }
+
+    /// The drives, root to tip.
+    pub fn drives(&self) -> &[flextraj_dynamics::Drive] {
+        &self.drives
+    }
+
+    /// The path.
+    pub fn path(&self) -> &ScenarioPath {
+        &self.path
+    }
+
+    /// Whether every drive has b_l = 0, so that q_m is algebraic in the trajectory.
+    pub fn algebraic(&self) -> bool {
+        self.drives.iter().all(|d| d.link_damping == 0.0)
+    }
+
+    /// Scratch buffers for [`Self::eval`].
+    pub fn scratch(&self) -> Scratch {
+        Scratch {
+            path: Jet::new(self.n),
+            pd: self.pathdyn.scratch(),
+            y: OutputJet::new(self.pathdyn.dim()),
+        }
+    }
+
+    /// Evaluates the feedforward at the time-law state `lambda` = [λ, λ̇, λ̈, λ⃛, λ⁗] into `out`.
+    /// The motor quantities are exact for b_l = 0; with b_l > 0 `q_m`, `q_m_d1`, `q_m_d2` and
+    /// `tau_m` hold the b_l = 0 values and the caller filters (see [`crate::motor`]).
+    /// Allocation-free.
+    pub fn eval(&self, lambda: &[f64; 5], s: &mut Scratch, out: &mut Instant) {
+        let n = self.n;
+        out.lambda = *lambda;
+        self.path.as_path().eval(lambda[0], &mut s.path);
+        compose(&s.path, lambda, &mut out.q);
+        self.pathdyn.eval(lambda, &mut s.pd, &mut s.y);
+        let [q, q1, q2, q3, _] = [0, 1, 2, 3, 4].map(|k| out.q.order(k));
+        for i in 0..n {
+            let d = &self.drives[i];
+            let (k, nn, bl) = (d.stiffness, d.gear_ratio, d.link_damping);
+            let tau = s.y.y[i];
+            // v = τ + K q + b_l q̇ and its derivatives.
+            let v = tau + k * q[i] + bl * q1[i];
+            let v1 = s.y.y_d1[i] + k * q1[i] + bl * q2[i];
+            let v2 = s.y.y_d2[i] + k * q2[i] + bl * q3[i];
+            out.tau[i] = tau;
+            out.q_m[i] = nn * v / k;
+            out.q_m_d1[i] = nn * v1 / k;
+            out.q_m_d2[i] = nn * v2 / k;
+            out.tau_m[i] = motor_torque(d, out.q_m[i], out.q_m_d1[i], out.q_m_d2[i], q[i], q1[i]);
+        }
+        if self.mode == BaseMode::Controlled {
+            out.f_b.copy_from_slice(&s.y.y[n..n + 6]);
+        }
+    }
+}
+
+/// Motor torque of eq. 6 for one joint, N·m.
+#[inline]
+pub fn motor_torque(
+    d: &flextraj_dynamics::Drive,
+    q_m: f64,
+    q_m_d1: f64,
+    q_m_d2: f64,
+    q: f64,
+    q_d1: f64,
+) -> f64 {
+    let (k, nn) = (d.stiffness, d.gear_ratio);
+    d.motor_inertia * q_m_d2
+        + d.motor_damping * q_m_d1
+        + k / nn * (q_m / nn - q)
+        + d.link_damping / nn * (q_m_d1 / nn - q_d1)
+}
+
+/// q_d and its time derivatives from the path's λ-derivatives (`path`) and the time law
+/// [λ, λ̇, λ̈, λ⃛, λ⁗] (Faà di Bruno to the fourth order).
+pub fn compose(path: &Jet, lam: &[f64; 5], out: &mut Jet) {
+    let [_, l1, l2, l3, l4] = *lam;
+    let n = path.dof();
+    let [o0, o1, o2, o3, o4] = out.orders_mut();
+    let (p0, p1, p2, p3, p4) = (
+        path.order(0),
+        path.order(1),
+        path.order(2),
+        path.order(3),
+        path.order(4),
+    );
+    let l1s = l1 * l1;
+    for i in 0..n {
+        o0[i] = p0[i];
+        o1[i] = p1[i] * l1;
+        o2[i] = p2[i] * l1s + p1[i] * l2;
+        o3[i] = p3[i] * l1s * l1 + 3.0 * p2[i] * l1 * l2 + p1[i] * l3;
+        o4[i] = p4[i] * l1s * l1s
+            + 6.0 * p3[i] * l1s * l2
+            + p2[i] * (3.0 * l2 * l2 + 4.0 * l1 * l3)
+            + p1[i] * l4;
+    }
+}

@@ -1,0 +1,281 @@
+//! A plan: the feedforward sampled at the control rate, with the exact continuous-time peaks of
+//! every constrained quantity.
+//!
+//! [`sample`] evaluates the [`Feedforward`] at t_k = k/rate for k = 0 … ⌈T_f·rate⌉ (the last
+//! sample at or after the end of the motion) and the motor command at the middle of each hold
+//! (see [`crate::feedforward`]). [`peaks`] finds, in continuous time, the largest |τ_m,i|,
+//! |q̇_i| and |f_b,c| over the motion: every constrained quantity is smooth between two snap
+//! switches of the profile and may jump at a switch (τ_m through I_m q̈_m ∝ λ⁗), so each profile
+//! segment is scanned on its own from its right limit to its left limit, on a grid fine for the
+//! segment's polynomial time law, and the best grid points are refined by golden-section search.
+//! A sampled check alone can miss a snap phase shorter than one control period.
+
+use crate::feedforward::{Feedforward, Instant, Scratch};
+use crate::scenario::BaseMode;
+use flextraj_profile::{Profile, Segment};
+
+/// Where and how large one peak is.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Peak {
+    /// Largest absolute value.
+    pub abs: f64,
+    /// The signed value there.
+    pub value: f64,
+    /// Time, s.
+    pub time: f64,
+    /// Path variable there.
+    pub lambda: f64,
+}
+
+impl Default for Peak {
+    fn default() -> Self {
+        Self {
+            abs: 0.0,
+            value: 0.0,
+            time: 0.0,
+            lambda: 0.0,
+        }
+    }
+}
+
+/// Continuous-time peaks of a plan, one entry per joint (or wrench component).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Peaks {
+    /// |τ_m,i|, N·m.
+    pub tau_m: Vec<Peak>,
+    /// |q̇_i|, rad/s.
+    pub qd: Vec<Peak>,
+    /// |f_b,c| (controlled base), [n; f] in B; empty otherwise.
+    pub f_b: Vec<Peak>,
+}
+
+/// The sampled plan. Sample-major arrays: entry `k * n + i` is joint i at sample k.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// Number of joints.
+    pub n: usize,
+    /// Control rate, Hz.
+    pub rate: f64,
+    /// Base mode.
+    pub base_mode: BaseMode,
+    /// Duration of the motion T_f, s.
+    pub duration: f64,
+    /// Sample times t_k = k / rate, s.
+    pub t: Vec<f64>,
+    /// λ(t_k).
+    pub lambda: Vec<f64>,
+    /// Desired link angle q_d(t_k), rad.
+    pub q: Vec<f64>,
+    /// Desired link rate q̇_d(t_k), rad/s.
+    pub qd: Vec<f64>,
+    /// Motor command, held over [t_k, t_k + 1/rate): q_m(t_k + 1/(2 rate)), rad (motor side).
+    pub q_m: Vec<f64>,
+    /// Motor torque τ_m(t_k) in continuous time, N·m.
+    pub tau_m: Vec<f64>,
+    /// Base wrench f_b(t_k) (controlled base), 6 per sample, else empty.
+    pub f_b: Vec<f64>,
+    /// The naive command q_m = N q_d at the same instants as `q_m`, rad.
+    pub q_m_naive: Vec<f64>,
+}
+
+/// Samples the feedforward of `ff` along `profile` at `rate` Hz. b_l = 0 is required (the
+/// caller checks [`Feedforward::algebraic`]).
+pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Plan {
+    let n = ff.dof();
+    let duration = profile.duration();
+    let count = (duration * rate).ceil() as usize + 1;
+    let h = 1.0 / rate;
+    let mut s = ff.scratch();
+    let mut at = Instant::new(n);
+    let mut mid = Instant::new(n);
+    let controlled = ff.base_mode() == BaseMode::Controlled;
+    let mut plan = Plan {
+        n,
+        rate,
+        base_mode: ff.base_mode(),
+        duration,
+        t: Vec::with_capacity(count),
+        lambda: Vec::with_capacity(count),
+        q: Vec::with_capacity(count * n),
+        qd: Vec::with_capacity(count * n),
+        q_m: Vec::with_capacity(count * n),
+        tau_m: Vec::with_capacity(count * n),
+        f_b: Vec::with_capacity(if controlled { count * 6 } else { 0 }),
+        q_m_naive: Vec::with_capacity(count * n),
+    };
+    for k in 0..count {
+        let t = k as f64 * h;
+        ff.eval(&profile.eval(t), &mut s, &mut at);
+        ff.eval(&profile.eval(t + 0.5 * h), &mut s, &mut mid);
+        plan.t.push(t);
+        plan.lambda.push(at.lambda[0]);
+        plan.q.extend_from_slice(at.q.order(0));
+        plan.qd.extend_from_slice(at.q.order(1));
+        plan.tau_m.extend_from_slice(&at.tau_m);
+        plan.q_m.extend_from_slice(&mid.q_m);
+        plan.q_m_naive.extend(
+            mid.q
+                .order(0)
+                .iter()
+                .zip(ff.drives())
+                .map(|(q, d)| d.gear_ratio * q),
+        );
+        if controlled {
+            plan.f_b.extend_from_slice(&at.f_b);
+        }
+    }
+    plan
+}
+
+/// Scratch for [`peaks`]: reuse across calls (the optimiser calls it per candidate).
+pub struct PeakScratch {
+    s: Scratch,
+    at: Instant,
+    values: Vec<f64>,
+    grid: Vec<(f64, usize)>,
+}
+
+impl PeakScratch {
+    /// Buffers for `ff`.
+    pub fn new(ff: &Feedforward) -> Self {
+        let n = ff.dof();
+        Self {
+            s: ff.scratch(),
+            at: Instant::new(n),
+            values: vec![0.0; channels(ff)],
+            grid: Vec::new(),
+        }
+    }
+}
+
+fn channels(ff: &Feedforward) -> usize {
+    2 * ff.dof()
+        + if ff.base_mode() == BaseMode::Controlled {
+            6
+        } else {
+            0
+        }
+}
+
+/// All constrained quantities at the profile state `lam`: [τ_m; q̇; f_b].
+fn quantities(ff: &Feedforward, lam: &[f64; 5], ps: &mut PeakScratch) {
+    let n = ff.dof();
+    ff.eval(lam, &mut ps.s, &mut ps.at);
+    ps.values[..n].copy_from_slice(&ps.at.tau_m);
+    ps.values[n..2 * n].copy_from_slice(ps.at.q.order(1));
+    if ff.base_mode() == BaseMode::Controlled {
+        ps.values[2 * n..].copy_from_slice(&ps.at.f_b);
+    }
+}
+
+/// Grid points per segment: enough that each channel, a smooth function of a degree-4
+/// polynomial time law on the segment, is resolved before refinement.
+const GRID_PER_SEGMENT: usize = 24;
+/// Extra grid density on long segments, points per second.
+const GRID_PER_SECOND: f64 = 8.0;
+
+/// The exact continuous-time peaks of τ_m, q̇ and f_b along `profile` (module doc).
+pub fn peaks(ff: &Feedforward, profile: &Profile, ps: &mut PeakScratch) -> Peaks {
+    let n = ff.dof();
+    let m = channels(ff);
+    let mut best = vec![Peak::default(); m];
+    // Candidate brackets per channel: (segment index, grid index) of grid maxima.
+    let segments: Vec<Segment> = profile
+        .segments()
+        .iter()
+        .copied()
+        .filter(|s| s.duration > 0.0)
+        .collect();
+    let mut cand: Vec<Vec<(usize, f64, f64)>> = vec![Vec::new(); m]; // (segment, tau, |y|)
+    for (si, seg) in segments.iter().enumerate() {
+        let pts = GRID_PER_SEGMENT + (seg.duration * GRID_PER_SECOND).ceil() as usize;
+        ps.grid.clear();
+        for g in 0..=pts {
+            let tau = seg.duration * g as f64 / pts as f64;
+            let lam = seg.state_at(tau);
+            quantities(ff, &lam, ps);
+            for c in 0..m {
+                let y = ps.values[c];
+                if y.abs() > best[c].abs {
+                    best[c] = Peak {
+                        abs: y.abs(),
+                        value: y,
+                        time: seg.t0 + tau,
+                        lambda: lam[0],
+                    };
+                }
+                cand[c].push((si, tau, y.abs()));
+            }
+        }
+    }
+    // Refine around every grid point within 2% of its channel's best (local maxima only).
+    let h_of = |seg: &Segment| {
+        let pts = GRID_PER_SEGMENT + (seg.duration * GRID_PER_SECOND).ceil() as usize;
+        seg.duration / pts as f64
+    };
+    for c in 0..m {
+        let list = std::mem::take(&mut cand[c]);
+        for (idx, &(si, tau, y)) in list.iter().enumerate() {
+            if y < 0.98 * best[c].abs {
+                continue;
+            }
+            let left_ok = idx == 0 || list[idx - 1].0 != si || list[idx - 1].2 <= y;
+            let right_ok = idx + 1 == list.len() || list[idx + 1].0 != si || list[idx + 1].2 <= y;
+            if !(left_ok && right_ok) {
+                continue;
+            }
+            let seg = &segments[si];
+            let h = h_of(seg);
+            let (lo, hi) = ((tau - h).max(0.0), (tau + h).min(seg.duration));
+            let (tau_star, y_star) = golden_max(lo, hi, |x| {
+                quantities(ff, &seg.state_at(x), ps);
+                ps.values[c]
+            });
+            if y_star.abs() > best[c].abs {
+                best[c] = Peak {
+                    abs: y_star.abs(),
+                    value: y_star,
+                    time: seg.t0 + tau_star,
+                    lambda: seg.state_at(tau_star)[0],
+                };
+            }
+        }
+    }
+    Peaks {
+        tau_m: best[..n].to_vec(),
+        qd: best[n..2 * n].to_vec(),
+        f_b: best[2 * n..].to_vec(),
+    }
+}
+
+/// Maximises |f| on [lo, hi] by golden-section search; returns the argmax and the signed value.
+fn golden_max(lo: f64, hi: f64, mut f: impl FnMut(f64) -> f64) -> (f64, f64) {
+    const INV_PHI: f64 = 0.618_033_988_749_894_8;
+    let (mut a, mut b) = (lo, hi);
+    let mut x1 = b - INV_PHI * (b - a);
+    let mut x2 = a + INV_PHI * (b - a);
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..40 {
+        if b - a <= 1e-10 * (1.0 + hi.abs()) {
+            break;
+        }
+        if f1.abs() > f2.abs() {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - INV_PHI * (b - a);
+            f1 = f(x1);
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + INV_PHI * (b - a);
+            f2 = f(x2);
+        }
+    }
+    if f1.abs() > f2.abs() {
+        (x1, f1)
+    } else {
+        (x2, f2)
+    }
+}
