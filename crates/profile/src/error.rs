@@ -22,6 +22,25 @@ pub enum ProfileError {
         /// The value given.
         value: f64,
     },
+    /// The limits and the distance are so far apart that T_f or a phase overflows f64.
+    #[error(
+        "distance D = {distance} under limits [{v}, {a}, {j}, {s}] gives T_f = {duration} s, \
+         expected a finite duration: D and η are outside the range of f64 arithmetic"
+    )]
+    OutOfRange {
+        /// The distance asked for.
+        distance: f64,
+        /// The velocity limit v.
+        v: f64,
+        /// The acceleration limit a.
+        a: f64,
+        /// The jerk limit j.
+        j: f64,
+        /// The snap limit s.
+        s: f64,
+        /// The duration computed.
+        duration: f64,
+    },
     /// The minimum-time profile has no finite structure for this distance: the velocity limit
     /// is active, and the time-optimal snap then switches infinitely often (see
     /// [`crate::optimal`]).

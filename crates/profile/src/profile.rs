@@ -119,6 +119,7 @@ impl Profile {
                 v: limits.v,
                 max_distance,
             })?;
+        check_duration(&limits.to_array(), distance, 2.0 * half.half_duration)?;
         let phases = optimal_phases(&half, &limits);
         let reached = Reached {
             v: half.velocity_peak >= limits.v,
@@ -145,6 +146,7 @@ impl Profile {
     fn recursive_of_order(limits: &[f64], distance: f64) -> Result<Profile, ProfileError> {
         check_distance(distance)?;
         let plan = recursive_plan(limits, distance.abs());
+        check_duration(limits, distance, plan.duration)?;
         let mut phases = [Phase::default(); MAX_SEGMENTS];
         let count = recursive_phases(&plan, &mut phases);
         let reached = Reached {
@@ -302,8 +304,25 @@ impl Profile {
 pub fn duration(limits: Limits, distance: f64) -> Result<f64, ProfileError> {
     limits.validate()?;
     check_distance(distance)?;
-    Ok(crate::recursive::recursive_duration(
-        &limits.to_array(),
-        distance.abs(),
-    ))
+    let eta = limits.to_array();
+    let t_f = crate::recursive::recursive_duration(&eta, distance.abs());
+    check_duration(&eta, distance, t_f)?;
+    Ok(t_f)
+}
+
+/// A finite, positive T_f, or [`ProfileError::OutOfRange`] naming the input (`limits` is η or
+/// its first two or three entries for the lower orders; missing ones print as ∞).
+fn check_duration(limits: &[f64], distance: f64, duration: f64) -> Result<(), ProfileError> {
+    if duration.is_finite() && duration > 0.0 {
+        return Ok(());
+    }
+    let limit = |i: usize| limits.get(i).copied().unwrap_or(f64::INFINITY);
+    Err(ProfileError::OutOfRange {
+        distance,
+        v: limit(0),
+        a: limit(1),
+        j: limit(2),
+        s: limit(3),
+        duration,
+    })
 }

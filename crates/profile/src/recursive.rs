@@ -33,7 +33,7 @@
 //! ```
 //!
 //! a polynomial in τ, increasing on τ ≥ c_{k+1}. Its root is closed form for every case that
-//! occurs for n ≤ 4 (the private `roots` module: linear, quadratic, the cubic in hyperbolic
+//! occurs for n ≤ 4 (linear, quadratic, the cubic in hyperbolic
 //! form, or a power root when c = 0). The regime is the first k with
 //! x ≥ X_k = 2^{k(k−1)/2} L_{k+1} c_{k+1} (2 c_{k+1})ᵏ (for k = n − 1, X = 0). For the
 //! bounded-snap profile this gives, with v_p, a_p, j_p the peaks:

@@ -191,6 +191,11 @@ fn invalid_input_is_named() {
         assert!(Profile::optimal(good, d).is_err());
         assert!(duration(good, d).is_err());
     }
+    // Beyond f64: an error, not an infinite profile.
+    let tiny = Limits::new(1e-300, 1e-300, 1e-300, 1e-300).unwrap();
+    let error = Profile::recursive(tiny, 1e300).unwrap_err();
+    assert!(matches!(error, ProfileError::OutOfRange { .. }), "{error}");
+    assert!(duration(tiny, 1e300).is_err());
     let error = Profile::optimal(good, 1e6).unwrap_err();
     assert!(matches!(error, ProfileError::OptimalNotFinite { .. }));
     assert!(error.to_string().contains("v = 1"), "{error}");
