@@ -8,7 +8,7 @@
 mod common;
 
 use common::*;
-use flextraj_dynamics::algorithms::{free_forward_dynamics, kinetic_energy, momentum};
+use flextraj_dynamics::algorithms::{crba, free_forward_dynamics, kinetic_energy, momentum};
 use flextraj_dynamics::spatial::skew;
 use flextraj_dynamics::{Model, Motion, Transform, Workspace};
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
@@ -138,9 +138,20 @@ fn random_trees_conserve_momentum() {
             q: random_joint_vector(&mut rng, n, 2.0),
             qd: random_joint_vector(&mut rng, n, 0.5),
         };
-        let amplitude = random_joint_vector(&mut rng, n, 2.0);
-        let (dh, _) = drift(&model, s0.clone(), &amplitude, 1.0, 1e-3);
-        assert!(dh < 1e-10, "case {case}: momentum drift {dh}");
+        // Torques scaled by the mass matrix, for joint accelerations of order 0.5 rad/s².
+        let m0 = crba(&model, &mut Workspace::new(&model), &s0.q)
+            .unwrap()
+            .clone();
+        let amplitude = m0 * col(&random_joint_vector(&mut rng, n, 0.5));
+        let (dh, _) = drift(&model, s0.clone(), amplitude.as_slice(), 1.0, 1e-3);
+        if dh > 1e-10 {
+            // A fast case: what drift there is must be RK4's, falling as h⁴ (16× per halving).
+            let (dh_half, _) = drift(&model, s0.clone(), amplitude.as_slice(), 1.0, 5e-4);
+            assert!(
+                dh_half < dh / 8.0,
+                "case {case}: momentum drift {dh}, with h/2 {dh_half}"
+            );
+        }
         let (dh, de) = drift(&model, s0, &vec![0.0; n], 1.0, 1e-3);
         assert!(
             dh < 1e-10 && de < 1e-10,

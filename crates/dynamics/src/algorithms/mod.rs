@@ -54,14 +54,21 @@
 //! # Forward dynamics: why the articulated-body algorithm
 //!
 //! Both forward dynamics use the ABA (Featherstone 2008, §7.3; floating base §9.2), not a
-//! Cholesky factorisation of the CRBA mass matrix. The case study puts a 2200 kg payload on a
-//! wrist whose links weigh 0.35 kg, on a 6600 kg base: the 13×13 matrix spans about ten orders of
-//! magnitude between its heavy directions (base and payload motion) and the arm's light
-//! self-motion, so any method loses about log10(cond) digits. The ABA never forms M: it
-//! eliminates one joint at a time from the tip, with positive pivots D_i = S_iᵀ I^A_i S_i, in
-//! O(n) operations. The test `forward_dynamics_accuracy` measures both methods against an
-//! iteratively refined solution of the f64 system (residuals in double-double arithmetic);
-//! see its output and the crate README for the figures.
+//! Cholesky factorisation of the CRBA mass matrix. Conditioning was the concern: the case study
+//! puts a 2200 kg payload on a wrist whose links weigh 0.35 kg, on a 6600 kg base. Every joint
+//! carries the payload, so six directions of motion are heavy (eigenvalues of M up to ~6·10⁴
+//! kg·m²) while the arm's self-motion is light (~0.07 kg·m²): cond(M) is 6·10⁵ to 10⁶ along the
+//! case-study path for both the 7×7 and the 13×13 matrix, and reaches 10⁷ elsewhere in the
+//! workspace. Rounding the data (M and the bias, formed in f64) then moves the solution by up
+//! to cond(M)·ε ≈ 10⁻¹⁰ relative, whatever the solver.
+//!
+//! The test `accuracy.rs` measures both methods on 41 states along the path against the exact
+//! solution of the f64 system (iterative refinement with double-double residuals): the ABA and
+//! a Cholesky solve are both within 4·10⁻¹¹ relative, inside the data-rounding floor (about
+//! 5·10⁻¹¹). Accuracy does not decide, so cost does: the ABA is O(n), never forms M, needs no
+//! factorisation, and has positive pivots D_i = S_iᵀ I^A_i S_i by construction; on the case
+//! study it takes about 1.3 µs (fixed base) and 1.4 µs (free base) against 1.4 µs and 2.0 µs
+//! for CRBA + RNEA + Cholesky (`benches/dynamics.rs` has both).
 
 mod aba;
 mod crba;

@@ -20,8 +20,14 @@ use std::collections::HashMap;
 use urdf_rs::JointType;
 
 impl Chain {
-    /// Builds the chain from URDF text, from link `root` to link `tip` (see the module doc of
-    /// [`crate::model`] for what is merged).
+    /// Builds the chain from URDF text, from link `root` to link `tip`.
+    ///
+    /// The revolute joints on the path from root to tip become the chain's joints (continuous
+    /// joints too, with infinite position limits; a zero or missing URDF velocity limit means
+    /// none). Every link reached from the path through fixed joints only, including those below
+    /// the tip, is merged into the moving body that carries it, or into the root when no moving
+    /// joint lies between them ([`Chain::root_inertia`]). URDF damping, friction and effort
+    /// limits are not read.
     ///
     /// Errors: the URDF does not parse, a link is unknown, the joints do not form a tree, `tip`
     /// is not below `root`, a joint on the path is neither revolute, continuous nor fixed, or a
