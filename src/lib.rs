@@ -16,6 +16,7 @@ pub use flextraj_testbed as testbed;
 
 pub mod chebyshev;
 pub mod path;
+pub mod trajectory;
 pub mod pathdyn;
 pub mod scenario;
 pub mod sim;

@@ -7,6 +7,7 @@ use approx::assert_relative_eq;
 use flextraj::path::{
     check_limits, Jet, JointLine, Knots, LimitExit, Path, PathError, QuinticSpline,
 };
+use flextraj::trajectory::{chain_rule, desired};
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -598,4 +599,133 @@ fn invalid_input_is_an_error() {
         &["a", "b"]
     )
     .is_ok());
+}
+
+// ---------------------------------------------------------------------------------------------
+// The desired trajectory q_d(t) = q(λ(t)) by the chain rule
+// ---------------------------------------------------------------------------------------------
+
+/// Polynomial coefficients (lowest degree first) helpers.
+fn poly_mul(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let mut c = vec![0.0; a.len() + b.len() - 1];
+    for (i, x) in a.iter().enumerate() {
+        for (j, y) in b.iter().enumerate() {
+            c[i + j] += x * y;
+        }
+    }
+    c
+}
+
+fn poly_derivative(a: &[f64]) -> Vec<f64> {
+    a.iter()
+        .enumerate()
+        .skip(1)
+        .map(|(k, c)| k as f64 * c)
+        .collect()
+}
+
+fn poly_eval(a: &[f64], x: f64) -> f64 {
+    a.iter().rev().fold(0.0, |acc, c| acc * x + c)
+}
+
+/// A one-joint polynomial path q(λ) = Σ c_k λᵏ.
+struct PolyPath(Vec<f64>);
+
+impl Path for PolyPath {
+    fn dof(&self) -> usize {
+        1
+    }
+    fn eval(&self, lambda: f64, out: &mut Jet) {
+        let mut p = self.0.clone();
+        for k in 0..=4 {
+            out.order_mut(k)[0] = poly_eval(&p, lambda);
+            p = poly_derivative(&p);
+            if p.is_empty() {
+                p.push(0.0);
+            }
+        }
+    }
+}
+
+#[test]
+fn chain_rule_is_exact_on_composed_polynomials() {
+    // q(λ) = 0.5 − λ + 2λ² − 0.7λ³ + 0.3λ⁴ and λ(t) = 0.1 + 0.3t + 0.2t² − 0.05t³ + 0.01t⁴:
+    // q(λ(t)) is a polynomial of degree 16 in t, expanded here by polynomial arithmetic.
+    let q = vec![0.5, -1.0, 2.0, -0.7, 0.3];
+    let lam = vec![0.1, 0.3, 0.2, -0.05, 0.01];
+    let mut composed = vec![0.0];
+    let mut power = vec![1.0];
+    for c in &q {
+        let term: Vec<f64> = power.iter().map(|p| p * c).collect();
+        composed.resize(composed.len().max(term.len()), 0.0);
+        for (a, b) in composed.iter_mut().zip(&term) {
+            *a += b;
+        }
+        power = poly_mul(&power, &lam);
+    }
+    let path = PolyPath(q);
+    let (mut scratch, mut out) = (Jet::new(1), Jet::new(1));
+    for &t in &[0.0, 0.4, 1.3, 2.0] {
+        let mut law = [0.0; 5];
+        let mut d = lam.clone();
+        for slot in law.iter_mut() {
+            *slot = poly_eval(&d, t);
+            d = poly_derivative(&d);
+        }
+        desired(&path, &law, &mut scratch, &mut out);
+        let mut d = composed.clone();
+        for k in 0..=4 {
+            let exact = poly_eval(&d, t);
+            assert_relative_eq!(
+                out.order(k)[0],
+                exact,
+                epsilon = 1e-12,
+                max_relative = 1e-12
+            );
+            d = poly_derivative(&d);
+        }
+    }
+}
+
+#[test]
+fn chain_rule_matches_finite_differences_on_a_spline() {
+    // A spline path and the smooth time law λ(t) = (1 − cos t)/2 on t ∈ [0, π].
+    let mut rng = StdRng::seed_from_u64(8);
+    let points = random_waypoints(&mut rng, 5, 3);
+    let spline = QuinticSpline::new(&points, Knots::ChordLength).unwrap();
+    let law = |t: f64| {
+        let (s, c) = t.sin_cos();
+        [0.5 * (1.0 - c), 0.5 * s, 0.5 * c, -0.5 * s, -0.5 * c]
+    };
+    let at = |t: f64| {
+        let (mut scratch, mut out) = (Jet::new(3), Jet::new(3));
+        desired(&spline, &law(t), &mut scratch, &mut out);
+        out
+    };
+    let step = 1e-5;
+    for _ in 0..50 {
+        let t: f64 = rng.random_range(0.1..3.0);
+        let lambda = law(t)[0];
+        if spline.knots().iter().any(|k| (k - lambda).abs() < 1e-3) {
+            continue;
+        }
+        let (lo, mid, hi) = (at(t - step), at(t), at(t + step));
+        let jet = eval(&spline, lambda);
+        for j in 0..3 {
+            assert_eq!(mid.order(0)[j], jet.order(0)[j]);
+            for k in 1..=4 {
+                let fd = (hi.order(k - 1)[j] - lo.order(k - 1)[j]) / (2.0 * step);
+                let scale = 1.0 + mid.order(k)[j].abs();
+                assert!(
+                    (fd - mid.order(k)[j]).abs() < 1e-5 * scale,
+                    "order {k}: {fd} vs {}",
+                    mid.order(k)[j]
+                );
+            }
+        }
+    }
+    // chain_rule alone on the same data gives the same answer as desired().
+    let mut out = Jet::new(3);
+    chain_rule(&eval(&spline, law(1.0)[0]), &law(1.0), &mut out);
+    assert_eq!(out, at(1.0));
 }
