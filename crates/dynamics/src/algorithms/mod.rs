@@ -66,9 +66,9 @@
 //! solution of the f64 system (iterative refinement with double-double residuals): the ABA and
 //! a Cholesky solve are both within 4·10⁻¹¹ relative, inside the data-rounding floor (about
 //! 5·10⁻¹¹). Accuracy does not decide, so cost does: the ABA is O(n), never forms M, needs no
-//! factorisation, and has positive pivots D_i = S_iᵀ I^A_i S_i by construction; on the case
-//! study it takes about 1.3 µs (fixed base) and 1.4 µs (free base) against 1.4 µs and 2.0 µs
-//! for CRBA + RNEA + Cholesky (`benches/dynamics.rs` has both).
+//! factorisation, and has positive pivots D_i = S_iᵀ I^A_i S_i by construction. On the case
+//! study (thread CPU time, `benches/dynamics.rs`) it costs the same as CRBA + RNEA + Cholesky
+//! for a fixed base (≈ 1.5 µs each) and 1.6 µs against 2.3 µs for the free base.
 
 mod aba;
 mod crba;
