@@ -217,6 +217,11 @@ impl Feedforward {
         self.mode
     }
 
+    /// Size of the path-dynamics interpolants: (pieces, largest number of coefficients).
+    pub fn pathdyn_size(&self) -> (usize, usize) {
+        self.pathdyn.size()
+    }
+
     /// The drives, root to tip.
     pub fn drives(&self) -> &[flextraj_dynamics::Drive] {
         &self.drives

@@ -132,7 +132,6 @@ pub struct PeakScratch {
     s: Scratch,
     at: Instant,
     values: Vec<f64>,
-    grid: Vec<(f64, usize)>,
 }
 
 impl PeakScratch {
@@ -143,7 +142,6 @@ impl PeakScratch {
             s: ff.scratch(),
             at: Instant::new(n),
             values: vec![0.0; channels(ff)],
-            grid: Vec::new(),
         }
     }
 }
@@ -174,6 +172,13 @@ const GRID_PER_SEGMENT: usize = 24;
 /// Extra grid density on long segments, points per second.
 const GRID_PER_SECOND: f64 = 8.0;
 
+/// Segments refined per channel.
+const REFINED: usize = 3;
+
+fn grid_points(seg: &Segment) -> usize {
+    GRID_PER_SEGMENT + (seg.duration * GRID_PER_SECOND).ceil() as usize
+}
+
 /// The exact continuous-time peaks of τ_m, q̇ and f_b along `profile` (module doc).
 pub fn peaks(ff: &Feedforward, profile: &Profile, ps: &mut PeakScratch) -> Peaks {
     let n = ff.dof();
@@ -186,16 +191,20 @@ pub fn peaks(ff: &Feedforward, profile: &Profile, ps: &mut PeakScratch) -> Peaks
         .copied()
         .filter(|s| s.duration > 0.0)
         .collect();
-    let mut cand: Vec<Vec<(usize, f64, f64)>> = vec![Vec::new(); m]; // (segment, tau, |y|)
+    // Per channel and segment, the best grid point: (|y|, tau).
+    let mut seg_best = vec![(0.0f64, 0.0f64); m * segments.len()];
     for (si, seg) in segments.iter().enumerate() {
-        let pts = GRID_PER_SEGMENT + (seg.duration * GRID_PER_SECOND).ceil() as usize;
-        ps.grid.clear();
+        let pts = grid_points(seg);
         for g in 0..=pts {
             let tau = seg.duration * g as f64 / pts as f64;
             let lam = seg.state_at(tau);
             quantities(ff, &lam, ps);
             for c in 0..m {
                 let y = ps.values[c];
+                let sb = &mut seg_best[c * segments.len() + si];
+                if y.abs() > sb.0 || g == 0 {
+                    *sb = (y.abs(), tau);
+                }
                 if y.abs() > best[c].abs {
                     best[c] = Peak {
                         abs: y.abs(),
@@ -204,28 +213,21 @@ pub fn peaks(ff: &Feedforward, profile: &Profile, ps: &mut PeakScratch) -> Peaks
                         lambda: lam[0],
                     };
                 }
-                cand[c].push((si, tau, y.abs()));
             }
         }
     }
-    // Refine around every grid point within 2% of its channel's best (local maxima only).
-    let h_of = |seg: &Segment| {
-        let pts = GRID_PER_SEGMENT + (seg.duration * GRID_PER_SECOND).ceil() as usize;
-        seg.duration / pts as f64
-    };
+    // Refine, per channel, the best grid points of the (at most REFINED) segments that come
+    // within 2 % of the channel's best: the peak lies within one grid step of one of them.
+    let mut order: Vec<usize> = Vec::with_capacity(segments.len());
     for c in 0..m {
-        let list = std::mem::take(&mut cand[c]);
-        for (idx, &(si, tau, y)) in list.iter().enumerate() {
-            if y < 0.98 * best[c].abs {
-                continue;
-            }
-            let left_ok = idx == 0 || list[idx - 1].0 != si || list[idx - 1].2 <= y;
-            let right_ok = idx + 1 == list.len() || list[idx + 1].0 != si || list[idx + 1].2 <= y;
-            if !(left_ok && right_ok) {
-                continue;
-            }
+        let row = &seg_best[c * segments.len()..(c + 1) * segments.len()];
+        order.clear();
+        order.extend((0..segments.len()).filter(|&si| row[si].0 >= 0.98 * best[c].abs));
+        order.sort_by(|&x, &y| row[y].0.total_cmp(&row[x].0));
+        for &si in order.iter().take(REFINED) {
             let seg = &segments[si];
-            let h = h_of(seg);
+            let h = seg.duration / grid_points(seg) as f64;
+            let tau = row[si].1;
             let (lo, hi) = ((tau - h).max(0.0), (tau + h).min(seg.duration));
             let (tau_star, y_star) = golden_max(lo, hi, |x| {
                 quantities(ff, &seg.state_at(x), ps);
@@ -256,7 +258,7 @@ fn golden_max(lo: f64, hi: f64, mut f: impl FnMut(f64) -> f64) -> (f64, f64) {
     let mut x2 = a + INV_PHI * (b - a);
     let (mut f1, mut f2) = (f(x1), f(x2));
     for _ in 0..40 {
-        if b - a <= 1e-10 * (1.0 + hi.abs()) {
+        if b - a <= 1e-9 * (1.0 + hi.abs()) {
             break;
         }
         if f1.abs() > f2.abs() {
