@@ -17,6 +17,7 @@ pub use flextraj_testbed as testbed;
 pub mod chebyshev;
 pub mod path;
 pub mod trajectory;
+pub mod motor;
 pub mod pathdyn;
 pub mod scenario;
 pub mod sim;
