@@ -18,11 +18,15 @@ pub struct Workspace {
     pub(crate) composite: Vec<Inertia>,
     /// Articulated-body quantities (forward_dynamics, free_forward_dynamics).
     pub(crate) articulated: Articulated,
-    /// Joint-space results.
+    /// Joint torques τ, N·m (the inverse dynamics).
     pub(crate) tau: DVector<f64>,
+    /// Joint accelerations q̈, rad/s² (the forward dynamics).
     pub(crate) qdd: DVector<f64>,
+    /// Fixed-base mass matrix M (crba).
     pub(crate) mass: DMatrix<f64>,
+    /// Floating-base mass matrix (floating_mass_matrix).
     pub(crate) floating_mass: crate::algorithms::FloatingMassMatrix,
+    /// Frame Jacobian, 6×n (frame_jacobian, payload_com_jacobian).
     pub(crate) jacobian: Matrix6xX<f64>,
 }
 
