@@ -190,3 +190,37 @@ fn solid_cylinder_and_box() {
         .to_string();
     assert!(err.contains("edge b (y) = 0 m"), "{err}");
 }
+
+#[test]
+fn uniform_gravity_on_the_case_study() {
+    use flextraj_dynamics::algorithms::{forward_kinematics, free_forward_dynamics, hold_wrench};
+    use flextraj_dynamics::Motion;
+    let g = Vector3::new(0.3, -1.2, -9.81);
+    let model = common::with_gravity(&common::case_study(), g);
+    let mut ws = Workspace::new(&model);
+    let q = common::Q_A;
+    let zero = [0.0; 7];
+    // A free system at rest falls as a whole: α_B = [0; g_B], q̈ = 0 (R_BA = 1 here).
+    let (alpha, qdd) =
+        free_forward_dynamics(&model, &mut ws, &q, &zero, &zero, &Motion::zero()).unwrap();
+    assert_relative_eq!(alpha.angular, Vector3::zeros(), epsilon = 1e-12);
+    assert_relative_eq!(alpha.linear, g, epsilon = 1e-12);
+    assert!(qdd.amax() < 1e-10, "{qdd}");
+    // Holding it still takes its weight: F_b = −m g and n_b = −c × m g about the base COM, with
+    // m and c the total mass and centre of mass, summed here body by body.
+    let gravity_torques = rnea(&model, &mut ws, &q, &zero, &zero).unwrap().clone();
+    let f = hold_wrench(&model, &mut ws, &q, &zero, &zero).unwrap();
+    assert_relative_eq!(ws.tau().clone(), gravity_torques, epsilon = 1e-12);
+    forward_kinematics(&model, &mut ws, &q).unwrap();
+    let p_ba = *model.base().root_pose.translation();
+    let mut mass = model.base().inertia.mass();
+    let mut moment = Vector3::zeros(); // Σ m_i c_i in B
+    for i in 0..7 {
+        let inertia = model.body_inertia(i);
+        let c_b = p_ba + ws.body_pose(i).apply_point(&inertia.com());
+        mass += inertia.mass();
+        moment += c_b * inertia.mass();
+    }
+    assert_relative_eq!(f.linear, -g * mass, max_relative = 1e-13);
+    assert_relative_eq!(f.angular, -moment.cross(&g), max_relative = 1e-12);
+}

@@ -221,3 +221,26 @@ fn bad_rotation_in_file_is_rejected() {
     let err = toml::from_str::<Transform>(text).unwrap_err().to_string();
     assert!(err.contains("translation") && err.contains("NaN"), "{err}");
 }
+
+#[test]
+fn transform_file_form_with_rpy() {
+    let x: Transform =
+        toml::from_str("xyz = [1.0, 2.0, 3.0]\nrpy = [0.0, 0.0, 1.5707963267948966]\n").unwrap();
+    // A quarter turn about z takes x to y.
+    assert_relative_eq!(
+        x.apply_point(&Vector3::x()),
+        Vector3::new(1.0, 3.0, 3.0),
+        epsilon = 1e-15
+    );
+    let identity: Transform = toml::from_str("xyz = [0.5, 0.0, 0.0]\n").unwrap();
+    assert_eq!(
+        identity,
+        Transform::from_translation(Vector3::new(0.5, 0.0, 0.0))
+    );
+    let err = toml::from_str::<Transform>(
+        "rpy = [0.0, 0.0, 0.0]\nrotation = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("either `rpy` or `rotation`"), "{err}");
+}
