@@ -302,6 +302,16 @@ fn urdf_errors_name_the_item() {
         "{text}"
     );
 
+    // A loop below the root (the root's own parent joint hangs on its child).
+    let looped = small_urdf(
+        r#"<joint name="back" type="fixed"><parent link="l2"/><child link="base"/></joint>"#,
+    );
+    let (e, text) = error(&looped, "base", "l2");
+    assert!(
+        matches!(e, Error::NotATree { .. }) && text.contains("loop"),
+        "{text}"
+    );
+
     let (e, _) = error("<robot name='x'><link", "a", "b");
     assert!(matches!(e, Error::UrdfParse(_)));
     let e = Chain::from_urdf_file("no/such/file.urdf", "a", "b").unwrap_err();

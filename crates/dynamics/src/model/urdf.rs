@@ -141,8 +141,15 @@ fn from_robot(robot: &urdf_rs::Robot, root: &str, tip: &str) -> Result<Chain, Er
     let mut joints: Vec<Joint> = Vec::new();
     let mut stack: Vec<(usize, Option<usize>, Transform)> =
         vec![(root_i, None, Transform::identity())];
+    let mut visited = vec![false; robot.links.len()];
     while let Some((li, carrier, x_carrier_link)) = stack.pop() {
         let link = &robot.links[li];
+        if std::mem::replace(&mut visited[li], true) {
+            return Err(Error::NotATree {
+                link: link.name.clone(),
+                problem: "lies on a loop of joints".into(),
+            });
+        }
         let inertia = link_inertia(link).transform(&x_carrier_link);
         let is_carrier_frame = match carrier {
             None => li == root_i,
