@@ -4,7 +4,8 @@
 //!
 //! # Stages
 //!
-//! 1. **Desired trajectory.** q_d(t) = q(λ(t)) and its time derivatives by the chain rule.
+//! 1. **Desired trajectory.** q_d(t) = q(λ(t)) and its time derivatives by the chain rule
+//!    ([`crate::trajectory`]).
 //! 2. **Rigid-body terms.** The link-side torque demand τ(t) = A(λ) λ̈ + B(λ) λ̇² + G(λ) from the
 //!    [`PathDynamics`] fitted once per path: fixed base (eq. 7), controlled base (the same, plus
 //!    f_b from the top row of eq. 3 with α_B = 0), free base started at rest (eqs. 10–11, base
@@ -153,6 +154,8 @@ pub struct Instant {
     pub q: Jet,
     /// Link-side joint torque τ (rigid-body demand), N·m.
     pub tau: Vec<f64>,
+    /// The demand of eq. 8 per joint, [v, v̇, v̈] with v = τ + K q + b_l q̇ (N·m, N·m/s, N·m/s²).
+    pub demand: Vec<crate::motor::Demand>,
     /// Motor angle q_m (motor side), rad; b_l = 0 only (else see [`crate::motor`]).
     pub q_m: Vec<f64>,
     /// Motor rate q̇_m, rad/s.
@@ -172,6 +175,7 @@ impl Instant {
             lambda: [0.0; 5],
             q: Jet::new(n),
             tau: vec![0.0; n],
+            demand: vec![[0.0; 3]; n],
             q_m: vec![0.0; n],
             q_m_d1: vec![0.0; n],
             q_m_d2: vec![0.0; n],
@@ -254,7 +258,7 @@ impl Feedforward {
         let n = self.n;
         out.lambda = *lambda;
         self.path.as_path().eval(lambda[0], &mut s.path);
-        compose(&s.path, lambda, &mut out.q);
+        crate::trajectory::chain_rule(&s.path, lambda, &mut out.q);
         self.pathdyn.eval(lambda, &mut s.pd, &mut s.y);
         let [q, q1, q2, q3, _] = [0, 1, 2, 3, 4].map(|k| out.q.order(k));
         for i in 0..n {
@@ -266,56 +270,18 @@ impl Feedforward {
             let v1 = s.y.y_d1[i] + k * q1[i] + bl * q2[i];
             let v2 = s.y.y_d2[i] + k * q2[i] + bl * q3[i];
             out.tau[i] = tau;
+            out.demand[i] = [v, v1, v2];
             out.q_m[i] = nn * v / k;
             out.q_m_d1[i] = nn * v1 / k;
             out.q_m_d2[i] = nn * v2 / k;
-            out.tau_m[i] = motor_torque(d, out.q_m[i], out.q_m_d1[i], out.q_m_d2[i], q[i], q1[i]);
+            out.tau_m[i] = crate::motor::motor_torque(
+                d,
+                &[out.q_m[i], out.q_m_d1[i], out.q_m_d2[i]],
+                &[q[i], q1[i]],
+            );
         }
         if self.mode == BaseMode::Controlled {
             out.f_b.copy_from_slice(&s.y.y[n..n + 6]);
         }
-    }
-}
-
-/// Motor torque of eq. 6 for one joint, N·m.
-#[inline]
-pub fn motor_torque(
-    d: &flextraj_dynamics::Drive,
-    q_m: f64,
-    q_m_d1: f64,
-    q_m_d2: f64,
-    q: f64,
-    q_d1: f64,
-) -> f64 {
-    let (k, nn) = (d.stiffness, d.gear_ratio);
-    d.motor_inertia * q_m_d2
-        + d.motor_damping * q_m_d1
-        + k / nn * (q_m / nn - q)
-        + d.link_damping / nn * (q_m_d1 / nn - q_d1)
-}
-
-/// q_d and its time derivatives from the path's λ-derivatives (`path`) and the time law
-/// [λ, λ̇, λ̈, λ⃛, λ⁗] (Faà di Bruno to the fourth order).
-pub fn compose(path: &Jet, lam: &[f64; 5], out: &mut Jet) {
-    let [_, l1, l2, l3, l4] = *lam;
-    let n = path.dof();
-    let [o0, o1, o2, o3, o4] = out.orders_mut();
-    let (p0, p1, p2, p3, p4) = (
-        path.order(0),
-        path.order(1),
-        path.order(2),
-        path.order(3),
-        path.order(4),
-    );
-    let l1s = l1 * l1;
-    for i in 0..n {
-        o0[i] = p0[i];
-        o1[i] = p1[i] * l1;
-        o2[i] = p2[i] * l1s + p1[i] * l2;
-        o3[i] = p3[i] * l1s * l1 + 3.0 * p2[i] * l1 * l2 + p1[i] * l3;
-        o4[i] = p4[i] * l1s * l1s
-            + 6.0 * p3[i] * l1s * l2
-            + p2[i] * (3.0 * l2 * l2 + 4.0 * l1 * l3)
-            + p1[i] * l4;
     }
 }

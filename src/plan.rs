@@ -2,8 +2,7 @@
 //! every constrained quantity.
 //!
 //! [`sample`] evaluates the [`Feedforward`] at t_k = k/rate for k = 0 … ⌈T_f·rate⌉ (the last
-//! sample at or after the end of the motion) and the motor command at the middle of each hold
-//! (see [`crate::feedforward`]). [`peaks`] finds, in continuous time, the largest |τ_m,i|,
+//! sample at or after the end of the motion) and the motor command for each hold. [`peaks`] finds, in continuous time, the largest |τ_m,i|,
 //! |q̇_i| and |f_b,c| over the motion: every constrained quantity is smooth between two snap
 //! switches of the profile and may jump at a switch (τ_m through I_m q̈_m ∝ λ⁗), so each profile
 //! segment is scanned on its own from its right limit to its left limit, on a grid fine for the
@@ -11,6 +10,9 @@
 //! A sampled check alone can miss a snap phase shorter than one control period.
 
 use crate::feedforward::{Feedforward, Instant, Scratch};
+use crate::motor::{
+    motor_torque, DiscreteTorque, HoldInstant, LinkHold, MotorError, MotorInversion,
+};
 use crate::scenario::BaseMode;
 use flextraj_profile::{Profile, Segment};
 
@@ -68,27 +70,42 @@ pub struct Plan {
     pub q: Vec<f64>,
     /// Desired link rate q̇_d(t_k), rad/s.
     pub qd: Vec<f64>,
-    /// Motor command, held over [t_k, t_k + 1/rate): q_m(t_k + 1/(2 rate)), rad (motor side).
+    /// Motor command held over [t_k, t_k + 1/rate), rad (motor side): see [`sample`].
     pub q_m: Vec<f64>,
     /// Motor torque τ_m(t_k) in continuous time, N·m.
     pub tau_m: Vec<f64>,
+    /// Motor torque held over [t_k, t_k + 1/rate) by the paper's discrete motor model, N·m;
+    /// empty when a drive has no motor inertia.
+    pub tau_m_discrete: Vec<f64>,
     /// Base wrench f_b(t_k) (controlled base), 6 per sample, else empty.
     pub f_b: Vec<f64>,
     /// The naive command q_m = N q_d at the same instants as `q_m`, rad.
     pub q_m_naive: Vec<f64>,
 }
 
-/// Samples the feedforward of `ff` along `profile` at `rate` Hz. b_l = 0 is required (the
-/// caller checks [`Feedforward::algebraic`]).
-pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Plan {
+/// Samples the feedforward of `ff` along `profile` at `rate` Hz.
+///
+/// The motor command comes from the exact inversion of eq. 8 ([`MotorInversion`], algebraic for
+/// b_l = 0, the exact first-order filter for b_l > 0), held as
+/// [`HoldInstant::CompensatedMidpoint`]: the command at the middle of the hold, less the hold's
+/// own droop (h²/24) q̈_m, so that the staircase matches the continuous command to O(h⁴). The
+/// discrete motor torque is the paper's ZOH motor model (eqs. 12–18) inverted sample by sample
+/// ([`DiscreteTorque`], link state interpolated linearly between samples); it is absent when a
+/// drive has no motor inertia (the model needs I_m > 0).
+pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, MotorError> {
     let n = ff.dof();
     let duration = profile.duration();
     let count = (duration * rate).ceil() as usize + 1;
     let h = 1.0 / rate;
     let mut s = ff.scratch();
     let mut at = Instant::new(n);
-    let mut mid = Instant::new(n);
     let controlled = ff.base_mode() == BaseMode::Controlled;
+    let mut inversion = MotorInversion::new(ff.drives(), h, HoldInstant::CompensatedMidpoint)?;
+    let mut discrete = if ff.drives().iter().all(|d| d.motor_inertia > 0.0) {
+        Some(DiscreteTorque::new(ff.drives(), h, LinkHold::Linear)?)
+    } else {
+        None
+    };
     let mut plan = Plan {
         n,
         rate,
@@ -100,31 +117,99 @@ pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Plan {
         qd: Vec::with_capacity(count * n),
         q_m: Vec::with_capacity(count * n),
         tau_m: Vec::with_capacity(count * n),
+        tau_m_discrete: Vec::with_capacity(if discrete.is_some() { count * n } else { 0 }),
         f_b: Vec::with_capacity(if controlled { count * 6 } else { 0 }),
         q_m_naive: Vec::with_capacity(count * n),
     };
-    for k in 0..count {
+    let mut motor = vec![[0.0; 3]; n];
+    let mut link = vec![[0.0; 2]; n];
+    let mut held = vec![0.0; n];
+    let mut tau_d = vec![0.0; n];
+    // One sample past the last: its demand closes the last hold interval.
+    for k in 0..=count {
         let t = k as f64 * h;
         ff.eval(&profile.eval(t), &mut s, &mut at);
-        ff.eval(&profile.eval(t + 0.5 * h), &mut s, &mut mid);
+        for (l, (q, qd)) in link.iter_mut().zip(at.q.order(0).iter().zip(at.q.order(1))) {
+            *l = [*q, *qd];
+        }
+        if k == 0 {
+            inversion.start(&at.demand, &mut motor)?;
+            if let Some(d) = discrete.as_mut() {
+                d.start(&motor, &link)?;
+            }
+        } else {
+            inversion.advance(&at.demand, &mut motor, &mut held)?;
+            plan.q_m.extend_from_slice(&held);
+            if let Some(d) = discrete.as_mut() {
+                d.advance(&motor, &link, &mut tau_d)?;
+                plan.tau_m_discrete.extend_from_slice(&tau_d);
+            }
+        }
+        if k == count {
+            break;
+        }
         plan.t.push(t);
         plan.lambda.push(at.lambda[0]);
         plan.q.extend_from_slice(at.q.order(0));
         plan.qd.extend_from_slice(at.q.order(1));
-        plan.tau_m.extend_from_slice(&at.tau_m);
-        plan.q_m.extend_from_slice(&mid.q_m);
         plan.q_m_naive.extend(
-            mid.q
-                .order(0)
+            at.q.order(0)
                 .iter()
                 .zip(ff.drives())
                 .map(|(q, d)| d.gear_ratio * q),
+        );
+        plan.tau_m.extend(
+            ff.drives()
+                .iter()
+                .zip(motor.iter().zip(&link))
+                .map(|(d, (m, l))| motor_torque(d, m, l)),
         );
         if controlled {
             plan.f_b.extend_from_slice(&at.f_b);
         }
     }
-    plan
+    Ok(plan)
+}
+
+/// Largest |·| of one joint-major column set at the samples.
+fn column_peaks(plan: &Plan, values: &[f64], width: usize) -> Vec<Peak> {
+    let mut best = vec![Peak::default(); width];
+    for (k, row) in values.chunks_exact(width).enumerate() {
+        for (b, &y) in best.iter_mut().zip(row) {
+            if y.abs() > b.abs {
+                *b = Peak {
+                    abs: y.abs(),
+                    value: y,
+                    time: plan.t[k],
+                    lambda: plan.lambda[k],
+                };
+            }
+        }
+    }
+    best
+}
+
+/// Peaks of τ_m, q̇ and f_b at the samples of a plan only (used when b_l > 0).
+pub fn sampled_peaks(plan: &Plan) -> Peaks {
+    Peaks {
+        tau_m: column_peaks(plan, &plan.tau_m, plan.n),
+        qd: column_peaks(plan, &plan.qd, plan.n),
+        f_b: if plan.f_b.is_empty() {
+            Vec::new()
+        } else {
+            column_peaks(plan, &plan.f_b, 6)
+        },
+    }
+}
+
+/// Peaks of the discrete motor torque (held over each interval; `time` is the interval's
+/// start). Empty when the plan has none.
+pub fn discrete_peaks(plan: &Plan) -> Vec<Peak> {
+    if plan.tau_m_discrete.is_empty() {
+        Vec::new()
+    } else {
+        column_peaks(plan, &plan.tau_m_discrete, plan.n)
+    }
 }
 
 /// Scratch for [`peaks`]: reuse across calls (the optimiser calls it per candidate).

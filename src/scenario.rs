@@ -24,6 +24,7 @@
 //! mode = "free"                       # fixed | controlled | free
 //! body = { cylinder = { mass = 6600.0, radius = 1.5, length = 5.0 } }
 //! mount = { xyz = [1.0, 0.0, 2.5], rpy = [0.0, 0.0, 0.0] }   # root link in B
+//! include_root_link = false           # add the root link's inertia to the base
 //! [payload]                           # optional
 //! link = "left_hand"
 //! body = { cylinder = { mass = 2200.0, radius = 0.7, length = 4.3 } }
@@ -228,6 +229,10 @@ pub struct BaseSpec {
     /// Pose of the arm's root link in B.
     #[serde(default)]
     pub mount: PoseSpec,
+    /// Add the inertia of the arm's root link (and of the links fixed to it) to the base
+    /// (default false: the base is exactly `body`, and B's origin stays at its COM).
+    #[serde(default)]
+    pub include_root_link: bool,
 }
 
 fn default_mode() -> BaseMode {
@@ -713,13 +718,17 @@ impl Scenario {
             margin: lim.margin,
         };
 
-        // Base: the base body plus the arm's root link (and the links fixed to it), which are
-        // rigidly attached to the base.
+        // Base: the base body, and on request the arm's root link (and the links fixed to it),
+        // which are rigidly attached to it. By default the root link is left out: in URDFs it
+        // is often a placeholder (Baxter's mount weighs 1e-4 kg), and B's origin must stay at
+        // the base COM.
         let (bm, bcom, bi) = body("base.body", &file.base.body)?;
         positive("base.body.mass", bm)?;
         let root_pose = pose("base.mount", &file.base.mount)?;
-        let base_inertia =
-            Inertia::from_com(bm, bcom, bi) + chain.root_inertia().transform(&root_pose);
+        let mut base_inertia = Inertia::from_com(bm, bcom, bi);
+        if file.base.include_root_link {
+            base_inertia += chain.root_inertia().transform(&root_pose);
+        }
         let base = Base {
             inertia: base_inertia,
             root_pose,

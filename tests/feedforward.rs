@@ -228,11 +228,75 @@ fn continuous_peaks_bound_dense_samples_and_are_attained() {
             );
         }
         // The samples of the plan never exceed the continuous peaks.
-        let plan = sample(&ff, &profile, 400.0);
+        let plan = sample(&ff, &profile, 400.0).unwrap();
         for k in 0..plan.t.len() {
             for j in 0..7 {
                 assert!(plan.tau_m[k * 7 + j].abs() <= pk.tau_m[j].abs * (1.0 + 1e-9));
             }
         }
     }
+}
+
+/// Max over samples and joints of |τ_m,discrete − τ_m,continuous|, relative to the peak.
+fn discrete_vs_continuous(s: &Scenario, ff: &Feedforward, profile: &Profile, rate: f64) -> f64 {
+    let plan = sample(ff, profile, rate).unwrap();
+    let n = s.model.dof();
+    let peak = plan.tau_m.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    // The discrete torque is held over [t_k, t_k + h): compare with the continuous torque at
+    // the middle of the hold, interpolated from the samples.
+    let mut worst = 0.0f64;
+    for k in 0..plan.t.len() - 1 {
+        for j in 0..n {
+            let mid = 0.5 * (plan.tau_m[k * n + j] + plan.tau_m[(k + 1) * n + j]);
+            worst = worst.max((plan.tau_m_discrete[k * n + j] - mid).abs());
+        }
+    }
+    worst / peak
+}
+
+#[test]
+fn discrete_and_continuous_motor_torques_agree_to_the_order_of_the_discretisation() {
+    let s = Scenario::load(None).unwrap();
+    let ff = Feedforward::new(&s.model, &s.path, BaseMode::Free).unwrap();
+    let profile = Profile::recursive(s.eta, 1.0).unwrap();
+    let e400 = discrete_vs_continuous(&s, &ff, &profile, 400.0);
+    let e100 = discrete_vs_continuous(&s, &ff, &profile, 100.0);
+    assert!(e400 < 5e-3, "400 Hz: relative difference {e400:e}");
+    // Halving h at least halves the difference (it is O(h) or better).
+    assert!(
+        e400 < 0.5 * e100,
+        "not converging: {e100:e} at 100 Hz, {e400:e} at 400 Hz"
+    );
+}
+
+#[test]
+fn small_link_damping_tends_to_the_undamped_command() {
+    let s0 = Scenario::load(None).unwrap();
+    let text =
+        flextraj::scenario::BUILTIN_SCENARIO.replace("link_damping = 0.0", "link_damping = 1e-6");
+    let file = flextraj::scenario::ScenarioFile::parse(&text, &flextraj::scenario::Origin::Builtin)
+        .unwrap();
+    let s1 = Scenario::build(file, flextraj::scenario::Origin::Builtin).unwrap();
+    let profile = Profile::recursive(s0.eta, 1.0).unwrap();
+    let p0 = sample(
+        &Feedforward::new(&s0.model, &s0.path, BaseMode::Fixed).unwrap(),
+        &profile,
+        400.0,
+    )
+    .unwrap();
+    let p1 = sample(
+        &Feedforward::new(&s1.model, &s1.path, BaseMode::Fixed).unwrap(),
+        &profile,
+        400.0,
+    )
+    .unwrap();
+    let worst = p0
+        .q_m
+        .iter()
+        .zip(&p1.q_m)
+        .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
+    assert!(
+        worst < 1e-6,
+        "q_m differs by {worst:e} rad between b_l = 0 and b_l = 1e-6"
+    );
 }

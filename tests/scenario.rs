@@ -28,9 +28,13 @@ fn builtin_case_study_has_the_papers_figures() {
         (250.0, 18.0, 6.0)
     );
     assert!((d.motor_inertia - 0.5 * 10f64.powf(-3.5)).abs() < 1e-18);
-    // Base: the 6600 kg cylinder plus the arm's mount link (rigidly on the base).
+    // Base: exactly the 6600 kg cylinder, B at its COM (the 1e-4 kg mount link left out).
     let base = s.model.base().inertia;
-    assert!((base.mass() - 6600.0).abs() < 1e-3);
+    assert_eq!(base.mass(), 6600.0);
+    assert_eq!(base.com(), nalgebra::Vector3::zeros());
+    // I_xx = m (3 r² + L²) / 12 about the COM.
+    let ixx = 6600.0 * (3.0 * 1.5f64.powi(2) + 25.0) / 12.0;
+    assert!((base.inertia_com()[(0, 0)] - ixx).abs() < 1e-9);
     let p = s.model.payload().expect("payload");
     assert_eq!(p.mass, 2200.0);
     // I_zz = m r²/2 for the target cylinder.

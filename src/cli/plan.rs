@@ -4,7 +4,9 @@
 use anyhow::{bail, Context};
 use flextraj::feedforward::Feedforward;
 use flextraj::output::{columns, csv_text, ensure_dir, write_atomic};
-use flextraj::plan::{peaks, sample, Peak, PeakScratch, Peaks, Plan};
+use flextraj::plan::{
+    discrete_peaks, peaks, sample, sampled_peaks, Peak, PeakScratch, Peaks, Plan,
+};
 use flextraj::profile::{Kind, Limits, Profile};
 use flextraj::scenario::{BaseMode, PlanLimits, Scenario};
 use serde_json::{json, Value};
@@ -68,8 +70,22 @@ pub struct Computed {
     pub profile: Profile,
     /// Samples.
     pub plan: Plan,
-    /// Continuous-time peaks.
+    /// Peaks of the constrained quantities.
     pub peaks: Peaks,
+    /// Whether `peaks` are the exact continuous-time ones (b_l = 0) or sampled.
+    pub exact_peaks: bool,
+}
+
+/// Peaks of the paper's discrete motor torque per joint, with the limits.
+fn discrete_json(scenario: &Scenario, plan: &Plan) -> Value {
+    let lim = scenario.limits.motor_torque.as_ref();
+    Value::from(
+        discrete_peaks(plan)
+            .iter()
+            .enumerate()
+            .map(|(i, p)| peak_json(&scenario.joint_names[i], p, lim.map(|l| l[i])))
+            .collect::<Vec<_>>(),
+    )
 }
 
 /// Builds the feedforward and the plan for a scenario with overrides.
@@ -85,16 +101,20 @@ pub fn compute(
     }
     let profile = Profile::new(kind, eta, 1.0).context("time law")?;
     let ff = Feedforward::new(&scenario.model, &scenario.path, base)?;
-    if !ff.algebraic() {
-        bail!("drives with link damping b_l > 0 are not supported by `plan` yet; set drives.link_damping = 0");
-    }
-    let plan = sample(&ff, &profile, rate);
-    let mut ps = PeakScratch::new(&ff);
-    let peaks = peaks(&ff, &profile, &mut ps);
+    let plan = sample(&ff, &profile, rate)?;
+    let exact_peaks = ff.algebraic();
+    let peaks = if ff.algebraic() {
+        let mut ps = PeakScratch::new(&ff);
+        peaks(&ff, &profile, &mut ps)
+    } else {
+        // With b_l > 0 the motor follows a filter whose state lives on the sample grid.
+        sampled_peaks(&plan)
+    };
     Ok((
         ff,
         Computed {
             profile,
+            exact_peaks,
             plan,
             peaks,
         },
@@ -223,7 +243,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "samples": c.plan.t.len(),
         "command_instant": "midpoint of each zero-order hold: row k holds q_m(t_k + 1/(2 rate))",
         "status": if within { "within_limits" } else { "limits_exceeded" },
+        "peak_method": if c.exact_peaks { "continuous time: every profile segment scanned and refined, both sides of each snap switch" } else { "at the samples (b_l > 0)" },
         "peaks": peaks_v,
+        "discrete_motor_torque_peaks": discrete_json(&scenario, &c.plan),
         "binding": binding,
         "limits": scenario.limits,
         "compute_time_s": started.elapsed().as_secs_f64(),
