@@ -646,6 +646,20 @@ impl DiscreteMotor {
         (tau, [q_m_next, rate])
     }
 
+    /// The rate state at t_k for which the held torque from q_m(t_k) = `q_m` to `q_m_next` is
+    /// `tau` (the inverse of [`Self::torque_step`] in the rate; A_d[0][1] > 0 for h > 0).
+    fn rate_for_torque(
+        &self,
+        q_m: f64,
+        q_m_next: f64,
+        z0: &LinkState,
+        z1: &LinkState,
+        tau: f64,
+    ) -> f64 {
+        let without_rate = self.free_response(&[q_m, 0.0], z0, z1)[0] + self.b_d[0] * tau;
+        (q_m_next - without_rate) / self.a_d[(0, 1)]
+    }
+
     fn free_response(&self, x: &[f64; 2], z0: &LinkState, z1: &LinkState) -> Vector2<f64> {
         self.a_d * Vector2::new(x[0], x[1])
             + self.g_0 * Vector2::new(z0[0], z0[1])
@@ -660,6 +674,9 @@ pub struct DiscreteTorque {
     motors: Vec<DiscreteMotor>,
     state: Vec<[f64; 2]>,
     link: Vec<LinkState>,
+    /// With `pinned`, the first held torques asked for by [`Self::start_pinned`].
+    first_torque: Vec<f64>,
+    pinned: bool,
 }
 
 impl DiscreteTorque {
@@ -675,6 +692,8 @@ impl DiscreteTorque {
             motors,
             state: vec![[0.0; 2]; n],
             link: vec![[0.0; 2]; n],
+            first_torque: vec![0.0; n],
+            pinned: false,
         })
     }
 
@@ -693,6 +712,27 @@ impl DiscreteTorque {
             self.state[j] = [motor[j][0], motor[j][1]];
             self.link[j] = link[j];
         }
+        self.pinned = false;
+        Ok(())
+    }
+
+    /// Starts like [`Self::start`], but with each motor's rate state chosen so that the first
+    /// held torque equals `first_torque[j]` (N·m), e.g. the continuous τ_m at t_0 + h/2. The
+    /// sampled motor's rate q̇_m(t_0) is not the rate of the piecewise-constant-torque motion
+    /// that best follows the smooth q_m (for a pure inertia that is q̇_m − h² q⃛_m/12); starting
+    /// from it excites the recursion's own mode, the sampling zero, which rings for
+    /// inertia-dominated motors. Pinning the first torque removes that excitation. The rate is
+    /// solved for at the first [`Self::advance`], which knows q_m(t_1).
+    pub fn start_pinned(
+        &mut self,
+        motor: &[MotorJet],
+        link: &[LinkState],
+        first_torque: &[f64],
+    ) -> Result<(), MotorError> {
+        check_length("first torque", first_torque.len(), self.motors.len())?;
+        self.start(motor, link)?;
+        self.first_torque.copy_from_slice(first_torque);
+        self.pinned = true;
         Ok(())
     }
 
@@ -709,12 +749,23 @@ impl DiscreteTorque {
         check_length("link", link.len(), n)?;
         check_length("torque output", tau.len(), n)?;
         for j in 0..n {
+            if self.pinned {
+                let rate = self.motors[j].rate_for_torque(
+                    self.state[j][0],
+                    motor[j][0],
+                    &self.link[j],
+                    &link[j],
+                    self.first_torque[j],
+                );
+                self.state[j][1] = rate;
+            }
             let (t, x) =
                 self.motors[j].torque_step(&self.state[j], motor[j][0], &self.link[j], &link[j]);
             tau[j] = t;
             self.state[j] = x;
             self.link[j] = link[j];
         }
+        self.pinned = false;
         Ok(())
     }
 }
