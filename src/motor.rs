@@ -89,16 +89,25 @@
 //! [`DiscreteTorque`]); a test proves it equal to the matrix form.
 //!
 //! Stability of the recursion: it is the inverse of the sampled motor, so its own dynamics are
-//! the zero of C (zI − A_d)⁻¹ B_d ([`DiscreteMotor::sampling_zero`]). For a motor whose
-//! inertia dominates over one interval (a h ≪ 1 with a = (b_m + b_l/N²)/I_m) that zero tends to
-//! −1 and an error in one sample rings as an alternating, slowly decaying torque sequence. The
-//! case-study drives have a = 5·10⁴ 1/s, so at 400 Hz a h ≈ 126 and the zero is ≈ −1/(a h − 1)
-//! ≈ −0.008: a disturbance is gone after two samples. The tests measure both regimes.
+//! the zero of C (zI − A_d)⁻¹ B_d ([`DiscreteMotor::sampling_zero`]), and a disturbance of one
+//! sample decays as zeroᵏ. Over one interval the motor behaves like 1/(s (I_m s + b)) with
+//! a = b/I_m, b = b_m + b_l/N², and the zero is about −1/(a h − 1) for a h ≫ 1 and
+//! −(1 − a h/3) for a h ≪ 1. The case-study drives have a ≈ 5·10⁴ 1/s: at 400 Hz a h ≈ 126 and
+//! the zero is −0.008, so a disturbance is gone after two samples. An inertia-dominated motor
+//! (measured: I_m = 10⁻² kg·m², b_m = 10⁻³ N·m·s/rad, zero −0.99992) instead rings: started
+//! from the sampled rate q̇_m(t_0), the torque carries an alternating ripple of O(h) (1.9·10⁻⁵ N·m
+//! on a 0.78 N·m peak at 800 Hz, halving with h) that never dies out. The sampled rate is not the
+//! rate of the piecewise-constant-torque motion that follows the smooth q_m (for a pure inertia
+//! that rate is q̇_m − h² q⃛_m/12); [`DiscreteTorque::start_pinned`] fixes the first torque
+//! instead (to the continuous τ_m at t_0 + h/2), which puts the recursion on its smooth
+//! solution: the ripple drops to O(h²) (1.5·10⁻⁶ N·m at 800 Hz).
 //!
 //! What the discrete torque means: τ_k is the constant torque that takes the sampled motor from
-//! q_m(t_k) to q_m(t_{k+1}); it agrees with the continuous τ_m near the middle of the interval
-//! to O(h) (and O(h²) for a ≫ 1/h with the linear link hold; measured in the tests). Between
-//! samples it says nothing: the continuous τ_m is the one to check against limits.
+//! q_m(t_k) to q_m(t_{k+1}). It agrees with the continuous τ_m at mid-interval, t_k + h/2, to
+//! O(h) with the paper's held link state and to O(h²) with the linear link hold. Measured on a
+//! single elastic joint with a case-study motor (peak |τ_m| 43 N·m): 1.6·10⁻² N·m (zero hold)
+//! and 1.7·10⁻⁵ N·m (linear hold) at 400 Hz. Between samples it says nothing: the continuous
+//! τ_m is the one to check against limits.
 //!
 //! # 4. The naive command
 //!
@@ -126,9 +135,23 @@
 //! average is *twice* as bad as the midpoint, because averaging is itself a box filter. The
 //! recommendation is **`CompensatedMidpoint`**: the midpoint value corrected by the hold's droop,
 //! which needs q̈_m at the midpoint (available from the inversion) and leaves an O(h⁴) error;
-//! `Midpoint` is the simple second choice and enough at 400 Hz for smooth motions. The test
-//! `hold_instants_on_a_single_elastic_joint` checks these predictions on a rigid link on a
-//! spring, simulated exactly under the held command.
+//! `Midpoint` is the simple second choice and enough at 400 Hz for smooth motions.
+//!
+//! With link damping b_l > 0 a held command also kicks the link at every step, through the
+//! damper (an impulse b_l Δq_m / N): the link ripples by about (b_l/J) |q̇_d| h²/16 within each
+//! interval, O(h²) whatever the sample instant.
+//!
+//! Measured (test `hold_instants_on_a_single_elastic_joint`: a rigid link J = 50 kg·m² on a
+//! case-study spring, a 0.5 rad smoothstep in 4 s, peak speed 0.31 rad/s, 400 Hz, simulated
+//! exactly under the held command), max link error during the motion:
+//!
+//! | b_l (N·m·s/rad) | `Start` | `Midpoint` | `Average` | `CompensatedMidpoint` | naive N q_d |
+//! |-----------------|---------|------------|-----------|-----------------------|-------------|
+//! | 0               | 3.8e-4  | 7.6e-8     | 1.5e-7    | 7.9e-13               | 2.7e-2      |
+//! | 5               | 3.8e-4  | 8.5e-8     | 1.6e-7    | 1.4e-8 (the ripple)   | 2.7e-2      |
+//!
+//! (rad); the residual vibration after the motion is below 1e-12 rad for every choice: the
+//! lag of `Start` is a delay of the whole motion, not an excitation.
 //!
 //! [`ElasticInversion::hold`] computes every choice from the interval's data: the midpoint state
 //! by the same exact filter run over half an interval, and the average from

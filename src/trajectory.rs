@@ -1,6 +1,6 @@
 //! The desired link trajectory q_d(t) = q(λ(t)) and its time derivatives to the fourth order.
 //!
-//! A [`Path`](crate::path::Path) gives q(λ) and its λ-derivatives q′ … q⁗; the time law gives
+//! A [`Path`] gives q(λ) and its λ-derivatives q′ … q⁗; the time law gives
 //! [λ, λ̇, λ̈, λ⃛, λ⁗] at an instant (from the bounded-snap profile, or any other). The time
 //! derivatives follow from the chain rule (Faà di Bruno's formula to order four):
 //!
