@@ -24,6 +24,12 @@ enum Command {
     Profile(cli::profile::Args),
     /// Feedforward motor trajectory, motor torque and base wrench for one η.
     Plan(cli::plan::Args),
+    /// The shortest η under the scenario's limits (eq. 19), with its plan.
+    Optimize(cli::optimize::Args),
+    /// Forward simulation of a plan's command on the elastic system.
+    Simulate(cli::simulate::Args),
+    /// The paper's section 6.1 comparisons: naive vs feedforward, base-unaware vs base-aware.
+    Compare(cli::compare::Args),
     #[command(flatten)]
     Testbed(cli::testbed::Command),
 }
@@ -34,6 +40,9 @@ fn main() {
         Command::Inspect(args) => cli::inspect::run(args),
         Command::Profile(args) => cli::profile::run(args),
         Command::Plan(args) => cli::plan::run(args),
+        Command::Optimize(args) => cli::optimize::run(args),
+        Command::Simulate(args) => cli::simulate::run(args),
+        Command::Compare(args) => cli::compare::run(args),
         Command::Testbed(cmd) => cli::testbed::run(cmd),
     };
     if let Err(err) = result {
