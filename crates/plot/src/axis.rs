@@ -45,10 +45,12 @@ impl Axis {
                     (lo - 0.1 * lo.abs(), hi + 0.1 * hi.abs())
                 };
                 let pad = margin * (hi - lo);
+                let (min, max) = (lo - pad, hi + pad);
+                // Near the ends of the f64 range the margin is dropped rather than overflow.
                 Self {
                     scale,
-                    min: lo - pad,
-                    max: hi + pad,
+                    min: if min.is_finite() { min } else { lo },
+                    max: if max.is_finite() { max } else { hi },
                 }
             }
             Scale::Log10 => {
@@ -98,6 +100,9 @@ pub(crate) fn ticks(axis: &Axis, target: usize) -> Ticks {
 /// `[min, max]` (too few ticks weigh more than too many; 2.5 is disfavoured).
 pub(crate) fn nice_step(min: f64, max: f64, target: usize) -> f64 {
     let raw = (max - min) / target as f64;
+    if !(raw.is_finite() && raw > 0.0) {
+        return f64::NAN;
+    }
     let k0 = raw.log10().floor() as i32;
     let mut best = (f64::INFINITY, raw);
     for k in k0 - 1..=k0 + 1 {
@@ -122,8 +127,13 @@ pub(crate) fn nice_step(min: f64, max: f64, target: usize) -> f64 {
 /// Multiples of a nice step inside `[min, max]`.
 fn linear_values(min: f64, max: f64, target: usize) -> (Vec<f64>, f64) {
     let step = nice_step(min, max, target);
-    let first = (min / step - 1e-9).ceil() as i64;
-    let last = (max / step + 1e-9).floor() as i64;
+    let (first, last) = ((min / step - 1e-9).ceil(), (max / step + 1e-9).floor());
+    // Spans beyond floating-point resolution (or overflowing) get no ticks rather than
+    // millions of them.
+    if !(step.is_finite() && step > 0.0 && (last - first).abs() <= 1000.0) {
+        return (Vec::new(), f64::NAN);
+    }
+    let (first, last) = (first as i64, last as i64);
     let values = (first..=last)
         .map(|k| {
             let v = k as f64 * step;
@@ -153,7 +163,11 @@ fn linear_ticks(min: f64, max: f64, target: usize) -> Ticks {
     } else {
         (1.0, None)
     };
-    let decimals = decimals_for(step / scale);
+    let decimals = if step.is_finite() {
+        decimals_for(step / scale)
+    } else {
+        0
+    };
     let major = values
         .into_iter()
         .map(|value| Tick {
@@ -170,6 +184,9 @@ fn linear_ticks(min: f64, max: f64, target: usize) -> Ticks {
 
 fn log_ticks(min: f64, max: f64, target: usize) -> Ticks {
     let (lo, hi) = (min.log10(), max.log10());
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return Ticks::default();
+    }
     let first = (lo - 1e-9).ceil() as i32;
     let last = (hi + 1e-9).floor() as i32;
     let decades = last - first + 1;
@@ -379,6 +396,14 @@ mod tests {
         assert!(a.min < 5.0 && a.max > 5.0);
         let a = Axis::enclosing(Scale::Log10, 1e-3, 1e-3, 0.0);
         assert!(a.min < 1e-3 && a.max > 1e-3 && a.min > 0.0);
+    }
+
+    #[test]
+    fn unresolvable_or_overflowing_spans_get_no_ticks_instead_of_millions() {
+        assert!(linear_ticks(1.0, 1.0 + 4e-16, 5).major.len() <= 1000);
+        assert!(linear_ticks(-f64::MAX, f64::MAX, 5).major.len() <= 1000);
+        assert!(log_ticks(1e-300, 1e300, 5).major.len() <= 10);
+        assert!(log_ticks(0.0, 1.0, 5).major.is_empty());
     }
 
     #[test]

@@ -1,6 +1,9 @@
 //! The declarative figure model: a [`Figure`] is a grid of [`Panel`]s, each a set of
 //! [`Series`] and reference lines ([`RefLine`]) on linear or base-10 logarithmic axes.
 //!
+//! Titles, axis labels, legend labels and report cells may hold sub- and superscripts written
+//! `q_{d}` and `10^{-3}`; a plain underscore (`left_w1`) is no markup.
+//!
 //! The model holds plain data and knows nothing of rendering; [`crate::render`] turns it into
 //! PNG or SVG.
 //!
@@ -19,7 +22,8 @@
 //! - Image sides must lie in [`MIN_SIDE`]`..=`[`MAX_SIDE`] pixels.
 //!
 //! Axis ranges not given explicitly enclose all drawable points and every drawable reference
-//! line, so that limits are always visible. The y range gets a 5 % margin (a log axis: 5 % of
+//! line, so that limits are always visible (the x range also takes the points whose y is
+//! dropped from a log axis, so that a time axis keeps its start). The y range gets a 5 % margin (a log axis: 5 % of
 //! its decades); the x range is tight unless the panel shows markers.
 
 use crate::color::Color;

@@ -3,7 +3,7 @@
 //! | builder | shows | paper |
 //! |---|---|---|
 //! | [`joint_angles`] | desired link angles `q_d(t)` against simulated ones, one panel per joint | Figs. 5–6 |
-//! | [`tracking_error`] | `|q(t) − q_d(t)|` on a log scale, one panel per run | — |
+//! | [`tracking_error`] | envelope of `|q(t) − q_d(t)|` on a log scale, one panel per run | — |
 //! | [`motor_torques`] | motor torques `τ_m(t)` with `±τ_max` | Fig. 7 |
 //! | [`joint_speeds`] | link speeds `q̇(t)` with `±q̇_max` | Fig. 8 |
 //! | [`base_wrench`] | base torque and force `f_b = [τ_b; F_b]` (frame B) with limits | Fig. 9 |
@@ -147,6 +147,51 @@ fn sig3(v: f64) -> String {
     s.replace('-', "\u{2212}")
 }
 
+/// `v` with at most three significant digits and no trailing zeros (`0.04`, `1500`).
+fn short(v: f64) -> String {
+    let s = sig3(v);
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// Running maximum of `|v|` over the centred window `k − half ..= k + half` (a monotone deque,
+/// O(n)); non-finite samples stay NaN so that they show as gaps.
+fn envelope(values: &[f64], half: usize) -> Vec<f64> {
+    let abs = |k: usize| {
+        let v = values[k].abs();
+        if v.is_finite() {
+            v
+        } else {
+            f64::NEG_INFINITY
+        }
+    };
+    let n = values.len();
+    let mut out = Vec::with_capacity(n);
+    let mut window: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
+    let mut next = 0;
+    for (k, value) in values.iter().enumerate() {
+        while next < n && next <= k + half {
+            while window.back().is_some_and(|&b| abs(b) <= abs(next)) {
+                window.pop_back();
+            }
+            window.push_back(next);
+            next += 1;
+        }
+        while window.front().is_some_and(|&f| f + half < k) {
+            window.pop_front();
+        }
+        out.push(if value.is_finite() {
+            window.front().map_or(f64::NAN, |&f| abs(f))
+        } else {
+            f64::NAN
+        });
+    }
+    out
+}
+
 fn end_of_motion(t_f: Option<f64>) -> Option<RefLine> {
     t_f.map(|t| RefLine::new("end of motion", vec![t], GREY))
 }
@@ -193,11 +238,25 @@ pub fn joint_angles(
     Ok(joint_grid("Joint angles: desired and simulated", panels))
 }
 
-/// Tracking errors `|e_j(t)|` on a log axis, one panel per run, one series per joint
-/// (errors in rad, given signed: their absolute value is drawn; exact zeros are dropped).
+/// Half-width, in samples, of a window of 1/200 of the duration of the record `t`.
+fn half_window(t: &[f64]) -> usize {
+    match (t.first(), t.last()) {
+        (Some(a), Some(b)) if t.len() > 1 && b > a => {
+            let dt = (b - a) / (t.len() - 1) as f64;
+            ((b - a) / 400.0 / dt).round() as usize
+        }
+        _ => 0,
+    }
+}
+
+/// Tracking errors on a log axis, one panel per run, one series per joint (errors in rad,
+/// given signed).
 ///
-/// All panels share one y range, from the largest error down to at most ten decades below it,
-/// so that runs compare at a glance.
+/// The raw `|e_j(t)|` of an oscillation dips towards zero at every crossing, which on a log
+/// axis hides its size; each series is therefore the running maximum of `|e_j|` over a centred
+/// window of 1/200 of the record's duration (its envelope). Exact zeros are dropped. All panels
+/// share one y range, from the largest error down to at most ten decades below it, so that
+/// runs compare at a glance.
 pub fn tracking_error(
     joints: &[&str],
     runs: &[Traces<'_>],
@@ -218,13 +277,13 @@ pub fn tracking_error(
         .iter()
         .map(|r| {
             let mut p = Panel::new(format!("Tracking error, {}", r.label))
-                .labels("t [s]", "|q − q_d| [rad]")
+                .labels("t [s]", "|q − q_{d}| [rad]")
                 .scales(Scale::Linear, Scale::Log10);
             if top > 0.0 {
                 p = p.y_range(bottom / 2.0, top * 2.0);
             }
             for (j, name) in joints.iter().enumerate() {
-                let abs: Vec<f64> = r.channels[j].iter().map(|e| e.abs()).collect();
+                let abs = envelope(&r.channels[j], half_window(r.t));
                 p = p.series(Series::line(*name, r.t.to_vec(), abs).color(palette(j)));
             }
             if let Some(line) = end_of_motion(motion_end) {
@@ -235,7 +294,7 @@ pub fn tracking_error(
         .collect();
     let rows = panels.len().max(1);
     Ok(Figure {
-        title: "Tracking error |q − q_d| (log scale)".into(),
+        title: "Tracking error |q − q_{d}| (envelope, log scale)".into(),
         width: WIDTH,
         height: HEADER + 40 + rows as u32 * 330,
         columns: 1,
@@ -245,7 +304,7 @@ pub fn tracking_error(
 }
 
 /// One panel per joint of a signal and its symmetric limits, titled with the peak value and
-/// its share of the limit.
+/// its share of the limit, marked "(binding)" from 99.5 %.
 fn limited_grid(
     title: &str,
     joints: &[&str],
@@ -270,10 +329,11 @@ fn limited_grid(
             match limits {
                 Some(limits) => {
                     let l = limits[j];
+                    let share = 100.0 * peak / l;
+                    let binding = if share >= 99.5 { " (binding)" } else { "" };
                     p.title = format!(
-                        "{name}: peak {} {unit}, {:.0} % of limit",
-                        sig3(peak),
-                        100.0 * peak / l
+                        "{name}: peak {} {unit}, {share:.0} % of limit{binding}",
+                        sig3(peak)
                     );
                     p = p.hline(RefLine::new(limit_label, vec![-l, l], LIMIT_RED));
                 }
@@ -285,7 +345,8 @@ fn limited_grid(
     joint_grid(title, panels)
 }
 
-/// Motor torques with their limits `±τ_max`, one panel per joint (paper Fig. 7).
+/// Motor torques with their limits `±τ_max`, one panel per joint (paper Fig. 7); each panel
+/// title gives the joint's peak torque and its share of the limit, "(binding)" from 99.5 %.
 ///
 /// `torque` holds one channel per joint, N·m; `limits[j] > 0` is joint `j`'s `τ_max`, N·m.
 pub fn motor_torques(
@@ -302,7 +363,7 @@ pub fn motor_torques(
         Some(limits),
         "N·m",
         "motor torque [N·m]",
-        "limit ±τ_max",
+        "limit ±τ_{max}",
     ))
 }
 
@@ -331,7 +392,7 @@ pub fn joint_speeds(
         limits,
         "rad/s",
         "joint speed [rad/s]",
-        "limit ±q̇_max",
+        "limit ±q̇_{max}",
     ))
 }
 
@@ -344,7 +405,7 @@ fn symmetric_limits(limits: &[f64], unit: &str) -> RefLine {
         }
     }
     let label = if values.len() == 1 {
-        format!("limit ±{} {unit}", sig3(values[0]))
+        format!("limit ±{} {unit}", short(values[0]))
     } else {
         "limits".to_string()
     };
@@ -359,7 +420,7 @@ fn symmetric_limits(limits: &[f64], unit: &str) -> RefLine {
 /// given, are the six per-component bounds (> 0) in the same order.
 pub fn base_wrench(wrench: &Traces<'_>, limits: Option<&[f64; 6]>) -> Result<Figure, Error> {
     check_traces(wrench, "base wrench", 6)?;
-    const NAMES: [&str; 6] = ["τx", "τy", "τz", "Fx", "Fy", "Fz"];
+    const NAMES: [&str; 6] = ["τ_{x}", "τ_{y}", "τ_{z}", "F_{x}", "F_{y}", "F_{z}"];
     if let Some(l) = limits {
         check_limits(l, "base wrench limit", &NAMES)?;
     }
@@ -386,8 +447,8 @@ pub fn base_wrench(wrench: &Traces<'_>, limits: Option<&[f64; 6]>) -> Result<Fig
         height: HEADER + 2 * 330,
         columns: 1,
         panels: vec![
-            half(0, "Base torque τ_b", "torque [N·m]", "N·m"),
-            half(3, "Base force F_b", "force [N]", "N"),
+            half(0, "Base torque τ_{b}", "torque [N·m]", "N·m"),
+            half(3, "Base force F_{b}", "force [N]", "N"),
         ],
         legend: FigureLegend::PerPanel,
     })
@@ -448,7 +509,7 @@ pub fn profile(
             if let (Some(b), true) = (bounds, k > 0) {
                 let v = b[k - 1];
                 p = p.hline(RefLine::new(
-                    format!("bound ±{} {}", sig3(v), UNITS[k - 1]),
+                    format!("bound ±{} {}", short(v), UNITS[k - 1]),
                     vec![-v, v],
                     LIMIT_RED,
                 ));
@@ -471,9 +532,9 @@ pub fn profile(
 ///
 /// Each curve is a magnitude against frequency (Hz), e.g. from
 /// [`crate::spectrum::motion_magnitude`] for each joint, in rad·s. The y axis spans ten decades
-/// below the largest magnitude; the x axis runs from the first positive frequency up to ten
-/// times the highest natural frequency, or to where the magnitudes have fallen below that
-/// floor, whichever is further (and never past the data).
+/// below the largest magnitude; the x axis runs from the first positive frequency up to twice
+/// the highest natural frequency, or to where the magnitudes have fallen below that floor,
+/// whichever is further (and never past the data).
 pub fn spectrum(curves: &[Curve<'_>], natural_hz: &[f64]) -> Result<Figure, Error> {
     for c in curves {
         if c.x.len() != c.y.len() {
@@ -506,7 +567,7 @@ pub fn spectrum(curves: &[Curve<'_>], natural_hz: &[f64]) -> Result<Figure, Erro
         .filter(|(_, m)| **m >= floor)
         .map(|(f, _)| *f)
         .fold(0.0, f64::max);
-    let f_modes = natural_hz.iter().fold(0.0f64, |m, f| m.max(*f)) * 10.0;
+    let f_modes = natural_hz.iter().fold(0.0f64, |m, f| m.max(*f)) * 2.0;
     let mut p = Panel::new("")
         .labels("f [Hz]", "|Q(f)| [rad·s]")
         .scales(Scale::Log10, Scale::Log10);
@@ -631,7 +692,28 @@ mod tests {
     }
 
     #[test]
+    fn the_envelope_is_the_windowed_maximum_of_the_magnitude() {
+        let v: Vec<f64> = (0..200).map(|k| ((k * 37) % 23) as f64 - 11.0).collect();
+        for half in [0, 1, 5, 30] {
+            let e = envelope(&v, half);
+            for (k, got) in e.iter().enumerate() {
+                let lo = k.saturating_sub(half);
+                let hi = (k + half).min(v.len() - 1);
+                let brute = v[lo..=hi].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                assert_eq!(*got, brute, "k = {k}, half = {half}");
+            }
+        }
+        let e = envelope(&[1.0, f64::NAN, -3.0], 1);
+        assert_eq!(e[0], 1.0);
+        assert!(e[1].is_nan());
+        assert_eq!(e[2], 3.0);
+    }
+
+    #[test]
     fn significant_digits() {
+        assert_eq!(short(0.0400), "0.04");
+        assert_eq!(short(1500.0), "1500");
+        assert_eq!(short(0.3), "0.3");
         assert_eq!(sig3(49.96), "50.0");
         assert_eq!(sig3(0.012345), "0.0123");
         assert_eq!(sig3(1500.0), "1500");

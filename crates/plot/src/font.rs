@@ -53,6 +53,14 @@ pub(crate) fn text_width(font: &FontRef<'static>, text: &str, em: f64) -> f64 {
     f64::from(width)
 }
 
+/// Width of a label that may hold sub- and superscripts ([`crate::markup`]), pixels.
+pub(crate) fn label_width(font: &FontRef<'static>, text: &str, em: f64) -> f64 {
+    crate::markup::spans(text)
+        .into_iter()
+        .map(|(run, script)| text_width(font, run, script.em(em)))
+        .sum()
+}
+
 /// Rasterises `text` with its baseline starting at the origin: calls `pixel(dx, dy, coverage)`
 /// for every pixel a glyph touches, `(dx, dy)` relative to the origin (y downwards) and
 /// `(fx, fy)` the sub-pixel position of the origin (`0 ≤ fx, fy < 1`).
@@ -114,6 +122,16 @@ mod tests {
         // No kerning pair between these: widths add.
         let sum = text_width(f, "ab", 12.0) + text_width(f, "cd", 12.0);
         assert!((text_width(f, "abcd", 12.0) - sum).abs() < 1e-3);
+    }
+
+    #[test]
+    fn scripts_are_narrower_than_normal_text() {
+        let f = font().unwrap();
+        let plain = text_width(f, "τm", 12.0);
+        let marked = label_width(f, "τ_{m}", 12.0);
+        let expected = text_width(f, "τ", 12.0) + text_width(f, "m", 12.0 * 0.7);
+        assert!(marked < plain);
+        assert!((marked - expected).abs() < 1e-9);
     }
 
     #[test]

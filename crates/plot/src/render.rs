@@ -217,9 +217,16 @@ fn panel_entries(panel: &Panel) -> Vec<Entry> {
 fn extent(panel: &Panel, along_x: bool) -> Option<(f64, f64)> {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
+    // The x extent spans every point with a finite ordinate, so that a time axis keeps its
+    // start even where a log y axis drops the values (an error of zero at t = 0).
     for s in &panel.series {
         for (&x, &y) in s.x.iter().zip(&s.y) {
-            if drawable(x, panel.x_scale) && drawable(y, panel.y_scale) {
+            let counted = if along_x {
+                drawable(x, panel.x_scale) && y.is_finite()
+            } else {
+                drawable(x, panel.x_scale) && drawable(y, panel.y_scale)
+            };
+            if counted {
                 let v = if along_x { x } else { y };
                 lo = lo.min(v);
                 hi = hi.max(v);
@@ -266,7 +273,7 @@ fn widest(font: &ab_glyph::FontRef<'static>, labels: &Ticks, em: f64) -> f64 {
     labels
         .major
         .iter()
-        .map(|t| font::text_width(font, &t.label, em))
+        .map(|t| font::label_width(font, &t.label, em))
         .fold(0.0, f64::max)
 }
 
@@ -280,7 +287,7 @@ fn panel_axes(
     let x = panel_axis(panel, true);
     let y = panel_axis(panel, false);
     let plot_h = (cell_h - 70.0).max(40.0);
-    let y_target = ((plot_h / 55.0).round() as usize).clamp(3, 8);
+    let y_target = ((plot_h / 42.0).round() as usize).clamp(3, 8);
     let y_ticks = ticks(&y, y_target);
     let y_label_band = if panel.y_label.is_empty() {
         0.0
@@ -304,7 +311,7 @@ fn panel_axes(
     let last_half = x_ticks
         .major
         .last()
-        .map(|t| 0.5 * font::text_width(font, &t.label, theme::TICK_EM))
+        .map(|t| 0.5 * font::label_width(font, &t.label, theme::TICK_EM))
         .unwrap_or(0.0);
     let right = (last_half + 4.0).max(14.0);
     let needs_top_text = !panel.title.is_empty() || y_ticks.multiplier.is_some();
@@ -363,8 +370,10 @@ fn drawn_series(
         run.clear();
     };
     for (&x, &y) in series.x.iter().zip(&series.y) {
-        if drawable(x, panel.x_scale) && drawable(y, panel.y_scale) {
-            run.push(to_image(axes, plot, x, y));
+        let p = to_image(axes, plot, x, y);
+        let placed = p.0.is_finite() && p.1.is_finite();
+        if drawable(x, panel.x_scale) && drawable(y, panel.y_scale) && placed {
+            run.push(p);
         } else if !run.is_empty() {
             flush(&mut run, &mut pieces);
         }
@@ -406,7 +415,7 @@ fn text(canvas: &mut impl Canvas, s: &str, at: Pt, em: f64, color: Color, h: HAl
 fn legend_size(font: &ab_glyph::FontRef<'static>, entries: &[Entry]) -> (f64, f64) {
     let text = entries
         .iter()
-        .map(|e| font::text_width(font, &e.label, theme::LEGEND_EM))
+        .map(|e| font::label_width(font, &e.label, theme::LEGEND_EM))
         .fold(0.0, f64::max);
     let row = legend_row_height();
     (
@@ -764,7 +773,7 @@ fn legend_rows(
 }
 
 fn entry_width(font: &ab_glyph::FontRef<'static>, e: &Entry) -> f64 {
-    26.0 + 6.0 + font::text_width(font, &e.label, theme::LEGEND_EM) + 22.0
+    26.0 + 6.0 + font::label_width(font, &e.label, theme::LEGEND_EM) + 22.0
 }
 
 /// Draws a shared legend as centred rows of entries in `area`.

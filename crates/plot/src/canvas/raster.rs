@@ -14,6 +14,7 @@ use super::{Canvas, HAlign, Label, Stroke};
 use crate::color::Color;
 use crate::font;
 use crate::geometry::{dashes, Pt, Rect};
+use crate::markup::spans;
 
 /// An RGB image being drawn, with the buffers its drawing reuses.
 pub(crate) struct Raster {
@@ -225,7 +226,7 @@ impl Canvas for Raster {
     }
 
     fn text(&mut self, label: &Label<'_>) {
-        let width = font::text_width(self.font, label.text, label.em);
+        let width = font::label_width(self.font, label.text, label.em);
         let lead = match label.h {
             HAlign::Left => 0.0,
             HAlign::Center => 0.5 * width,
@@ -235,32 +236,32 @@ impl Canvas for Raster {
         let size = (self.width, self.height);
         let rgb = &mut self.rgb;
         let color = label.color;
-        if label.vertical {
-            // Unrotated pixel (u, v) lands at (baseline_x + v, start_y − u − 1).
-            let bx = (x + label.baseline_offset()).round() as i64;
-            let sy = (y + lead).round() as i64;
-            font::rasterise(self.font, label.text, label.em, (0.0, 0.0), |u, v, c| {
-                blend(
-                    rgb,
-                    size,
-                    (bx + i64::from(v), sy - i64::from(u) - 1),
-                    color,
-                    c,
-                );
-            });
-        } else {
-            let (sx, by) = (x - lead, y + label.baseline_offset());
-            let (ix, iy) = (sx.floor(), by.floor());
-            font::rasterise(
-                self.font,
-                label.text,
-                label.em,
-                (sx - ix, by - iy),
-                |u, v, c| {
+        let mut pen = 0.0;
+        for (run, script) in spans(label.text) {
+            let em = script.em(label.em);
+            let drop = script.drop(label.em);
+            if label.vertical {
+                // Unrotated pixel (u, v) lands at (baseline_x + v, start_y − u − 1).
+                let bx = (x + label.baseline_offset() + drop).round() as i64;
+                let sy = (y + lead - pen).round() as i64;
+                font::rasterise(self.font, run, em, (0.0, 0.0), |u, v, c| {
+                    blend(
+                        rgb,
+                        size,
+                        (bx + i64::from(v), sy - i64::from(u) - 1),
+                        color,
+                        c,
+                    );
+                });
+            } else {
+                let (sx, by) = (x - lead + pen, y + label.baseline_offset() + drop);
+                let (ix, iy) = (sx.floor(), by.floor());
+                font::rasterise(self.font, run, em, (sx - ix, by - iy), |u, v, c| {
                     let p = (ix as i64 + i64::from(u), iy as i64 + i64::from(v));
                     blend(rgb, size, p, color, c);
-                },
-            );
+                });
+            }
+            pen += font::text_width(self.font, run, em);
         }
     }
 }

@@ -10,6 +10,7 @@ use super::{Canvas, HAlign, Label, Stroke};
 use crate::color::Color;
 use crate::font::FONT_FAMILY;
 use crate::geometry::{Pt, Rect};
+use crate::markup::{spans, Script};
 
 /// An SVG document being written.
 pub(crate) struct Svg {
@@ -157,7 +158,23 @@ impl Canvas for Svg {
         if label.vertical {
             let _ = write!(self.out, " transform=\"rotate(-90 {} {})\"", num(x), num(y));
         }
-        let _ = writeln!(self.out, ">{}</text>", escape_xml(label.text));
+        self.out.push('>');
+        let mut shift = 0.0;
+        for (run, script) in spans(label.text) {
+            let drop = script.drop(label.em);
+            let text = escape_xml(run);
+            if script == Script::Normal && drop == shift {
+                self.out.push_str(&text);
+            } else {
+                let _ = write!(self.out, "<tspan dy=\"{}\"", num(drop - shift));
+                if script != Script::Normal {
+                    let _ = write!(self.out, " font-size=\"{}\"", num(script.em(label.em)));
+                }
+                let _ = write!(self.out, ">{text}</tspan>");
+            }
+            shift = drop;
+        }
+        self.out.push_str("</text>\n");
     }
 }
 
@@ -191,6 +208,27 @@ mod tests {
         assert!(s.contains("<title>a &lt; b</title>"));
         assert!(s.contains("text-anchor=\"end\""));
         assert!(s.contains("x=\"10\" y=\"20\""));
+    }
+
+    #[test]
+    fn scripts_become_shifted_tspans_and_the_baseline_returns() {
+        let mut svg = Svg::new(100, 50, "", Color::rgb(255, 255, 255));
+        svg.text(&Label {
+            text: "q_{d} [rad]",
+            at: (10.0, 20.0),
+            em: 10.0,
+            color: Color::rgb(0, 0, 0),
+            h: HAlign::Left,
+            v: VAlign::Baseline,
+            vertical: false,
+        });
+        let s = svg.finish();
+        assert!(
+            s.contains(
+                ">q<tspan dy=\"2\" font-size=\"7\">d</tspan><tspan dy=\"-2\"> [rad]</tspan></text>"
+            ),
+            "{s}"
+        );
     }
 
     #[test]
