@@ -61,7 +61,9 @@ impl Raster {
         let y0 = (bounds.y0.floor() as i64 - 2).max(0);
         let x1 = (bounds.x1.ceil() as i64 + 3).min(self.width as i64);
         let y1 = (bounds.y1.ceil() as i64 + 3).min(self.height as i64);
-        if x1 <= x0 || y1 <= y0 {
+        // Shapes need a window at least two pixels wide (a one-pixel sliver at the image edge
+        // is not drawn).
+        if x1 - x0 < 2 || y1 <= y0 {
             return false;
         }
         self.window = (x0, y0);
