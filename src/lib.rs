@@ -24,3 +24,4 @@ pub mod sim;
 pub mod feedforward;
 pub mod output;
 pub mod plan;
+pub mod optimize;
