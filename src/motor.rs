@@ -300,29 +300,33 @@ fn psi(j: usize, xi: f64) -> f64 {
     }
 }
 
-/// Weights of the exact filter over a fraction θ of an interval: new value =
-/// `decay` × old value + `weights` · (scaled interval data), for q_m, q̇_m and q̈_m.
+/// The exact filter over a fraction θ of an interval: derivative r of q_m becomes
+/// `decay` × (its old value) + `rows[r]` · [v0, v̇0, v̈0, v1, v̇1, v̈1] (the raw demand at both ends).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct FilterWeights {
     decay: f64,
-    /// Rows for q_m, h q̇_m, h² q̈_m over the scaled data [u0, h u̇0, h² ü0, u1, h u̇1, h² ü1].
     rows: [[f64; 6]; 3],
 }
 
 impl FilterWeights {
-    /// For x = h/T (∞ for b_l = 0) and fraction θ ∈ (0, 1].
-    fn new(x: f64, theta: f64) -> Self {
+    /// For gain N/K, period h, x = h/T (∞ for b_l = 0) and fraction θ ∈ (0, 1].
+    ///
+    /// Over the scaled data d = [u0, h u̇0, h² ü0, u1, h u̇1, h² ü1] the Hermite coefficients are
+    /// c = HERMITE5 d, and derivative r after θh is Σ_{j≥r} j!/(j−r)! c_j θ^{j−r} ψ_{j−r}(θx) / hʳ;
+    /// the gain and the powers of h are folded into the weights here, once.
+    fn new(gain: f64, h: f64, x: f64, theta: f64) -> Self {
         let xi = theta * x;
         let decay = if x.is_infinite() { 0.0 } else { (-xi).exp() };
-        // Derivative order r of Σ c_j σʲ, filtered: Σ_{j≥r} j!/(j−r)! c_j θ^{j−r} ψ_{j−r}(θx).
+        let data_scale = [1.0, h, h * h, 1.0, h, h * h].map(|s| gain * s);
         let rows = std::array::from_fn(|r| {
             std::array::from_fn(|m| {
-                (r..6)
+                let filtered: f64 = (r..6)
                     .map(|j| {
                         let falling: f64 = ((j + 1 - r)..=j).map(|i| i as f64).product();
                         falling * theta.powi((j - r) as i32) * psi(j - r, xi) * HERMITE5[j][m]
                     })
-                    .sum()
+                    .sum();
+                filtered * data_scale[m] / h.powi(r as i32)
             })
         });
         Self { decay, rows }
@@ -330,7 +334,7 @@ impl FilterWeights {
 }
 
 /// The exact inversion of one elastic joint (eq. 8) on a uniform grid of period h: built once
-/// per drive and period, immutable.
+/// per drive and period, immutable. Each step costs a few six-term dot products.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ElasticInversion {
     /// N / K, rad/(N·m): u = (N/K) v.
@@ -343,7 +347,9 @@ pub struct ElasticInversion {
     whole: FilterWeights,
     /// Over its first half (θ = 1/2).
     half: FilterWeights,
-    /// The mean of the interpolant u over the interval, as a row over the scaled data.
+    /// Row for q_m − (h²/24) q̈_m at the midpoint (decay: `half.decay`).
+    compensated: [f64; 6],
+    /// Row for the mean of the interpolant u over the interval.
     mean: [f64; 6],
 }
 
@@ -353,19 +359,27 @@ impl ElasticInversion {
     pub fn new(joint: usize, drive: &Drive, step: f64) -> Result<Self, MotorError> {
         validate_drive(joint, drive)?;
         validate_period(step)?;
+        let gain = drive.gear_ratio / drive.stiffness;
         let time_constant = drive.link_damping / drive.stiffness;
         let x = if time_constant == 0.0 {
             f64::INFINITY
         } else {
             step / time_constant
         };
+        let half = FilterWeights::new(gain, step, x, 0.5);
+        let droop = step * step / 24.0;
+        let data_scale = [1.0, step, step * step, 1.0, step, step * step].map(|s| gain * s);
         Ok(Self {
-            gain: drive.gear_ratio / drive.stiffness,
+            gain,
             time_constant,
             step,
-            whole: FilterWeights::new(x, 1.0),
-            half: FilterWeights::new(x, 0.5),
-            mean: std::array::from_fn(|m| (0..6).map(|j| HERMITE5[j][m] / (j as f64 + 1.0)).sum()),
+            whole: FilterWeights::new(gain, step, x, 1.0),
+            half,
+            compensated: std::array::from_fn(|m| half.rows[0][m] - droop * half.rows[2][m]),
+            mean: std::array::from_fn(|m| {
+                let mean: f64 = (0..6).map(|j| HERMITE5[j][m] / (j as f64 + 1.0)).sum();
+                mean * data_scale[m]
+            }),
         })
     }
 
@@ -394,7 +408,9 @@ impl ElasticInversion {
     /// The motor one period later, exactly (for the quintic interpolant of the demand between
     /// `d0` at t_k and `d1` at t_k + h), from the motor `at` t_k.
     pub fn advance(&self, at: &MotorJet, d0: &Demand, d1: &Demand) -> MotorJet {
-        self.filter(&self.whole, at, &self.scaled(d0, d1))
+        let data = interval_data(d0, d1);
+        let w = &self.whole;
+        std::array::from_fn(|r| w.decay * at[r] + dot(&w.rows[r], &data))
     }
 
     /// The value to hold over [t_k, t_k + h) for the choice `instant`, from the motor at both
@@ -407,44 +423,25 @@ impl ElasticInversion {
         d0: &Demand,
         d1: &Demand,
     ) -> f64 {
-        let data = self.scaled(d0, d1);
-        let h = self.step;
+        let data = interval_data(d0, d1);
+        let decay = self.half.decay;
         match instant {
             HoldInstant::Start => at[0],
-            HoldInstant::Midpoint => self.filter_row(&self.half, 0, at[0], &data),
+            HoldInstant::Midpoint => decay * at[0] + dot(&self.half.rows[0], &data),
             HoldInstant::Average => {
-                let mean_u: f64 = dot(&self.mean, &data);
-                mean_u - self.time_constant * (next[0] - at[0]) / h
+                dot(&self.mean, &data) - self.time_constant * (next[0] - at[0]) / self.step
             }
             HoldInstant::CompensatedMidpoint => {
-                let mid = self.filter(&self.half, at, &data);
-                mid[0] - h * h / 24.0 * mid[2]
+                let droop = self.step * self.step / 24.0;
+                decay * (at[0] - droop * at[2]) + dot(&self.compensated, &data)
             }
         }
     }
+}
 
-    /// Interval data scaled for the Hermite interpolant: [u0, h u̇0, h² ü0, u1, h u̇1, h² ü1].
-    fn scaled(&self, d0: &Demand, d1: &Demand) -> [f64; 6] {
-        let (g, h) = (self.gain, self.step);
-        let (gh, ghh) = (g * h, g * h * h);
-        [
-            g * d0[0],
-            gh * d0[1],
-            ghh * d0[2],
-            g * d1[0],
-            gh * d1[1],
-            ghh * d1[2],
-        ]
-    }
-
-    fn filter(&self, w: &FilterWeights, at: &MotorJet, data: &[f64; 6]) -> MotorJet {
-        std::array::from_fn(|r| self.filter_row(w, r, at[r], data))
-    }
-
-    /// Derivative `r` of q_m after the fraction of the interval that `w` covers.
-    fn filter_row(&self, w: &FilterWeights, r: usize, at: f64, data: &[f64; 6]) -> f64 {
-        w.decay * at + dot(&w.rows[r], data) / self.step.powi(r as i32)
-    }
+/// The demand at both ends of an interval, as one six-vector [v0, v̇0, v̈0, v1, v̇1, v̈1].
+fn interval_data(d0: &Demand, d1: &Demand) -> [f64; 6] {
+    [d0[0], d0[1], d0[2], d1[0], d1[1], d1[2]]
 }
 
 fn dot(a: &[f64; 6], b: &[f64; 6]) -> f64 {
@@ -542,13 +539,12 @@ impl MotorInversion {
 /// τ_m = I_m q̈_m + b_m q̇_m + (K/N)(q_m/N − q) + (b_l/N)(q̇_m/N − q̇), for the motor jet `motor`
 /// = [q_m, q̇_m, q̈_m] and the link state `link` = [q, q̇].
 pub fn motor_torque(drive: &Drive, motor: &MotorJet, link: &LinkState) -> f64 {
-    let (k, n) = (drive.stiffness, drive.gear_ratio);
+    let inv_n = 1.0 / drive.gear_ratio;
     let [q_m, dq_m, ddq_m] = *motor;
     let [q, dq] = *link;
     drive.motor_inertia * ddq_m
         + drive.motor_damping * dq_m
-        + k / n * (q_m / n - q)
-        + drive.link_damping / n * (dq_m / n - dq)
+        + inv_n * (drive.stiffness * (q_m * inv_n - q) + drive.link_damping * (dq_m * inv_n - dq))
 }
 
 /// The naive command for rigid joints, q_m = N q_d, with its rate and acceleration, from the

@@ -468,9 +468,10 @@ pub struct QuinticSpline {
     dof: usize,
     /// Knots λ_0 = 0 < … < λ_n = 1.
     knots: Vec<f64>,
-    /// Per piece i and joint j, the coefficients c_0..c_5 of the piece in the local variable
-    /// σ = (λ − λ_i)/h_i ∈ [0, 1]: q_j(λ) = Σ c_k σᵏ. Index `(i * dof + j) * 6 + k`.
-    coeffs: Vec<f64>,
+    /// Per piece i and joint j (index `i * dof + j`), the λ-derivatives of orders 0..=4 as
+    /// polynomials in the local variable σ = (λ − λ_i)/h_i ∈ [0, 1]: `[k][m]` is the coefficient
+    /// of σᵐ in dᵏq_j/dλᵏ. Row 0 holds the piece's own coefficients c_0..c_5.
+    tables: Vec<[[f64; 6]; 5]>,
 }
 
 /// The quintic Hermite interpolant on σ ∈ [0, 1]: maps the scaled end data
@@ -520,7 +521,12 @@ impl QuinticSpline {
         let dof = validate_waypoints(waypoints)?;
         let knots = place_knots(waypoints, knots)?;
         let coeffs = solve_natural_quintic(waypoints, &knots, dof)?;
-        Ok(Self { dof, knots, coeffs })
+        let tables = coeffs
+            .chunks_exact(6)
+            .enumerate()
+            .map(|(index, c)| derivative_table(c, knots[index / dof + 1] - knots[index / dof]))
+            .collect();
+        Ok(Self { dof, knots, tables })
     }
 
     /// The knots λ_0 = 0 < … < λ_n = 1, one per waypoint.
@@ -546,13 +552,24 @@ impl QuinticSpline {
         poly_derivative(self.piece_coeffs(i, j), 0, sigma)
     }
 
-    /// Coefficients of piece `i`, joint `j` (see the `coeffs` field).
+    /// Coefficients c_0..c_5 (in σ) of piece `i`, joint `j`.
     fn piece_coeffs(&self, i: usize, j: usize) -> &[f64; 6] {
-        let start = (i * self.dof + j) * 6;
-        self.coeffs[start..start + 6]
-            .try_into()
-            .expect("six coefficients per piece and joint")
+        &self.tables[i * self.dof + j][0]
     }
+}
+
+/// The λ-derivatives of orders 0..=4 of Σ c_m σᵐ, σ = (λ − λ_i)/h, as σ-polynomials (the
+/// layout of [`QuinticSpline::tables`]).
+fn derivative_table(c: &[f64], h: f64) -> [[f64; 6]; 5] {
+    std::array::from_fn(|k| {
+        std::array::from_fn(|m| {
+            if m + k < 6 {
+                c[m + k] * falling_factorial(m + k, k) / h.powi(k as i32)
+            } else {
+                0.0
+            }
+        })
+    })
 }
 
 impl Path for QuinticSpline {
@@ -562,16 +579,16 @@ impl Path for QuinticSpline {
 
     fn eval(&self, lambda: f64, out: &mut Jet) {
         let i = self.piece_of(lambda);
-        let h = self.knots[i + 1] - self.knots[i];
-        let sigma = (lambda - self.knots[i]) / h;
-        let inv_h = 1.0 / h;
+        let sigma = (lambda - self.knots[i]) / (self.knots[i + 1] - self.knots[i]);
+        let tables = &self.tables[i * self.dof..(i + 1) * self.dof];
         let mut orders = out.orders_mut();
-        for j in 0..self.dof {
-            let c = self.piece_coeffs(i, j);
-            let mut scale = 1.0;
+        for (j, table) in tables.iter().enumerate() {
             for (k, order) in orders.iter_mut().enumerate() {
-                order[j] = poly_derivative(c, k, sigma) * scale;
-                scale *= inv_h;
+                // Degree 5 − k in σ, by Horner's rule.
+                order[j] = table[k][..6 - k]
+                    .iter()
+                    .rev()
+                    .fold(0.0, |acc, c| acc * sigma + c);
             }
         }
     }
@@ -672,7 +689,8 @@ fn end_rows() -> [[f64; 6]; 4] {
 }
 
 /// Solves for the knot derivatives (q′_i, q″_i) of the natural quintic spline and returns the
-/// power coefficients of every piece (layout of [`QuinticSpline::coeffs`]).
+/// σ-power coefficients c_0..c_5 of every piece and joint, six per (piece, joint) in the order
+/// piece-major, joint-minor.
 ///
 /// With three or more knots the system is regular: its homogeneous solutions are splines with
 /// zero values at the knots and q‴ = q⁗ = 0 at the ends, i.e. (by the minimum property) quadratics
