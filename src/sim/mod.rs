@@ -30,7 +30,7 @@
 //! control instant is a step boundary (the record needs no interpolation).
 //!
 //! - Links (and base twist): classical RK4. The stiffest link dynamics are the locked-motor
-//!   modes (K x = ω² M x, [`modes`]); by default m is the smallest with ω_max h ≤ 0.05 rad at
+//!   modes (K x = ω² M x, [`modes`]); by default m is the smallest with ω_max h ≤ 0.02 rad at
 //!   the initial configuration ([`Substeps::Auto`]).
 //! - Motors (torque drive): eq. 6 is linear in (q_m, q̇_m) with a pole near −b_m/I_m ≈
 //!   −5·10⁴ s⁻¹ in the case study, which would force an explicit step below 5·10⁻⁵ s. The

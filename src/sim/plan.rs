@@ -9,9 +9,9 @@
 //!
 //! Reading only checks the files; which command is simulated is chosen afterwards:
 //! [`Plan::motor_position_command`] (the feedforward q_m), [`Plan::naive_command`]
-//! (q_m = N q_d, rigid joints assumed) or [`Plan::motor_torque_command`] (τ_m, held per
-//! interval), and [`Plan::desired`] gives q_d(t) between the rows (cubic Hermite through q_d
-//! and q̇_d, exact at the rows).
+//! (q_m = N q_d, rigid joints assumed) or [`Plan::motor_torque_command`] (τ_m), and
+//! [`Plan::desired`] gives q_d(t) between the rows (cubic Hermite through q_d and q̇_d, exact
+//! at the rows).
 
 use super::signal::{Hold, Sampled};
 use super::SimError;
@@ -132,14 +132,22 @@ impl Plan {
         Sampled::new("naive command N q_d", self.period(), samples, hold)
     }
 
-    /// The plan's motor torque τ_m (motor side, N·m), held over each control interval.
-    pub fn motor_torque_command(&self) -> Result<Sampled, SimError> {
-        Sampled::new(
-            "motor torque τ_m",
-            self.period(),
-            self.tau_m.clone(),
-            Hold::Zoh,
-        )
+    /// The plan's motor torque τ_m (motor side, N·m) as a command reconstructed by `hold`.
+    ///
+    /// The plan's rows are point samples τ_m(t_k) of the continuous torque. A zero-order hold
+    /// (a digital torque loop) holds over [t_k, t_{k+1}) their mean (τ_k + τ_{k+1})/2, the
+    /// interval's torque to O(T_c²) — holding τ_k itself would delay the torque by half a
+    /// period (in the case study that alone moves the links by 5e-5 rad). Linear and cubic
+    /// holds interpolate the samples.
+    pub fn motor_torque_command(&self, hold: Hold) -> Result<Sampled, SimError> {
+        let mut samples = self.tau_m.clone();
+        if hold == Hold::Zoh {
+            for k in 0..samples.ncols() - 1 {
+                let mean = (self.tau_m.column(k) + self.tau_m.column(k + 1)) * 0.5;
+                samples.set_column(k, &mean);
+            }
+        }
+        Sampled::new("motor torque τ_m", self.period(), samples, hold)
     }
 }
 
@@ -382,6 +390,18 @@ mod tests {
         assert_eq!(plan.base_mode, BaseMode::Fixed);
         let naive = plan.naive_command(&[10.0, 20.0], Hold::Zoh).unwrap();
         assert_eq!(naive.samples()[(1, 1)], 8.0);
+    }
+
+    #[test]
+    fn held_torque_is_the_interval_mean_of_the_samples() {
+        let plan = Plan::parse(Path::new("p"), CSV, SUMMARY).unwrap();
+        let held = plan.motor_torque_command(Hold::Zoh).unwrap();
+        assert_eq!(
+            held.samples().row(1).iter().copied().collect::<Vec<_>>(),
+            [1.0, 1.0, 0.0]
+        );
+        let linear = plan.motor_torque_command(Hold::Linear).unwrap();
+        assert_eq!(linear.samples(), &plan.tau_m);
     }
 
     #[test]

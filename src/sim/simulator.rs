@@ -51,11 +51,11 @@ pub enum Substeps {
     Fixed(usize),
 }
 
-/// Default phase bound of [`Substeps::Auto`], rad: 9 steps per 400 Hz period for the case
+/// Default phase bound of [`Substeps::Auto`], rad: 11 steps per 400 Hz period for the case
 /// study (fastest locked-motor mode 13.3 Hz), where the link angles are converged to about
-/// 1e-10 rad and the free-base momentum drifts by less than 1e-9 of its scale (module docs of
+/// 2e-11 rad and the free-base momentum drifts by about 4e-10 of its scale (module docs of
 /// [`super`]).
-pub const DEFAULT_MAX_PHASE: f64 = 0.025;
+pub const DEFAULT_MAX_PHASE: f64 = 0.02;
 
 impl Default for Substeps {
     fn default() -> Self {
