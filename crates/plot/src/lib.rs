@@ -28,9 +28,24 @@
 //! files), [`figures`] (ready-made figures of the paper), [`spectrum`] (Fourier magnitude of a
 //! sampled motion), [`report`] (HTML), [`color`] (palette).
 //!
+//! # Rendering
+//!
 //! Text is set in DejaVu Sans, compiled into the crate (`assets/DejaVuSans.ttf`, licence in
-//! `assets/DejaVuSans-LICENSE.txt`): rendering needs no system font library. PNG text is
-//! rasterised from that file; SVG and HTML name it first in their font list.
+//! `assets/DejaVuSans-LICENSE.txt`): rendering needs no system font library. PNGs are drawn by
+//! the crate itself: every line, disc and glyph is reduced to polygons whose exact pixel
+//! coverage (signed-area accumulation, `ab_glyph_rasterizer`) gives anti-aliased edges at
+//! fractional widths and positions; glyphs keep their side bearings and kerning. SVGs are
+//! written directly, with real `<text>` naming the embedded face first in their font list, and
+//! the layout of both comes from the same font metrics, so the two formats match.
+//!
+//! # Tests
+//!
+//! `cargo test -p flextraj-plot` renders every ready-made figure on data shaped like the case
+//! study and checks the files (PNG header and size, SVG as XML, the report's lack of external
+//! references). The seeded stress test of hostile figures runs `FLEXTRAJ_STRESS_CASES` cases
+//! (default 40), e.g. `FLEXTRAJ_STRESS_CASES=5000 cargo test -p flextraj-plot --release --test
+//! stress`. `cargo run -p flextraj-plot --example gallery -- DIR` writes every figure and a
+//! report into `DIR` to look at; `cargo bench -p flextraj-plot` times the largest figure.
 #![warn(missing_docs)]
 
 mod axis;

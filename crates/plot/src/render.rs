@@ -412,20 +412,20 @@ fn text(canvas: &mut impl Canvas, s: &str, at: Pt, em: f64, color: Color, h: HAl
 }
 
 /// Size of a one-column legend box, pixels.
-fn legend_size(font: &ab_glyph::FontRef<'static>, entries: &[Entry]) -> (f64, f64) {
+fn legend_size(font: &ab_glyph::FontRef<'static>, entries: &[Entry], em: f64) -> (f64, f64) {
     let text = entries
         .iter()
-        .map(|e| font::label_width(font, &e.label, theme::LEGEND_EM))
+        .map(|e| font::label_width(font, &e.label, em))
         .fold(0.0, f64::max);
-    let row = legend_row_height();
+    let row = legend_row_height(em);
     (
         8.0 + 26.0 + 6.0 + text + 8.0,
         6.0 + row * entries.len() as f64 + 2.0,
     )
 }
 
-fn legend_row_height() -> f64 {
-    theme::LEGEND_EM * 1.45
+fn legend_row_height(em: f64) -> f64 {
+    em * 1.45
 }
 
 /// Draws the sample of an entry, `x` its left end, `y` its centre line.
@@ -450,10 +450,10 @@ fn draw_box(canvas: &mut impl Canvas, r: Rect) {
     vline(canvas, r.x1 - 1.0, r.y0, r.y1, theme::LEGEND_BORDER);
 }
 
-/// Draws a one-column legend with its top left corner at `(x, y)`.
-fn draw_legend(canvas: &mut impl Canvas, entries: &[Entry], r: Rect) {
+/// Draws a one-column legend of text size `em` in the box `r`.
+fn draw_legend(canvas: &mut impl Canvas, entries: &[Entry], r: Rect, em: f64) {
     draw_box(canvas, r);
-    let row = legend_row_height();
+    let row = legend_row_height(em);
     for (i, e) in entries.iter().enumerate() {
         let cy = r.y0 + 4.0 + row * (i as f64 + 0.5);
         draw_sample(canvas, &e.sample, r.x0 + 8.0, cy);
@@ -461,7 +461,7 @@ fn draw_legend(canvas: &mut impl Canvas, entries: &[Entry], r: Rect) {
             canvas,
             &e.label,
             (r.x0 + 8.0 + 26.0 + 6.0, cy),
-            theme::LEGEND_EM,
+            em,
             theme::TEXT,
             HAlign::Left,
             VAlign::Middle,
@@ -733,9 +733,9 @@ fn draw_panel(
     // Legend.
     let entries = panel_entries(panel);
     if own_legend && panel.legend != LegendPosition::Hidden && !entries.is_empty() {
-        let size = legend_size(font, &entries);
+        let size = legend_size(font, &entries, theme::LEGEND_EM);
         let r = legend_rect(panel.legend, size, &plot, &drawn, &refs);
-        draw_legend(canvas, &entries, r);
+        draw_legend(canvas, &entries, r, theme::LEGEND_EM);
     }
 }
 
@@ -784,7 +784,7 @@ fn draw_shared_legend(
     rows: &[Vec<usize>],
     area: Rect,
 ) {
-    let row_h = legend_row_height();
+    let row_h = legend_row_height(theme::LEGEND_EM);
     let total_h = row_h * rows.len() as f64;
     let mut y = 0.5 * (area.y0 + area.y1) - 0.5 * total_h + 0.5 * row_h;
     for row in rows {
@@ -842,7 +842,7 @@ fn draw_figure(figure: &Figure, canvas: &mut impl Canvas) -> Result<(), Error> {
     let free_cell = rows * columns > figure.panels.len();
     if shared && !entries.is_empty() && !free_cell {
         let legend_rows = legend_rows(font, &entries, w - 2.0 * theme::PAD);
-        let strip = legend_row_height() * legend_rows.len() as f64 + 6.0;
+        let strip = legend_row_height(theme::LEGEND_EM) * legend_rows.len() as f64 + 6.0;
         let area = Rect::new(theme::PAD, top, w - theme::PAD, top + strip);
         draw_shared_legend(canvas, font, &entries, &legend_rows, area);
         top += strip;
@@ -894,7 +894,9 @@ fn draw_figure(figure: &Figure, canvas: &mut impl Canvas) -> Result<(), Error> {
             grid.x0 + (c + 1) as f64 * cell_w,
             grid.y0 + (r + 1) as f64 * cell_h,
         );
-        let size = legend_size(font, &entries);
+        // A legend in its own grid cell can afford larger text.
+        let em = theme::PANEL_TITLE_EM;
+        let size = legend_size(font, &entries, em);
         let (cx, cy) = (0.5 * (cell.x0 + cell.x1), 0.5 * (cell.y0 + cell.y1));
         let r = Rect::new(
             cx - 0.5 * size.0,
@@ -902,7 +904,7 @@ fn draw_figure(figure: &Figure, canvas: &mut impl Canvas) -> Result<(), Error> {
             cx + 0.5 * size.0,
             cy + 0.5 * size.1,
         );
-        draw_legend(canvas, &entries, r);
+        draw_legend(canvas, &entries, r, em);
     }
     Ok(())
 }

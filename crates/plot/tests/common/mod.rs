@@ -122,10 +122,10 @@ impl CaseStudy {
 
     /// Every ready-made figure, with a file stem.
     pub fn figures(&self) -> Vec<(&'static str, Figure)> {
-        let desired = self.traces("desired", &self.q_d);
+        let desired = self.traces("desired q_{d}", &self.q_d);
         let runs = [
-            self.traces("naive (q_m = N q_d)", &self.q_naive),
-            self.traces("feedforward (eq. 8)", &self.q_ff),
+            self.traces("naive, q_{m} = N q_{d}", &self.q_naive),
+            self.traces("feedforward, eq. 8", &self.q_ff),
         ];
         let errors = [
             self.traces("naive", &self.e_naive),
