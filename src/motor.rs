@@ -393,6 +393,20 @@ impl ElasticInversion {
         self.step
     }
 
+    /// How long after the link has stopped the motor needs to come within `tolerance` (rad,
+    /// motor side) of its final angle N v_final / K, from the motor state `at` and the constant
+    /// final demand `v_final` (N·m): T ln(|q_m − N v_final/K| / tolerance), or 0 when already
+    /// within it (always for b_l = 0). With the demand constant the filter relaxes purely
+    /// exponentially, and holding the final command that long keeps the link at rest.
+    pub fn settling_time(&self, at: &MotorJet, v_final: f64, tolerance: f64) -> f64 {
+        let gap = (at[0] - self.gain * v_final).abs();
+        if self.time_constant == 0.0 || gap <= tolerance {
+            0.0
+        } else {
+            self.time_constant * (gap / tolerance).ln()
+        }
+    }
+
     /// The motor at the first sample: the steady state q_m = N v / K. For b_l = 0 the rate and
     /// acceleration are N v̇ / K and N v̈ / K; for b_l > 0 they follow from the filter,
     /// q̇_m = (u − q_m)/T = 0 and q̈_m = u̇ / T.
@@ -408,6 +422,10 @@ impl ElasticInversion {
     /// The motor one period later, exactly (for the quintic interpolant of the demand between
     /// `d0` at t_k and `d1` at t_k + h), from the motor `at` t_k.
     pub fn advance(&self, at: &MotorJet, d0: &Demand, d1: &Demand) -> MotorJet {
+        if self.time_constant == 0.0 {
+            // The algebraic case, which the weights reproduce up to rounding.
+            return d1.map(|d| self.gain * d);
+        }
         let data = interval_data(d0, d1);
         let w = &self.whole;
         std::array::from_fn(|r| w.decay * at[r] + dot(&w.rows[r], &data))

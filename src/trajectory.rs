@@ -32,12 +32,18 @@ pub fn chain_rule(path_jet: &Jet, law: &TimeLaw, out: &mut Jet) {
     let (c4_4, c4_3, c4_2) = (l1_2 * l1_2, 6.0 * l1_2 * l2, 3.0 * l2 * l2 + 4.0 * l1 * l3);
     let [p0, p1, p2, p3, p4] = [0, 1, 2, 3, 4].map(|k| path_jet.order(k));
     let [o0, o1, o2, o3, o4] = out.orders_mut();
-    for j in 0..path_jet.dof() {
-        o0[j] = p0[j];
-        o1[j] = p1[j] * l1;
-        o2[j] = p2[j] * l1_2 + p1[j] * l2;
-        o3[j] = p3[j] * c3_2 + p2[j] * c3_1 + p1[j] * l3;
-        o4[j] = p4[j] * c4_4 + p3[j] * c4_3 + p2[j] * c4_2 + p1[j] * l4;
+    o0.copy_from_slice(p0);
+    let outputs = o1
+        .iter_mut()
+        .zip(o2.iter_mut())
+        .zip(o3.iter_mut())
+        .zip(o4.iter_mut());
+    let inputs = p1.iter().zip(p2).zip(p3).zip(p4);
+    for ((((o1, o2), o3), o4), (((d1, d2), d3), d4)) in outputs.zip(inputs) {
+        *o1 = d1 * l1;
+        *o2 = d2 * l1_2 + d1 * l2;
+        *o3 = d3 * c3_2 + d2 * c3_1 + d1 * l3;
+        *o4 = d4 * c4_4 + d3 * c4_3 + d2 * c4_2 + d1 * l4;
     }
 }
 

@@ -11,9 +11,13 @@ use flextraj::motor::{
     motor_torque, naive_command, validate_drive, Demand, DiscreteMotor, DiscreteTorque,
     ElasticInversion, HoldInstant, LinkHold, MotorError, MotorInversion, MotorJet,
 };
+use flextraj::path::{Jet, JointLine, Knots, Path, QuinticSpline};
+use flextraj::trajectory::desired;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 
 fn stress_cases(default: usize) -> usize {
     std::env::var("FLEXTRAJ_STRESS_CASES")
@@ -886,4 +890,104 @@ fn invalid_input_is_an_error() {
     );
     let mut dt = DiscreteTorque::new(&[shoulder(0.0)], H, LinkHold::Zero).unwrap();
     assert!(dt.start_pinned(&[[0.0; 3]], &[[0.0; 2]], &[]).is_err());
+}
+
+#[test]
+fn motor_settles_after_the_motion_as_predicted() {
+    // Constant demand after the motion: q_m relaxes to N v/K with time constant T.
+    let drive = shoulder(40.0);
+    let inv = ElasticInversion::new(0, &drive, H).unwrap();
+    let v_final = 300.0;
+    let mut at: MotorJet = [20.0 * 310.0 / 843.0, 0.0, 0.0];
+    let settle = inv.settling_time(&at, v_final, 1e-9);
+    let steps = (settle / H).ceil() as usize;
+    let d = [v_final, 0.0, 0.0];
+    for _ in 0..steps {
+        at = inv.advance(&at, &d, &d);
+    }
+    let gap = (at[0] - 20.0 * v_final / 843.0).abs();
+    assert!(
+        gap <= 1e-9 && gap > 0.9e-9 * (-H / inv.time_constant()).exp(),
+        "gap {gap}"
+    );
+    assert_eq!(
+        ElasticInversion::new(0, &shoulder(0.0), H)
+            .unwrap()
+            .settling_time(&at, v_final, 1e-9),
+        0.0
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// No allocation in the hot loops
+// ---------------------------------------------------------------------------------------------
+
+/// Counts the allocations made by the current thread (tests run in parallel threads).
+struct CountingAllocator;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `alloc` above, i.e. from the system allocator.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
+
+fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(Cell::get);
+    f();
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+#[test]
+fn hot_loops_do_not_allocate() {
+    let q_a = [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0];
+    let q_b = [0.7, -0.85, 0.5, 1.45, -0.6, 0.85, 0.9];
+    let line = JointLine::new(&q_a, &q_b).unwrap();
+    let spline = QuinticSpline::new(
+        &[q_a.to_vec(), vec![0.3; 7], q_b.to_vec()],
+        Knots::ChordLength,
+    )
+    .unwrap();
+    let drives = [shoulder(0.0), shoulder(2.0), shoulder(0.0)];
+    let mut inversion = MotorInversion::new(&drives, H, HoldInstant::CompensatedMidpoint).unwrap();
+    let mut discrete = DiscreteTorque::new(&drives, H, LinkHold::Linear).unwrap();
+    let (mut scratch, mut q) = (Jet::new(7), Jet::new(7));
+    let (mut motor, mut held, mut tau) = ([[0.0; 3]; 3], [0.0; 3], [0.0; 3]);
+    let mut sum = 0.0;
+    let count = allocations_in(|| {
+        inversion.start(&[[1.0, 0.0, 0.0]; 3], &mut motor).unwrap();
+        discrete.start(&motor, &[[0.0; 2]; 3]).unwrap();
+        for k in 0..1000 {
+            let lambda = k as f64 / 1000.0;
+            let paths: [&dyn Path; 2] = [&line, &spline];
+            for path in paths {
+                desired(path, &[lambda, 0.1, 0.01, 0.0, 0.0], &mut scratch, &mut q);
+            }
+            let demand = [[1.0 + lambda, 0.1, 0.0]; 3];
+            inversion.advance(&demand, &mut motor, &mut held).unwrap();
+            discrete
+                .advance(&motor, &[[lambda, 0.1]; 3], &mut tau)
+                .unwrap();
+            sum += motor_torque(&drives[0], &motor[0], &[lambda, 0.1])
+                + held[1]
+                + tau[2]
+                + q.order(4)[3];
+        }
+    });
+    assert!(sum.is_finite());
+    assert_eq!(count, 0, "allocations in the hot loops");
+    // The counter does see allocations.
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1.0; 4]))) >= 1);
 }
