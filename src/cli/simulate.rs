@@ -5,8 +5,8 @@ use anyhow::{bail, Context};
 use flextraj::output::{columns, csv_text, ensure_dir, write_atomic};
 use flextraj::scenario::{BaseMode, Scenario};
 use flextraj::sim::{
-    evaluate, locked_motor_frequencies, Command, Evaluation, Hold, Plan, Run, Sampled, Settings,
-    Signal, SignalPoint, SimError, Simulator, State, Status, Substeps,
+    evaluate, frequencies_along, locked_motor_frequencies, Command, Evaluation, Hold, Plan, Run,
+    Sampled, Settings, Signal, SignalPoint, SimError, Simulator, State, Status, Substeps,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{json, Value};
@@ -190,6 +190,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let ws = sim.workspace();
     let f_start = locked_motor_frequencies(model, ws, first.as_slice(), base)?;
     let f_end = locked_motor_frequencies(model, ws, last.as_slice(), base)?;
+    // along the plan, about once a second
+    let stride = (plan.rate.round() as usize).max(1);
+    let picks: Vec<usize> = (0..plan.t.len()).step_by(stride).collect();
+    let along = frequencies_along(model, ws, &plan.q.select_columns(&picks), base)?;
 
     ensure_dir(&args.out)?;
     let csv_path = args.out.join("simulation.csv");
@@ -219,7 +223,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "status": status_json(&run.status),
         "metrics": evaluation.metrics,
         "health": health_json(&run),
-        "locked_motor_frequencies_hz": { "start": f_start.as_slice(), "end": f_end.as_slice() },
+        "locked_motor_frequencies_hz": {
+            "start": f_start.as_slice(),
+            "end": f_end.as_slice(),
+            "along": {
+                "t": picks.iter().map(|&k| plan.t[k]).collect::<Vec<_>>(),
+                "hz": along.column_iter().map(|c| c.iter().copied().collect::<Vec<_>>()).collect::<Vec<_>>(),
+            },
+        },
         "wall_time_s": wall,
         "real_time_factor": simulated / wall.max(1e-12),
         "total_time_s": started.elapsed().as_secs_f64(),

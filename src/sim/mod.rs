@@ -39,14 +39,46 @@
 //! - Base pose: the commutator-free Lie-group RK4 (CF4) of [`se3`] on the same stages: the
 //!   rotation stays orthonormal.
 //!
+//! # Energy balance
+//!
+//! With δ = q_m/N − q and E = T(q, q̇, V_B) + Σ ½ K δ² (+ Σ ½ I_m q̇_m² in the torque drive,
+//! + the gravity potential on a fixed or controlled base), eqs. 3, 5 and 6 give
+//!
+//! ```text
+//! position drive:  dE/dt = Σ τ q̇_m / N − Σ b_l δ̇²
+//! torque drive:    dE/dt = Σ τ_m q̇_m − Σ b_m q̇_m² − Σ b_l δ̇²
+//! ```
+//!
+//! (a controlled base is held still, so its wrench does no work). The simulator integrates the
+//! right-hand side as an extra state w with the same stages, adds the spring energy
+//! Σ ½ K (δ₊² − δ₋²) a held command injects at each jump, and reports max |E − E(0) − w|
+//! ([`Health`]). On a free base the check (and the momentum check) assumes zero gravity, as in
+//! orbit: the model's gravity, given in the arm's root frame, would accelerate the whole system.
+//!
 //! An adaptive method was not chosen: the command's jumps at every sample (400 Hz) would make
 //! it restart at each, the record is wanted at exactly those instants, and the fixed step's
 //! error is measured below.
 //!
 //! # Accuracy (measured)
 //!
-//! See the tests in `tests/sim.rs` (`convergence_in_step_size`, closed forms, energy and
-//! momentum) and the figures in this crate's README section on the simulator.
+//! On the case study (400 Hz command, fastest locked-motor mode 13.3 Hz):
+//!
+//! - Order: naive command (zero-order hold), fixed base, 28 s + 10 s; the largest link-angle
+//!   difference between m and 2m steps per period is 3.0e-7, 1.9e-8, 1.2e-9, 7.3e-11 rad for
+//!   m = 1, 2, 4, 8 — a factor 16 per halving, fourth order across the command's jumps.
+//! - Default step (m = 11, h = 0.23 ms): the free-base feedforward plan, 28 s + 30 s, differs
+//!   from m = 18 by 1.7e-11 rad; the system momentum drifts by 4.1e-10 of its scale (9.2e-10 at
+//!   m = 9, 5.8e-11 at m = 18) and the energy balance closes to 9e-12 of the stored energy.
+//! - Torque drive: converged to 3e-10 rad for m = 3 … 22; there the rounding of the motor
+//!   propagator over 2.5·10⁵ steps, slowly forgotten through the motor's slow pole
+//!   (−0.26 s⁻¹), sets the floor.
+//!
+//! `tests/sim.rs` checks these properties on every run: closed-form single joints, fourth
+//! order, momentum and energy, torque drive against position drive, controlled base against the
+//! momentum rate, a heavy free base against a fixed one.
+//!
+//! Cost: 3.8 s per 57.9 s simulated on a free base (real-time factor ≈ 15; fixed base ≈ 23),
+//! four-fifths of it in the articulated-body algorithm (`benches/sim.rs`).
 //!
 //! # Use
 //!
@@ -58,10 +90,10 @@
 
 mod error;
 pub mod etd;
-mod kinematics;
-mod metrics;
+pub mod kinematics;
+pub mod metrics;
 pub mod modes;
-mod plan;
+pub mod plan;
 pub mod se3;
 pub mod signal;
 mod simulator;

@@ -258,7 +258,12 @@ pub enum Status {
 /// Health checks of a run: quantities the exact solution conserves or balances.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Health {
-    /// max_t |E(t) − E(0) − w(t)| (J): the energy balance of [`super::system`].
+    /// max_t |E(t) − E(0) − w(t)| (J) over the control instants: the stored energy E against
+    /// the work w done by the drives less the dampers' dissipation (see the
+    /// [module docs](super), energy balance). In the torque drive with motor damping b_m > 0 it also holds the
+    /// quadrature error of the dissipation b_m q̇_m² during the motor's ~20 µs transients after
+    /// each torque step (the motor states themselves are exact there), so it is a coarse check
+    /// in that case only.
     pub energy_residual: f64,
     /// max_t of kinetic + elastic energy, J (the scale of the residual).
     pub energy_scale: f64,
