@@ -161,8 +161,8 @@ fn summary(
         .iter()
         .map(|r| {
             json!({
-                "start_shape": r.start.0,
-                "shape": r.shape.0,
+                "start_shape": r.start.x,
+                "shape": r.shape.x,
                 "T_f_estimate": r.duration,
                 "iterations": r.iterations,
                 "converged": r.converged,
@@ -177,10 +177,12 @@ fn summary(
         "rate": settings.rate,
         "T_f": s.duration,
         "eta": eta(s.eta),
-        "shape": s.shape.0,
+        "shape_space": s.shape.space,
+        "shape": s.shape.x,
         "reached": s.profile.reached(),
         "initial": {
             "eta": eta(s.initial.eta),
+            "profile_kind": s.initial.kind,
             "T_f": s.initial.duration,
             "worst_ratio": s.initial.worst.ratio,
             "within_limits": s.initial.worst.ratio <= 1.0,

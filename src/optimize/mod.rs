@@ -48,6 +48,7 @@
 pub mod constraints;
 pub mod scaling;
 pub mod search;
+pub mod shape;
 pub mod surrogate;
 pub mod verify;
 
@@ -56,8 +57,9 @@ use crate::plan::{PeakScratch, Peaks, Plan};
 use crate::scenario::BaseMode;
 use constraints::{Constraints, Worst};
 use flextraj_profile::{Kind, Limits, Profile, ProfileError};
-use scaling::{largest_scale, scaled, ScaleOutcome, ScaleSettings, Shape};
+use scaling::{largest_scale, scaled, ScaleOutcome, ScaleSettings};
 use search::{halton, nelder_mead, SimplexSettings};
+use shape::{Shape, Space};
 use surrogate::{GridDensity, GridPeaks};
 use verify::SampledWorst;
 
@@ -168,10 +170,6 @@ pub struct Settings {
     pub seed: u64,
     /// Most candidate evaluations per Nelder–Mead run.
     pub max_evaluations: usize,
-    /// Lower corner of the box of shapes searched, natural-log coordinates ([`Shape`]).
-    pub lower: [f64; 3],
-    /// Upper corner of the box of shapes.
-    pub upper: [f64; 3],
     /// Grid density of the fast estimate.
     pub density: GridDensity,
     /// The exact worst ratio the result aims at: in [target (1 − 10⁻⁴), target].
@@ -184,11 +182,9 @@ impl Default for Settings {
             kind: Kind::Recursive,
             rate: 400.0,
             screened: 24,
-            starts: 3,
+            starts: 1,
             seed: 0,
             max_evaluations: 240,
-            lower: [-9.0, -6.0, -6.0],
-            upper: [3.0, 6.0, 8.0],
             density: GridDensity::default(),
             target: 1.0 - 1e-5,
         }
@@ -223,18 +219,6 @@ impl Settings {
         }
         if !(self.target > 0.5 && self.target <= 1.0) {
             return bad("target", self.target, "a ratio in (0.5, 1]");
-        }
-        for k in 0..3 {
-            if !(self.lower[k].is_finite()
-                && self.upper[k].is_finite()
-                && self.lower[k] < self.upper[k])
-            {
-                return bad(
-                    "lower/upper",
-                    self.lower[k],
-                    "finite bounds with lower < upper",
-                );
-            }
         }
         Ok(())
     }
@@ -310,6 +294,9 @@ pub struct Run {
 pub struct Initial {
     /// η₀.
     pub eta: Limits,
+    /// The profile kind it was judged with: the optimiser's, or the recursive one where the
+    /// minimum-time profile of η₀ does not exist (its velocity limit would act).
+    pub kind: Kind,
     /// T_f(η₀), s.
     pub duration: f64,
     /// Its exact worst ratio (> 1: η₀ breaks a limit).
@@ -370,6 +357,8 @@ struct Objective<'a> {
     scale: ScaleSettings,
     /// T_f of the last feasible candidate, s: the warm start of the next scale search.
     last_duration: f64,
+    /// d ln r / d ln c measured by the last scale search: the first step of the next.
+    slope: f64,
     /// Best candidate: (T_f, shape, scale).
     best: (f64, Shape, f64),
     evaluations: usize,
@@ -386,7 +375,7 @@ impl Objective<'_> {
         let c0 = base_duration / self.last_duration;
         let (ff, constraints, kind) = (self.ff, self.constraints, self.kind);
         let grid = &mut self.grid;
-        let r = largest_scale(c0, 2.7, &self.scale, |c| {
+        let r = largest_scale(c0, self.slope, &self.scale, |c| {
             match Profile::new(kind, scaled(base, c), 1.0) {
                 Ok(p) => grid.worst(ff, constraints, &p).ratio,
                 Err(_) => f64::INFINITY,
@@ -399,6 +388,9 @@ impl Objective<'_> {
         }
         let t = base_duration / r.c;
         self.last_duration = t;
+        if r.slope.is_finite() && r.slope > 0.5 {
+            self.slope = r.slope;
+        }
         if t < self.best.0 {
             self.best = (t, shape, r.c);
         }
@@ -438,7 +430,15 @@ pub fn optimize(
         });
     }
     problem.initial.validate()?;
-    let initial_profile = Profile::new(settings.kind, problem.initial, 1.0)?;
+    // The minimum-time profile does not exist where the velocity limit would act: the initial
+    // guess is then judged as a recursive profile, and the search starts without a v limit.
+    let (initial_profile, initial_kind) = match Profile::new(settings.kind, problem.initial, 1.0) {
+        Ok(p) => (p, settings.kind),
+        Err(ProfileError::OptimalNotFinite { .. }) => {
+            (Profile::recursive(problem.initial, 1.0)?, Kind::Recursive)
+        }
+        Err(e) => return Err(e.into()),
+    };
 
     // The static floor.
     let (rest, lambda) = verify::rest_worst(ff, constraints);
@@ -452,10 +452,16 @@ pub fn optimize(
     evaluations.exact += 1;
     let initial = Initial {
         eta: problem.initial,
+        kind: initial_kind,
         duration: initial_profile.duration(),
         worst: initial_worst,
     };
 
+    let space = Space::for_kind(settings.kind);
+    let mut start = Shape::of(space, problem.initial, &initial_profile);
+    if initial_kind != settings.kind {
+        start.x[2] = shape::LIMITS_UPPER[2];
+    }
     let mut objective = Objective {
         ff,
         constraints,
@@ -463,11 +469,12 @@ pub fn optimize(
         grid: GridPeaks::new(ff, constraints, settings.density),
         scale: ScaleSettings {
             target: 1.0,
-            tolerance: 1e-6,
+            tolerance: 1e-5,
             ..ScaleSettings::default()
         },
         last_duration: initial.duration / initial_worst.ratio.max(1e-300).powf(1.0 / 2.7),
-        best: (f64::INFINITY, Shape::of(problem.initial), 0.0),
+        slope: 2.7,
+        best: (f64::INFINITY, start, 0.0),
         evaluations: 0,
         non_monotone: 0,
     };
@@ -483,63 +490,59 @@ pub fn optimize(
     };
 
     // Screening.
-    let y0 = Shape::of(problem.initial).0;
-    let y0 = std::array::from_fn(|k| y0[k].clamp(settings.lower[k], settings.upper[k]));
     let mut screened: Vec<([f64; 3], f64)> = Vec::with_capacity(settings.screened);
     for i in 0..settings.screened {
-        let u = halton(settings.seed + i as u64 + 1);
-        let y: [f64; 3] = std::array::from_fn(|k| {
-            settings.lower[k] + u[k] * (settings.upper[k] - settings.lower[k])
-        });
-        let (t, _) = objective.value(Shape(y));
-        screened.push((y, t));
+        let x = space.from_unit(halton(settings.seed + i as u64 + 1));
+        let (t, _) = objective.value(Shape { space, x });
+        screened.push((x, t));
         report(&objective, Stage::Screening, progress);
     }
     screened.sort_by(|a, b| a.1.total_cmp(&b.1));
-    let mut starts = vec![y0];
-    for (y, t) in &screened {
+    let steps = match space {
+        Space::Phases => [1.0, 0.2, 0.2],
+        Space::Limits => [0.8; 3],
+    };
+    // Distinct starts: more than one initial step apart in some coordinate.
+    let distinct = |a: &[f64; 3], b: &[f64; 3]| (0..3).any(|k| (a[k] - b[k]).abs() > steps[k]);
+    let mut starts = vec![start.x];
+    for (x, t) in &screened {
         if starts.len() >= runs_total || !t.is_finite() {
             break;
         }
-        // Distinct starts: at least one unit apart in some coordinate from those chosen.
-        if starts
-            .iter()
-            .all(|s| s.iter().zip(y).any(|(a, b)| (a - b).abs() > 1.0))
-        {
-            starts.push(*y);
+        if starts.iter().all(|s| distinct(s, x)) {
+            starts.push(*x);
         }
     }
 
     // Search.
     let simplex = SimplexSettings {
-        step: 0.8,
-        f_tolerance: 1e-6,
+        step: steps,
+        f_tolerance: 1e-5,
         x_tolerance: 1e-3,
         max_evaluations: settings.max_evaluations,
     };
     let mut runs = Vec::with_capacity(starts.len());
     let mut iterations = 0;
     let runs_count = starts.len();
-    for (k, start) in starts.iter().enumerate() {
+    for (k, x0) in starts.iter().enumerate() {
         let stage = Stage::Search {
             run: k + 1,
             runs: runs_count,
         };
         let mut total_iterations = 0;
-        let mut x = *start;
+        let mut x = *x0;
         let mut converged = true;
         let mut f = f64::INFINITY;
         // The run, then one restart from its result with a smaller simplex.
-        for step in [simplex.step, 0.25 * simplex.step] {
+        for scale in [1.0, 0.25] {
             let r = nelder_mead(
                 x,
-                settings.lower,
-                settings.upper,
-                &SimplexSettings { step, ..simplex },
-                |y| {
-                    let (t, _) = objective.value(Shape(*y));
-                    t
+                |x| space.project(x),
+                &SimplexSettings {
+                    step: steps.map(|h| scale * h),
+                    ..simplex
                 },
+                |x| objective.value(Shape { space, x: *x }).0,
             );
             report(&objective, stage, progress);
             total_iterations += r.iterations;
@@ -550,8 +553,8 @@ pub fn optimize(
         }
         iterations += total_iterations;
         runs.push(Run {
-            start: Shape(*start),
-            shape: Shape(x),
+            start: Shape { space, x: *x0 },
+            shape: Shape { space, x },
             duration: f,
             iterations: total_iterations,
             converged,

@@ -20,21 +20,9 @@
 //! everywhere (terms of opposite signs), which [`largest_scale`] detects and handles by
 //! bracketing instead of assuming.
 //!
-//! # Shape coordinates
 //!
-//! Dividing out the scale leaves three dimensionless numbers. flextraj uses the logarithms of
-//! the ratios of the profile's characteristic times for D = 1:
-//!
-//! ```text
-//! t_v = D / v,  t_a = v / a,  t_j = a / j,  t_s = j / s            (s)
-//! y = [ln(t_s / t_j), ln(t_j / t_a), ln(t_a / t_v)]                  (dimensionless)
-//! ```
-//!
-//! (time to reach the snap-limited jerk relative to the jerk phase, and so on). Each is
-//! invariant under the scaling, and [`Shape::eta`] gives back the η of a shape with t_v = 1 s.
-//! A very large y₃ means v is never reached (the cruise vanishes), a very negative y₁ a snap so
-//! high that the profile is nearly an S-curve: T_f is flat in such directions, which the search
-//! must tolerate.
+//! Shape coordinates, the three numbers left once the scale is divided out, are in
+//! [`super::shape`].
 
 use flextraj_profile::Limits;
 
@@ -46,39 +34,6 @@ pub fn scaled(eta: Limits, c: f64) -> Limits {
         a: eta.a * c2,
         j: eta.j * c2 * c,
         s: eta.s * c2 * c2,
-    }
-}
-
-/// A shape of η: the scale-free coordinates y of the module doc.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Shape(pub [f64; 3]);
-
-impl Shape {
-    /// The shape of η (all four limits finite and > 0).
-    pub fn of(eta: Limits) -> Shape {
-        let t_v = 1.0 / eta.v;
-        let t_a = eta.v / eta.a;
-        let t_j = eta.a / eta.j;
-        let t_s = eta.j / eta.s;
-        Shape([(t_s / t_j).ln(), (t_j / t_a).ln(), (t_a / t_v).ln()])
-    }
-
-    /// The η of this shape whose cruise time t_v = D / v is 1 s (D = 1): v = 1 s⁻¹.
-    pub fn eta(&self) -> Limits {
-        let [y1, y2, y3] = self.0;
-        let t_a = y3.exp();
-        let t_j = t_a * y2.exp();
-        let t_s = t_j * y1.exp();
-        let v = 1.0;
-        let a = v / t_a;
-        let j = a / t_j;
-        let s = j / t_s;
-        Limits { v, a, j, s }
-    }
-
-    /// The scale c with `scaled(self.eta(), c) == eta` for an η of this shape.
-    pub fn scale_of(&self, eta: Limits) -> f64 {
-        eta.v / self.eta().v
     }
 }
 
@@ -107,6 +62,9 @@ pub struct ScaleResult {
     pub evaluations: usize,
     /// Whether two evaluations contradicted a monotone r(c) (a larger c with a smaller r).
     pub non_monotone: bool,
+    /// d ln r / d ln c between the last two evaluations (NaN with fewer than two): the slope to
+    /// pass to the next search along a nearby shape.
+    pub slope: f64,
     /// How it ended.
     pub outcome: ScaleOutcome,
 }
@@ -157,6 +115,8 @@ pub fn largest_scale(
     // Feasible end (u, g) and infeasible end.
     let mut lo: Option<(f64, f64)> = None;
     let mut hi: Option<(f64, f64)> = None;
+    // The last two evaluations, for the slope.
+    let mut last = [(f64::NAN, f64::NAN); 2];
     let mut eval = |u: f64, evaluations: &mut usize| -> f64 {
         *evaluations += 1;
         let r = ratio(u.exp());
@@ -173,27 +133,31 @@ pub fn largest_scale(
     };
     let u_min = (c0 * settings.min_scale).ln();
     let mut u = c0.ln();
-    let result = |lo: Option<(f64, f64)>, evaluations, non_monotone, outcome| {
-        let (c, ratio) = lo.map_or((0.0, f64::INFINITY), |(u, g): (f64, f64)| {
-            (u.exp(), g.exp())
-        });
-        ScaleResult {
-            c,
-            ratio,
-            evaluations,
-            non_monotone,
-            outcome: if lo.is_none() {
-                ScaleOutcome::Infeasible
-            } else {
-                outcome
-            },
-        }
-    };
+    let result =
+        |lo: Option<(f64, f64)>, evaluations, non_monotone, outcome, last: [(f64, f64); 2]| {
+            let (c, ratio) = lo.map_or((0.0, f64::INFINITY), |(u, g): (f64, f64)| {
+                (u.exp(), g.exp())
+            });
+            let [(u0, g0), (u1, g1)] = last;
+            ScaleResult {
+                c,
+                ratio,
+                evaluations,
+                non_monotone,
+                slope: (g1 - g0) / (u1 - u0),
+                outcome: if lo.is_none() {
+                    ScaleOutcome::Infeasible
+                } else {
+                    outcome
+                },
+            }
+        };
     loop {
         if evaluations >= settings.max_evaluations {
-            return result(lo, evaluations, non_monotone, ScaleOutcome::Budget);
+            return result(lo, evaluations, non_monotone, ScaleOutcome::Budget, last);
         }
         let g = eval(u, &mut evaluations);
+        last = [last[1], (u, g)];
         if g <= ln_target {
             if let Some((uh, _)) = hi {
                 if u > uh {
@@ -204,7 +168,7 @@ pub fn largest_scale(
                 lo = Some((u, g));
             }
             if g >= ln_floor {
-                return result(lo, evaluations, non_monotone, ScaleOutcome::Found);
+                return result(lo, evaluations, non_monotone, ScaleOutcome::Found, last);
             }
         } else {
             if let Some((ul, _)) = lo {
@@ -221,7 +185,7 @@ pub fn largest_scale(
         u = match (lo, hi) {
             (Some((ul, gl)), Some((uh, gh))) => {
                 if uh - ul <= 1e-13 * (1.0 + ul.abs()) {
-                    return result(lo, evaluations, non_monotone, ScaleOutcome::Bracketed);
+                    return result(lo, evaluations, non_monotone, ScaleOutcome::Bracketed, last);
                 }
                 let secant = if gh.is_finite() && gh > gl {
                     ul + (aim - gl) * (uh - ul) / (gh - gl)
@@ -244,7 +208,13 @@ pub fn largest_scale(
             }
             (None, Some((uh, gh))) => {
                 if uh <= u_min {
-                    return result(lo, evaluations, non_monotone, ScaleOutcome::Infeasible);
+                    return result(
+                        lo,
+                        evaluations,
+                        non_monotone,
+                        ScaleOutcome::Infeasible,
+                        last,
+                    );
                 }
                 let step = if gh.is_finite() {
                     ((gh - aim) / slope).clamp(1e-6, 4.0)
@@ -263,22 +233,25 @@ mod tests {
     use super::*;
 
     #[test]
-    fn shape_round_trip_and_scale_invariance() {
+    fn scaling_divides_the_duration() {
+        // v high enough for the minimum-time profile to exist.
         let eta = Limits {
-            v: 0.04,
+            v: 1.0,
             a: 0.05,
             j: 0.02,
             s: 0.3,
         };
-        let y = Shape::of(eta);
-        let c = y.scale_of(eta);
-        let back = scaled(y.eta(), c);
-        for (x, z) in eta.to_array().iter().zip(back.to_array()) {
-            assert!((x - z).abs() <= 1e-12 * x, "{x} vs {z}");
-        }
-        let y2 = Shape::of(scaled(eta, 3.7));
-        for (p, q) in y.0.iter().zip(y2.0) {
-            assert!((p - q).abs() < 1e-12);
+        for kind in [
+            flextraj_profile::Kind::Recursive,
+            flextraj_profile::Kind::Optimal,
+        ] {
+            let t1 = flextraj_profile::Profile::new(kind, eta, 1.0)
+                .unwrap()
+                .duration();
+            let t3 = flextraj_profile::Profile::new(kind, scaled(eta, 3.0), 1.0)
+                .unwrap()
+                .duration();
+            assert!((t1 / t3 - 3.0).abs() < 1e-12, "{kind}: {t1} / {t3}");
         }
     }
 

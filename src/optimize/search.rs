@@ -1,24 +1,25 @@
 //! Stage 4 — the search over shapes: Nelder–Mead in the three shape coordinates, from several
 //! starts.
 //!
-//! The objective F(y) = T_f(η*(y)) (η*(y): the shape y scaled to its largest feasible scale) is
-//! continuous but only piecewise smooth: it has kinks where the binding channel or the set of
-//! reached profile limits changes, and plateaus where a limit is not reached at all. A
-//! derivative-free simplex method is at home there; it needs no gradient of a maximum over time.
-//! The simplex is kept inside a box (points are clamped to it), and every run is restarted once
-//! from its result with a fresh simplex, the usual cure for a simplex that collapsed early.
+//! The objective F(x) = T_f(η*(x)) (η*(x): the shape x scaled to its largest feasible scale) is
+//! continuous but only piecewise smooth: it has kinks where the binding channel or instant
+//! changes, and its minimum often lies on the boundary of the domain (a hold of zero length).
+//! A derivative-free simplex method is at home there; it needs no gradient of a maximum over
+//! time. The simplex is kept inside the domain (trial points are projected onto it), and every
+//! run is restarted once from its result with a fresh simplex, the usual cure for a simplex
+//! that collapsed early.
 //!
 //! [`halton`] supplies the deterministic, well-spread points from which the starts are chosen.
 
 /// Settings of one Nelder–Mead run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimplexSettings {
-    /// Initial edge length of the simplex, in shape coordinates (natural logarithms).
-    pub step: f64,
+    /// Initial edge lengths of the simplex along each coordinate.
+    pub step: [f64; 3],
     /// Stop when the simplex's values agree to this relative spread and its vertices to
     /// `x_tolerance`.
     pub f_tolerance: f64,
-    /// Stop when every vertex is within this distance (per coordinate) of the best one.
+    /// Stop when every vertex is within this fraction of `step` (per coordinate) of the best.
     pub x_tolerance: f64,
     /// Most objective evaluations in one run.
     pub max_evaluations: usize,
@@ -39,18 +40,17 @@ pub struct SimplexResult {
     pub converged: bool,
 }
 
-/// Minimises `f` over the box [`lower`, `upper`]³ from `x0` by the Nelder–Mead method with the
-/// standard coefficients (reflection 1, expansion 2, contraction ½, shrink ½). `f` may return
-/// +∞ for a point it cannot evaluate.
+/// Minimises `f` over a convex domain from `x0` by the Nelder–Mead method with the standard
+/// coefficients (reflection 1, expansion 2, contraction ½, shrink ½). `project` maps a point to
+/// the nearest point of the domain; every trial point is projected. `f` may return +∞ for a
+/// point it cannot evaluate.
 pub fn nelder_mead(
     x0: [f64; 3],
-    lower: [f64; 3],
-    upper: [f64; 3],
+    project: impl Fn([f64; 3]) -> [f64; 3],
     settings: &SimplexSettings,
     mut f: impl FnMut(&[f64; 3]) -> f64,
 ) -> SimplexResult {
-    let clamp =
-        |x: [f64; 3]| -> [f64; 3] { std::array::from_fn(|i| x[i].clamp(lower[i], upper[i])) };
+    let clamp = &project;
     let mut evaluations = 0;
     let mut eval = |x: &[f64; 3], evaluations: &mut usize| {
         *evaluations += 1;
@@ -65,10 +65,17 @@ pub fn nelder_mead(
     let mut simplex = [x0; 4];
     for (i, vertex) in simplex.iter_mut().enumerate().skip(1) {
         let k = i - 1;
-        // Step towards the side of the box with room.
-        let up = x0[k] + settings.step <= upper[k];
-        vertex[k] += if up { settings.step } else { -settings.step };
-        *vertex = clamp(*vertex);
+        // Step along axis k, to the side where the domain has room.
+        let mut up = *vertex;
+        up[k] += settings.step[k];
+        let up = clamp(up);
+        *vertex = if (up[k] - x0[k]).abs() >= 0.5 * settings.step[k] {
+            up
+        } else {
+            let mut down = x0;
+            down[k] -= settings.step[k];
+            clamp(down)
+        };
     }
     let mut values = [0.0; 4];
     for (v, x) in values.iter_mut().zip(&simplex) {
@@ -87,7 +94,8 @@ pub fn nelder_mead(
         let small = simplex[1..].iter().all(|x| {
             x.iter()
                 .zip(&simplex[0])
-                .all(|(a, b)| (a - b).abs() <= settings.x_tolerance)
+                .zip(&settings.step)
+                .all(|((a, b), h)| (a - b).abs() <= settings.x_tolerance * h)
         });
         if spread && small {
             converged = true;
@@ -166,7 +174,7 @@ mod tests {
     #[test]
     fn nelder_mead_finds_a_quadratic_minimum() {
         let settings = SimplexSettings {
-            step: 0.5,
+            step: [0.5; 3],
             f_tolerance: 1e-12,
             x_tolerance: 1e-7,
             max_evaluations: 2000,
@@ -177,7 +185,7 @@ mod tests {
                 + 0.2 * (x[2] - 2.0).powi(2)
                 + 0.5 * (x[0] - 1.0) * (x[1] + 0.5)
         };
-        let r = nelder_mead([0.0; 3], [-5.0; 3], [5.0; 3], &settings, f);
+        let r = nelder_mead([0.0; 3], |x| x.map(|v| v.clamp(-5.0, 5.0)), &settings, f);
         assert!(r.converged);
         for (x, e) in r.x.iter().zip([1.0, -0.5, 2.0]) {
             assert!((x - e).abs() < 1e-4, "{:?}", r.x);
@@ -187,14 +195,14 @@ mod tests {
     #[test]
     fn nelder_mead_respects_the_box() {
         let settings = SimplexSettings {
-            step: 0.5,
+            step: [0.5; 3],
             f_tolerance: 1e-12,
             x_tolerance: 1e-8,
             max_evaluations: 2000,
         };
         // Unconstrained minimum at (3, 3, 3), outside the box [−1, 1]³.
         let f = |x: &[f64; 3]| x.iter().map(|v| (v - 3.0).powi(2)).sum::<f64>();
-        let r = nelder_mead([0.0; 3], [-1.0; 3], [1.0; 3], &settings, f);
+        let r = nelder_mead([0.0; 3], |x| x.map(|v| v.clamp(-1.0, 1.0)), &settings, f);
         for x in r.x {
             assert!((x - 1.0).abs() < 1e-6, "{:?}", r.x);
         }
