@@ -882,6 +882,16 @@ fn invalid_input_is_named() {
         &mut sim,
     );
     assert_eq!(msg, "settle time (s) = -2, expected finite and ≥ 0");
+    let msg = err(
+        settings(BaseMode::Fixed, 1.0, 1e9),
+        Command::MotorPosition(&command),
+        &initial,
+        &mut sim,
+    );
+    assert!(
+        msg.starts_with("control intervals in T_f + settle = 100000000100"),
+        "{msg}"
+    );
     let short = Sampled::new("c", period, DMatrix::zeros(6, 2), Hold::Zoh).unwrap();
     let msg = err(
         settings(BaseMode::Fixed, 1.0, 0.0),

@@ -110,5 +110,5 @@ pub use se3::BasePose;
 pub use signal::{Hold, Sampled, Signal, SignalPoint};
 pub use simulator::{
     Command, Health, Progress, Record, Run, Settings, Simulator, State, Status, Substeps,
-    DEFAULT_MAX_PHASE,
+    DEFAULT_MAX_PHASE, MAX_INTERVALS,
 };

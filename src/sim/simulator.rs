@@ -65,6 +65,10 @@ impl Default for Substeps {
     }
 }
 
+/// Longest run in control intervals (about 7 h at 400 Hz): the record keeps every instant,
+/// some 300 bytes each for seven joints.
+pub const MAX_INTERVALS: usize = 10_000_000;
+
 /// What the user asks of a simulation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
@@ -465,6 +469,21 @@ impl<'m> Simulator<'m> {
             });
         }
         let period = signal.period();
+        if !(period.is_finite() && period > 0.0) {
+            return Err(SimError::Invalid {
+                item: "command period (s)".into(),
+                value: period,
+                expected: "finite and > 0".into(),
+            });
+        }
+        let intervals = settings.intervals(period);
+        if intervals > MAX_INTERVALS {
+            return Err(SimError::Invalid {
+                item: "control intervals in T_f + settle".into(),
+                value: intervals as f64,
+                expected: format!("≤ {MAX_INTERVALS} (the record holds every control instant)"),
+            });
+        }
         if command.kind() == DriveKind::Torque {
             for (d, j) in model.drives().iter().zip(model.chain().joints()) {
                 if d.motor_inertia <= 0.0 {
@@ -501,7 +520,6 @@ impl<'m> Simulator<'m> {
                     .collect(),
             },
         };
-        let intervals = settings.intervals(period);
         let mut st = Stages::new(layout.len, n);
         load_state(&layout, initial, &mut st.z);
         let mut pose = initial.base_pose;
