@@ -243,8 +243,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     eprintln!(
         "simulate: {} {} command on a {base} base, {simulated:.2} s in {wall:.2} s ({:.0}x real time); \
          max error {:.3e} rad during the motion, {} after, residual vibration {} -> {}",
-        format!("{:?}", args.command).to_lowercase(),
-        format!("{:?}", args.drive).to_lowercase(),
+        value_name(args.command),
+        value_name(args.drive),
         simulated / wall.max(1e-12),
         m.max_motion,
         m.max_after.map_or("-".into(), |x| format!("{x:.3e} rad")),
@@ -255,6 +255,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("the simulation diverged at t = {t} s ({reason}); the outputs stop there");
     }
     Ok(())
+}
+
+/// The name a value has on the command line.
+fn value_name(v: impl clap::ValueEnum) -> String {
+    v.to_possible_value()
+        .map_or_else(String::new, |p| p.get_name().to_owned())
 }
 
 fn status_json(status: &Status) -> Value {
