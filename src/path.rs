@@ -38,8 +38,9 @@
 //! ([`Knots::ChordLength`], the default choice), uniform, or given. The spline is computed by
 //! solving, once, the linear system for the unknown knot derivatives (q′_i, q″_i); each piece
 //! is the quintic Hermite interpolant of (q, q′, q″) at its two ends, and the equations are the
-//! continuity of q‴ and q⁗ at interior knots plus the four end conditions. The system matrix
-//! depends only on the knots, so one LU factorisation serves every joint.
+//! continuity of q‴ and q⁗ at interior knots plus the four end conditions. The system is banded
+//! and solved in O(n) operations; its matrix depends only on the knots, so one factorisation
+//! serves every joint.
 //!
 //! ## Joint limits
 //!
@@ -52,7 +53,7 @@
 //! λ outside [0, 1] is evaluated by continuing the end pieces polynomially (the line continues as a
 //! line); callers are expected to stay inside [0, 1].
 
-use nalgebra::{DMatrix, LU};
+use nalgebra::DMatrix;
 
 /// Errors from building a path or checking it against joint limits.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -696,10 +697,9 @@ fn end_rows() -> [[f64; 6]; 4] {
 /// zero values at the knots and q‴ = q⁗ = 0 at the ends, i.e. (by the minimum property) quadratics
 /// with n + 1 ≥ 3 zeros, so zero. Two knots leave a quadratic free and are handled as the line.
 ///
-/// Conditioning: the raw matrix mixes 1/h³ and 1/h⁴ of neighbouring intervals, and its condition
-/// number grows fast with the spread of the knot intervals (7e8 for intervals 0.045 and 0.86
-/// side by side); after exact power-of-two equilibration of rows and columns it is near 1e3,
-/// and the spline is then accurate to rounding (see [`equilibrate`]).
+/// The matrix is banded (each equation involves the derivatives at three consecutive knots: 3
+/// sub- and 3 super-diagonals) and is solved in O(n) by [`Band::solve`], which also explains the
+/// equilibration that keeps it accurate for unevenly spaced knots.
 ///
 /// Unknowns x = [q′_0, q″_0, q′_1, q″_1, …, q′_n, q″_n]; equations: q‴(λ_0) = q⁗(λ_0) = 0,
 /// continuity of q‴ and q⁗ at λ_1 … λ_{n−1}, q‴(λ_n) = q⁗(λ_n) = 0. Each equation is scaled by
@@ -724,7 +724,7 @@ fn solve_natural_quintic<W: AsRef<[f64]>>(
     let size = 2 * (n + 1);
     let h: Vec<f64> = knots.windows(2).map(|w| w[1] - w[0]).collect();
     let rows = end_rows();
-    let mut a = DMatrix::<f64>::zeros(size, size);
+    let mut a = Band::zeros(size);
     let mut rhs = DMatrix::<f64>::zeros(size, dof);
     let value = |i: usize, j: usize| value_at(waypoints, i, j);
 
@@ -734,10 +734,10 @@ fn solve_natural_quintic<W: AsRef<[f64]>>(
         let scale = sign / hp.powi(power);
         let row = rows[r];
         // Data positions: p0, v0, a0, p1, v1, a1; derivative scaling h, h².
-        a[(eq, 2 * piece)] += scale * row[1] * hp;
-        a[(eq, 2 * piece + 1)] += scale * row[2] * hp * hp;
-        a[(eq, 2 * piece + 2)] += scale * row[4] * hp;
-        a[(eq, 2 * piece + 3)] += scale * row[5] * hp * hp;
+        *a.at_mut(eq, 2 * piece) += scale * row[1] * hp;
+        *a.at_mut(eq, 2 * piece + 1) += scale * row[2] * hp * hp;
+        *a.at_mut(eq, 2 * piece + 2) += scale * row[4] * hp;
+        *a.at_mut(eq, 2 * piece + 3) += scale * row[5] * hp * hp;
         for j in 0..dof {
             rhs[(eq, j)] -= scale * (row[0] * value(piece, j) + row[3] * value(piece + 1, j));
         }
@@ -756,17 +756,7 @@ fn solve_natural_quintic<W: AsRef<[f64]>>(
     }
     add(size - 2, n - 1, 2, 0, 1.0);
     add(size - 1, n - 1, 3, 0, 1.0);
-
-    let (rows_scale, cols_scale) = equilibrate(&a);
-    let scaled = DMatrix::from_fn(size, size, |r, c| rows_scale[r] * a[(r, c)] * cols_scale[c]);
-    let scaled_rhs = DMatrix::from_fn(size, dof, |r, j| rows_scale[r] * rhs[(r, j)]);
-    let mut x = LU::new(scaled)
-        .solve(&scaled_rhs)
-        .filter(|x| x.iter().all(|v| v.is_finite()))
-        .ok_or(PathError::SingularSystem)?;
-    for (r, mut row) in x.row_iter_mut().enumerate() {
-        row *= cols_scale[r];
-    }
+    let x = a.solve(rhs)?;
 
     let mut coeffs = vec![0.0; n * dof * 6];
     for i in 0..n {
@@ -786,37 +776,137 @@ fn solve_natural_quintic<W: AsRef<[f64]>>(
     Ok(coeffs)
 }
 
-/// Row and column scale factors (powers of two, so scaling is exact) that bring every row and
-/// column of `a` to an infinity norm near 1 (Ruiz's iterative equilibration). LU with partial
-/// pivoting on the equilibrated matrix keeps the accuracy that the spline problem itself
-/// allows, where the raw matrix, whose entries mix 1/h³ and 1/h⁴ of short and long intervals,
-/// loses several digits when knot intervals differ much.
-fn equilibrate(a: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>) {
-    let (nr, nc) = a.shape();
-    let mut rows = vec![1.0; nr];
-    let mut cols = vec![1.0; nc];
-    let power_of_two = |x: f64| 2f64.powi(x.log2().round() as i32);
-    for _ in 0..20 {
-        let entry =
-            |r: usize, c: usize, rows: &[f64], cols: &[f64]| (rows[r] * a[(r, c)] * cols[c]).abs();
-        for r in 0..nr {
-            let norm = (0..nc)
-                .map(|c| entry(r, c, &rows, &cols))
-                .fold(0.0, f64::max);
-            if norm > 0.0 {
-                rows[r] *= power_of_two(1.0 / norm.sqrt());
-            }
-        }
-        for c in 0..nc {
-            let norm = (0..nr)
-                .map(|r| entry(r, c, &rows, &cols))
-                .fold(0.0, f64::max);
-            if norm > 0.0 {
-                cols[c] *= power_of_two(1.0 / norm.sqrt());
-            }
+/// A square band matrix with [`Band::LOWER`] sub- and [`Band::UPPER`] super-diagonals (the
+/// spline system's), stored by rows with room for the LOWER extra super-diagonals that partial
+/// pivoting fills in: row r holds columns r − LOWER ..= r + LOWER + UPPER.
+struct Band {
+    rows: Vec<[f64; Band::WIDTH]>,
+}
+
+impl Band {
+    const LOWER: usize = 3;
+    const UPPER: usize = 3;
+    const WIDTH: usize = 2 * Self::LOWER + Self::UPPER + 1;
+
+    fn zeros(size: usize) -> Self {
+        Self {
+            rows: vec![[0.0; Self::WIDTH]; size],
         }
     }
-    (rows, cols)
+
+    fn size(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Entry (r, c); c must lie in row r's window.
+    fn at(&self, r: usize, c: usize) -> f64 {
+        self.rows[r][c + Self::LOWER - r]
+    }
+
+    fn at_mut(&mut self, r: usize, c: usize) -> &mut f64 {
+        &mut self.rows[r][c + Self::LOWER - r]
+    }
+
+    /// Columns of the original band in row i, and (as LOWER = UPPER) rows of the original band
+    /// in column i.
+    fn band_of(&self, i: usize) -> std::ops::RangeInclusive<usize> {
+        i.saturating_sub(Self::LOWER)..=(i + Self::UPPER).min(self.size() - 1)
+    }
+
+    /// Solves A X = B (one column of B per joint) in O(size) by Gaussian elimination with
+    /// partial pivoting in the band, after an exact power-of-two equilibration of rows and
+    /// columns (Ruiz's iteration): the raw matrix mixes 1/h³ and 1/h⁴ of neighbouring intervals
+    /// and its condition number grows fast with their spread (7e8 for intervals 0.045 and 0.86
+    /// side by side, about 1e3 after equilibration); pivoting on it unscaled loses several
+    /// digits.
+    fn solve(mut self, mut b: DMatrix<f64>) -> Result<DMatrix<f64>, PathError> {
+        let size = self.size();
+        let (row_scale, col_scale) = self.equilibration();
+        for (r, &scale) in row_scale.iter().enumerate() {
+            for c in self.band_of(r) {
+                *self.at_mut(r, c) *= scale * col_scale[c];
+            }
+            b.row_mut(r).scale_mut(scale);
+        }
+        let reach = Self::LOWER + Self::UPPER;
+        for j in 0..size {
+            let last = (j + Self::LOWER).min(size - 1);
+            let pivot = (j..=last)
+                .max_by(|&p, &q| self.at(p, j).abs().total_cmp(&self.at(q, j).abs()))
+                .unwrap_or(j);
+            if self.at(pivot, j) == 0.0 {
+                return Err(PathError::SingularSystem);
+            }
+            let end = (j + reach).min(size - 1);
+            if pivot != j {
+                for c in j..=end {
+                    let (x, y) = (self.at(j, c), self.at(pivot, c));
+                    *self.at_mut(j, c) = y;
+                    *self.at_mut(pivot, c) = x;
+                }
+                b.swap_rows(j, pivot);
+            }
+            for r in j + 1..=last {
+                let factor = self.at(r, j) / self.at(j, j);
+                if factor == 0.0 {
+                    continue;
+                }
+                for c in j + 1..=end {
+                    *self.at_mut(r, c) -= factor * self.at(j, c);
+                }
+                for k in 0..b.ncols() {
+                    b[(r, k)] -= factor * b[(j, k)];
+                }
+            }
+        }
+        for j in (0..size).rev() {
+            let end = (j + reach).min(size - 1);
+            for k in 0..b.ncols() {
+                let tail: f64 = (j + 1..=end).map(|c| self.at(j, c) * b[(c, k)]).sum();
+                b[(j, k)] = (b[(j, k)] - tail) / self.at(j, j);
+            }
+        }
+        for (r, &scale) in col_scale.iter().enumerate() {
+            b.row_mut(r).scale_mut(scale);
+        }
+        if b.iter().all(|v| v.is_finite()) {
+            Ok(b)
+        } else {
+            Err(PathError::SingularSystem)
+        }
+    }
+
+    /// Row and column factors, powers of two (so scaling is exact), that bring every row and
+    /// column to an infinity norm near 1.
+    fn equilibration(&self) -> (Vec<f64>, Vec<f64>) {
+        let size = self.size();
+        let mut rows = vec![1.0; size];
+        let mut cols = vec![1.0; size];
+        let power_of_two = |x: f64| 2f64.powi(x.log2().round() as i32);
+        for _ in 0..20 {
+            for (r, row) in rows.iter_mut().enumerate() {
+                let norm = self
+                    .band_of(r)
+                    .map(|c| (self.at(r, c) * cols[c]).abs())
+                    .fold(0.0, f64::max)
+                    * *row;
+                if norm > 0.0 {
+                    *row *= power_of_two(1.0 / norm.sqrt());
+                }
+            }
+            for (c, col) in cols.iter_mut().enumerate() {
+                let norm = self
+                    .band_of(c)
+                    .map(|r| (rows[r] * self.at(r, c)).abs())
+                    .fold(0.0, f64::max)
+                    * *col;
+                if norm > 0.0 {
+                    *col *= power_of_two(1.0 / norm.sqrt());
+                }
+            }
+        }
+        (rows, cols)
+    }
 }
 
 /// Joint `j` of waypoint `i`.

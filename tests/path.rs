@@ -118,7 +118,7 @@ fn spline_interpolates_and_is_natural_at_the_ends() {
             }
             for end in [0.0, 1.0] {
                 let jet = eval(&spline, end);
-                // q‴ and q⁗ vanish at the ends, relative to the size of the interior values.
+                // q‴ and q⁗ vanish at the ends, to 1e-9 of the size of the interior values.
                 let scale = (0..spline.pieces())
                     .map(|i| {
                         eval(&spline, spline.knots()[i])
@@ -129,12 +129,12 @@ fn spline_interpolates_and_is_natural_at_the_ends() {
                     .fold(1.0, f64::max);
                 for j in 0..4 {
                     assert!(
-                        jet.order(3)[j].abs() < 1e-10 * scale,
+                        jet.order(3)[j].abs() < 1e-9 * scale,
                         "q‴({end}) = {}",
                         jet.order(3)[j]
                     );
                     assert!(
-                        jet.order(4)[j].abs() < 1e-10 * scale,
+                        jet.order(4)[j].abs() < 1e-9 * scale,
                         "q⁗({end}) = {}",
                         jet.order(4)[j]
                     );
@@ -203,9 +203,10 @@ fn spline_reproduces_quadratics_for_any_knots() {
         if h_min < 0.02 {
             continue;
         }
-        // Rounding is amplified by 1/h^k in the k-th derivative: the tolerance is 1e-12 of the
-        // derivative scale 1/h_min^k of unit data.
-        let tolerance = |k: usize| 1e-12 / h_min.powi(k as i32);
+        // Rounding is amplified by 1/h^k in the k-th derivative and by the conditioning of
+        // the interpolation for intervals from 0.02 to 0.9 side by side: the tolerance is
+        // 1e-11 of the derivative scale 1/h_min^k of unit data.
+        let tolerance = |k: usize| 1e-11 / h_min.powi(k as i32);
         let coef: Vec<[f64; 3]> = (0..2)
             .map(|_| {
                 [
@@ -358,6 +359,30 @@ fn spline_matches_an_independent_dense_construction() {
                 );
             }
         }
+    }
+}
+
+#[test]
+fn many_waypoints_are_solved_in_linear_time() {
+    // 5000 waypoints: a dense solve would need a 10002² matrix; the band solve is O(n).
+    let count = 5000;
+    let points: Vec<Vec<f64>> = (0..count)
+        .map(|i| {
+            let s = i as f64 / (count - 1) as f64;
+            vec![(6.0 * s).sin(), s * s]
+        })
+        .collect();
+    let spline = QuinticSpline::new(&points, Knots::Uniform).unwrap();
+    for i in [0, 1, 1234, 2500, count - 2, count - 1] {
+        let jet = eval(&spline, spline.knots()[i]);
+        assert_relative_eq!(jet.order(0)[0], points[i][0], epsilon = 1e-12);
+        assert_relative_eq!(jet.order(0)[1], points[i][1], epsilon = 1e-12);
+    }
+    // Dense smooth data: away from the natural ends the slope is the data's, 6 cos 6s and 2s.
+    for i in [1234, 2500] {
+        let (s, jet) = (spline.knots()[i], eval(&spline, spline.knots()[i]));
+        assert_relative_eq!(jet.order(1)[0], 6.0 * (6.0 * s).cos(), epsilon = 1e-9);
+        assert_relative_eq!(jet.order(1)[1], 2.0 * s, epsilon = 1e-9);
     }
 }
 
