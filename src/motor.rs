@@ -30,8 +30,8 @@
 //!   q̇_m(0) = 0 and q̈_m(0) = u̇(0)/T). [`ElasticInversion`] solves it *exactly* on each control
 //!   interval [t_k, t_k + h]: u is interpolated by the quintic Hermite polynomial that matches
 //!   u, u̇, ü at both ends (error O(h⁶ u⁽⁶⁾); u̇, ü come from v̇, v̈, which need q⃛ and q⁗), and the
-//!   convolution with the exponential kernel is done in closed form. With σ = τ/h and the
-//!   interpolant u = Σ c_j σʲ, the solution a fraction θ into the interval is
+//!   convolution with the exponential kernel is done in closed form. With σ = (t − t_k)/h and
+//!   the interpolant u = Σ c_j σʲ, the solution a fraction θ into the interval is
 //!
 //!   ```text
 //!   q_m(t_k + θh) = e^{−θx} q_m(t_k) + Σ_j c_j θʲ ψ_j(θx),     x = h/T,
@@ -40,13 +40,14 @@
 //!
 //!   and q̇_m, q̈_m obey the same filter driven by u̇ and ü (whose interpolants are the
 //!   derivatives of u's). ψ_j is evaluated by its power series for ξ < 5 and by the (then
-//!   stable) recurrence above; as b_l → 0, x → ∞, ψ_j → 1 and the filter tends continuously to
-//!   the algebraic case, which is the same code with e^{−θx} = 0. The map from the interval's
-//!   data to the new state is a fixed set of weights, precomputed once per joint.
+//!   stable) recurrence above; as b_l → 0, x → ∞, e^{−θx} → 0, ψ_j → 1 and the filter tends
+//!   continuously to the algebraic case (which the code then takes directly). The map from the
+//!   interval's demand data to the new motor state is a fixed set of weights, precomputed once
+//!   per joint.
 //!
-//! With b_l > 0 the motor keeps moving after the link has stopped: q_m relaxes to N q_final
+//! With b_l > 0 the motor keeps moving after the link has stopped: q_m relaxes to N v_final/K
 //! with time constant T while the spring and damper torques cancel on the link. A plan should
-//! hold the command until |q_m − N q_final| is negligible (about T ln(1/tolerance)).
+//! go on commanding it until the gap is negligible ([`ElasticInversion::settling_time`]).
 //!
 //! # 2. Motor torque in continuous time (eq. 6)
 //!

@@ -35,7 +35,7 @@
 //! stalling path only makes the limits on λ̇ … λ⁗ cost more time near the ends.
 //!
 //! Knots: by cumulative chord length ‖q_{i+1} − q_i‖₂ in joint space, normalised to [0, 1]
-//! ([`Knots::ChordLength`], the default choice), uniform, or given. The spline is computed by
+//! ([`Knots::ChordLength`], the usual choice), uniform, or given. The spline is computed by
 //! solving, once, the linear system for the unknown knot derivatives (q′_i, q″_i); each piece
 //! is the quintic Hermite interpolant of (q, q′, q″) at its two ends, and the equations are the
 //! continuity of q‴ and q⁗ at interior knots plus the four end conditions. The system is banded

@@ -3,7 +3,9 @@
 //! recursion, the stability of that recursion, and the choice of hold instant on a single
 //! elastic joint simulated exactly.
 //!
-//! Random cases: `FLEXTRAJ_STRESS_CASES=10000 cargo test --test motor` runs many more.
+//! Random cases: `FLEXTRAJ_STRESS_CASES=10000 cargo test --test motor` runs many more;
+//! `cargo test --test motor -- --nocapture` prints the measured errors quoted in the docs of
+//! `flextraj::motor`.
 
 use approx::assert_relative_eq;
 use flextraj::dynamics::Drive;
@@ -400,6 +402,7 @@ impl ElasticLink {
                 let dt = H * p as f64 / probes as f64;
                 let q = (self.propagator(c, dt) * state)[0];
                 let e = (q - desired.jet(t0 + dt)[0]).abs();
+                assert!(e.is_finite(), "link error {e} at t = {}", t0 + dt);
                 if t0 + dt <= desired.duration {
                     during = during.max(e);
                 } else if t0 + dt >= desired.duration + 0.5 {
@@ -495,6 +498,10 @@ fn hold_instants_on_a_single_elastic_joint() {
             naive_during > 30.0 * start,
             "naive {naive_during} vs start {start}"
         );
+        // No choice excites the link's resonance: after the motion it rests to rounding.
+        for (_, after) in &errors {
+            assert!(*after < 1e-11, "residual vibration {after}");
+        }
     }
 }
 
@@ -579,12 +586,8 @@ struct Reference {
 impl Reference {
     fn motor(&self, t: f64) -> MotorJet {
         let q = self.desired.jet(t);
-        let (k, n, r) = (
-            self.drive.stiffness,
-            self.drive.gear_ratio,
-            self.j / self.drive.stiffness,
-        );
-        let _ = k;
+        // q_m = N v / K with v = J q̈ + K q: q_m = N (q + (J/K) q̈).
+        let (n, r) = (self.drive.gear_ratio, self.j / self.drive.stiffness);
         [
             n * (q[0] + r * q[2]),
             n * (q[1] + r * q[3]),
