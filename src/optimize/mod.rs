@@ -11,32 +11,41 @@
 //! # Method
 //!
 //! The paper hands eq. 19 to an SQP solver on η. flextraj instead removes one dimension
-//! exactly and searches the remaining three without derivatives:
+//! exactly, describes the remaining three so that no direction is flat, and searches them
+//! without derivatives:
 //!
 //! 1. **Scale out the speed** ([`scaling`]). η scaled by (c, c², c³, c⁴) runs the same motion c
 //!    times faster: T_f(η_c) = T_f(η)/c, and each constrained quantity is a polynomial in c. So
-//!    along any shape y (three log ratios of the profile's characteristic times) the best η is
-//!    the one at the largest feasible c, found by a bracketed secant search on ln c (about
-//!    three evaluations from a warm start), and the problem becomes the unconstrained
-//!    minimisation of F(y) = T_f(y)/c*(y) over three coordinates. Every candidate is feasible
-//!    by construction: no penalty, no constraint tolerance, no infeasible iterate.
-//! 2. **Estimate the peaks fast** ([`surrogate`]): a per-segment grid of the profile with a
-//!    parabolic refinement of each channel's maximum, about 0.3 ms per candidate instead of the
-//!    ≈ 3 ms of the exact [`crate::plan::peaks`].
-//! 3. **Search the shapes** ([`search`]): Halton points of a wide box of shapes are screened,
-//!    and Nelder–Mead runs from the scenario's η₀ and from the best screened shapes, each
+//!    along any shape the best η is the one at the largest feasible c, found by a bracketed
+//!    secant search on ln c (about four evaluations from a warm start), and the problem becomes
+//!    the minimisation of F(x) = T_f(x)/c*(x) over the three shape coordinates x. Every
+//!    candidate is feasible by construction: no penalty, no constraint tolerance, no
+//!    infeasible iterate.
+//! 2. **Shape coordinates without plateaus** ([`shape`]). A recursive profile is fixed by its
+//!    four phase durations; the fractions of T_f spent in snap phases, jerk holds,
+//!    acceleration holds and cruise describe each profile exactly once. In η itself every
+//!    limit above the peak it produces is a plateau of F (the limit does nothing), and the
+//!    optimum of the case study sits in a narrow valley at the edge of such plateaus: a
+//!    multi-start Nelder–Mead on log ratios of η ended on the v-unreached plateau (T_f
+//!    11.432 s) from all 12 starts, where the phase fractions reach 11.327 s from every start.
+//! 3. **Estimate the peaks fast** ([`surrogate`]): a per-segment grid of the profile with a
+//!    parabolic refinement of each channel's maximum, 0.17 ms per candidate against 1.1 ms for
+//!    the exact [`crate::plan::peaks`], within 10⁻⁴ of it (measured on 200 random profiles).
+//! 4. **Search the shapes** ([`search`]): Halton points of the domain are screened, and
+//!    Nelder–Mead runs from the scenario's η₀ and from the best screened shapes, each
 //!    restarted once from its result.
-//! 4. **Verify** ([`verify`]): the best shape is scaled again with the exact continuous-time
-//!    peaks (to a worst ratio just below 1), then checked at the samples with the paper's
-//!    discrete motor model (and scaled down further if that were worse).
+//! 5. **Verify** ([`verify`]): the best shape is scaled again with the exact continuous-time
+//!    peaks (to a worst ratio in [1 − 10⁻⁴, 1 − 10⁻⁵]), then its plan is sampled and checked
+//!    with the paper's discrete motor model (and scaled down further if that were worse).
 //!
-//! Why not SQP on η: the constraint is a maximum over time of many channels, so it has kinks
-//! where the binding instant or channel changes, and T_f(η) is flat in the directions of limits
-//! the profile never reaches (a v above the peak speed, a huge s). Finite-difference gradients
-//! of such functions steer an SQP erratically, and its iterates leave the feasible set. The
-//! scale-out makes every iterate feasible and the objective one-dimensional in its hardest
-//! direction. Measured figures are in the crate README's "Optimised cases" and in
-//! `benches/optimize.rs`.
+//! Why not SQP on η. The constraint is a maximum over time of many channels, so it has kinks
+//! where the binding instant or channel changes, and F has the plateaus above. Measured on the
+//! three cases of section 6.1 (SLSQP of the `slsqp` crate on ln η, the exact peaks as one
+//! constraint r(η) − 1 ≤ 0, forward differences, from η₀ and two other starts): from η₀ it
+//! ends at 11.432 s, 13.034 s and 14.954 s (0.9 %, 0.06 % and 0.07 % above the optimum), from
+//! another start it stalls at 14.48 s in case 1, using 50–650 exact peak searches
+//! (0.07–1.3 s) per start. This search returns 11.327 s, 13.027 s and 14.943 s from η₀ in
+//! 0.1–0.4 s, with about 1 000–3 000 fast estimates and four exact searches.
 //!
 //! # Infeasible problems
 //!
