@@ -30,6 +30,8 @@ enum Command {
     Simulate(cli::simulate::Args),
     /// The paper's section 6.1 comparisons: naive vs feedforward, base-unaware vs base-aware.
     Compare(cli::compare::Args),
+    /// Figures (PNG, SVG) and a self-contained HTML report of a plan, simulate or compare folder.
+    Report(cli::report::Args),
     #[command(flatten)]
     Testbed(cli::testbed::Command),
 }
@@ -50,6 +52,7 @@ fn main() {
         Command::Optimize(args) => cli::optimize::run(args),
         Command::Simulate(args) => cli::simulate::run(args),
         Command::Compare(args) => cli::compare::run(args),
+        Command::Report(args) => cli::report::run(args),
         Command::Testbed(cmd) => cli::testbed::run(cmd),
     };
     if let Err(err) = result {

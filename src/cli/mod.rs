@@ -5,5 +5,6 @@ pub mod inspect;
 pub mod optimize;
 pub mod plan;
 pub mod profile;
+pub mod report;
 pub mod simulate;
 pub mod testbed;
