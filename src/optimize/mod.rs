@@ -193,7 +193,7 @@ impl Default for Settings {
             screened: 24,
             starts: 1,
             seed: 0,
-            max_evaluations: 240,
+            max_evaluations: 400,
             density: GridDensity::default(),
             target: 1.0 - 1e-5,
         }
