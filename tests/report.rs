@@ -231,6 +231,20 @@ fn compare_and_simulate_folders_give_joint_angles_and_tracking_errors() {
 }
 
 #[test]
+fn optimize_folder_reports_the_gain() {
+    let scratch = Scratch::new("optimize");
+    let opt = scratch.0.join("optimize");
+    let opt_s = opt.to_str().unwrap();
+    ok(&["optimize", "--out", opt_s]);
+    ok(&["report", opt_s, "--format", "both"]);
+    let stems = ["motor-torques", "joint-speeds", "profile", "spectrum"];
+    let html = check_output(&opt, &stems, 1);
+    for text in ["Minimum-time plan", "initial η", "time saved"] {
+        assert!(html.contains(text), "no '{text}' in the report");
+    }
+}
+
+#[test]
 fn a_folder_without_known_files_is_an_error() {
     let scratch = Scratch::new("empty");
     let out = flextraj(&["report", scratch.0.to_str().unwrap()]);

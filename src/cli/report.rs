@@ -463,13 +463,9 @@ fn plan_figures(plan: &PlanData, scenario: &Scenario) -> anyhow::Result<Vec<Rend
         stem: "profile".into(),
         figure: profile_figure(plan)?,
         caption: format!(
-            "The {} motion profile λ(t) for η = [{}, {}, {}, {}] and its four derivatives, with \
-             the bounds η.",
+            "The {} motion profile λ(t) for η = {} and its four derivatives, with the bounds η.",
             plan.kind.as_str(),
-            plan.eta.v,
-            plan.eta.a,
-            plan.eta.j,
-            plan.eta.s
+            list(&plan.summary["eta"])
         ),
     });
 
@@ -492,7 +488,7 @@ fn plan_figures(plan: &PlanData, scenario: &Scenario) -> anyhow::Result<Vec<Rend
     Ok(out)
 }
 
-/// λ(t) and its derivatives recomputed from η on the plan's sample times.
+/// λ(t) and its derivatives recomputed from η, segment by segment.
 fn profile_figure(plan: &PlanData) -> anyhow::Result<Figure> {
     let profile = Profile::new(plan.kind, plan.eta, 1.0).with_context(|| {
         format!(
@@ -509,18 +505,34 @@ fn profile_figure(plan: &PlanData) -> anyhow::Result<Figure> {
             plan.kind.as_str()
         );
     }
-    let mut d: [Vec<f64>; 5] = Default::default();
-    for &t in &plan.t {
-        for (column, value) in d.iter_mut().zip(profile.eval(t)) {
-            column.push(value);
-        }
-    }
+    let (t, d) = profile_samples(&profile, 2000);
     let bounds = plan.eta.to_array();
     Ok(figures::profile(
-        &plan.t,
+        &t,
         [&d[0], &d[1], &d[2], &d[3], &d[4]],
         Some(&bounds),
     )?)
+}
+
+/// `[λ, λ̇, λ̈, λ⃛, λ⁗]` sampled segment by segment from each segment's own polynomial, about
+/// `points` samples in all: every segment contributes its start (right-hand limits) and its end
+/// (left-hand limits), so each snap pulse shows at full height however short it is (the
+/// recursive profile's snap phases can be shorter than a control period).
+fn profile_samples(profile: &Profile, points: usize) -> (Vec<f64>, [Vec<f64>; 5]) {
+    let total = profile.duration();
+    let mut t = Vec::with_capacity(points + 32);
+    let mut d: [Vec<f64>; 5] = Default::default();
+    for segment in profile.segments().iter().filter(|s| s.duration > 0.0) {
+        let m = ((segment.duration / total * points as f64).ceil() as usize).max(1);
+        for k in 0..=m {
+            let tau = segment.duration * k as f64 / m as f64;
+            t.push(segment.t0 + tau);
+            for (column, value) in d.iter_mut().zip(segment.state_at(tau)) {
+                column.push(value);
+            }
+        }
+    }
+    (t, d)
 }
 
 /// The spectrum of the desired joint rates and the natural frequencies drawn on it (Hz).
@@ -604,11 +616,12 @@ fn joint_angles_figure(plan: &PlanData, runs: &[&RunData]) -> anyhow::Result<Fig
     )?)
 }
 
-fn tracking_error_figure(plan: &PlanData, runs: &[&RunData]) -> anyhow::Result<Figure> {
+/// Tracking errors of `runs`, each with its legend label.
+fn tracking_error_figure(plan: &PlanData, runs: &[(String, &RunData)]) -> anyhow::Result<Figure> {
     let traces: Vec<Traces<'_>> = runs
         .iter()
-        .map(|r| Traces {
-            label: &r.label,
+        .map(|(label, r)| Traces {
+            label,
             t: &r.t,
             channels: &r.err,
         })
@@ -620,13 +633,21 @@ fn tracking_error_figure(plan: &PlanData, runs: &[&RunData]) -> anyhow::Result<F
     )?)
 }
 
-/// `v` with four significant digits, "—" when absent.
+/// `v` with at most four significant digits (no trailing zeros), "—" when absent.
 fn num(v: &Value) -> String {
+    if let Some(i) = v.as_i64() {
+        return i.to_string();
+    }
     match v.as_f64() {
-        Some(0.0) => "0".into(),
+        Some(x) if x.fract() == 0.0 && x.abs() < 1e9 => format!("{x:.0}"),
         Some(x) if (1e-3..1e5).contains(&x.abs()) => {
             let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;
-            format!("{x:.digits$}")
+            let text = format!("{x:.digits$}");
+            if text.contains('.') {
+                text.trim_end_matches('0').trim_end_matches('.').to_string()
+            } else {
+                text
+            }
         }
         Some(x) => format!("{x:.3e}"),
         None => match v {
@@ -879,7 +900,7 @@ fn build(contents: &Contents, scenario: &Scenario) -> anyhow::Result<(Report, Ve
             });
             figs.push(Rendered {
                 stem: "tracking-error".into(),
-                figure: tracking_error_figure(p, &[run])?,
+                figure: tracking_error_figure(p, &[(run.label.clone(), run)])?,
                 caption: "Envelope of the link error |q − q_{d}| (rad, log scale).".into(),
             });
         }
@@ -903,22 +924,16 @@ fn build(contents: &Contents, scenario: &Scenario) -> anyhow::Result<(Report, Ve
                     ),
                 });
             }
-            let labelled: Vec<RunData> = groups
+            let labelled: Vec<(String, &RunData)> = groups
                 .iter()
                 .flat_map(|(base, _, runs)| {
-                    runs.iter().map(move |r| RunData {
-                        label: format!("{base}, {}", r.label),
-                        summary: Value::Null,
-                        t: r.t.clone(),
-                        q: Vec::new(),
-                        err: r.err.clone(),
-                    })
+                    runs.iter()
+                        .map(move |r| (format!("{base}, {}", r.label), r))
                 })
                 .collect();
-            let refs: Vec<&RunData> = labelled.iter().collect();
             figs.push(Rendered {
                 stem: "tracking-error".into(),
-                figure: tracking_error_figure(plan, &refs)?,
+                figure: tracking_error_figure(plan, &labelled)?,
                 caption: "Envelope of the link error |q − q_{d}| of every run (rad, log scale, \
                           shared range)."
                     .into(),
@@ -983,4 +998,53 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         out.join("report.html").display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn profile_samples_keep_every_snap_pulse_and_both_sides_of_each_switch() {
+        // A snap bound so large that its pulses last far less than a 400 Hz period.
+        let eta = Limits {
+            v: 0.16,
+            a: 0.063,
+            j: 0.0247,
+            s: 350.0,
+        };
+        let profile = Profile::new(Kind::Recursive, eta, 1.0).unwrap();
+        let (t, d) = profile_samples(&profile, 2000);
+        assert_eq!(t[0], 0.0);
+        assert!((t[t.len() - 1] - profile.duration()).abs() < 1e-12);
+        assert!(t.windows(2).all(|w| w[1] >= w[0]), "times never go back");
+        assert!((d[0][d[0].len() - 1] - 1.0).abs() < 1e-12, "λ(T_f) = 1");
+        assert!(d[0].iter().all(|&l| (-1e-12..=1.0 + 1e-12).contains(&l)));
+        let peak = |k: usize| d[k].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert_eq!(peak(4), eta.s, "the snap pulses reach ±s");
+        for (k, bound) in [(1, eta.v), (2, eta.a), (3, eta.j)] {
+            assert!(
+                peak(k) <= bound * (1.0 + 1e-12),
+                "order {k} within its bound"
+            );
+        }
+        for &s in &d[4] {
+            assert!(s == 0.0 || s.abs() == eta.s, "snap {s} is 0 or ±s");
+        }
+        assert!(t.len() >= 2000 && t.len() < 2100, "{} samples", t.len());
+    }
+
+    #[test]
+    fn numbers_in_tables() {
+        assert_eq!(num(&serde_json::json!(201)), "201");
+        assert_eq!(num(&serde_json::json!(75.0)), "75");
+        assert_eq!(num(&serde_json::json!(0.04)), "0.04");
+        assert_eq!(num(&serde_json::json!(27.89587935652306)), "27.9");
+        assert_eq!(num(&serde_json::json!(11.3274)), "11.33");
+        assert_eq!(num(&serde_json::json!(2.46e-10)), "2.460e-10");
+        assert_eq!(num(&serde_json::json!(null)), "—");
+        assert_eq!(num(&serde_json::json!("free")), "free");
+        assert_eq!(percent(&serde_json::json!(0.6895)), "69.0 %");
+        assert_eq!(slug("fixed base"), "fixed-base");
+    }
 }
