@@ -12,8 +12,9 @@
 //! n through the n + 1 Chebyshev points of the first kind x_j = cos(π (j + ½)/(n + 1)) is
 //! p(x) = Σ_{k=0}^{n} c_k T_k(x) with c_k = (2 − δ_{k0})/(n + 1) Σ_j f(x_j) T_k(x_j) (a discrete
 //! cosine transform). The degree doubles from 8 until the last quarter of the coefficients falls
-//! below `tol` times the largest coefficient of that component (plus an absolute floor); an
-//! interval that does not converge by `max_degree` is halved.
+//! below `tol` times the largest coefficient of that component (or a tenth of the largest of all
+//! components, whichever is larger, so that a component that is zero up to rounding does not
+//! hold the fit back); an interval that does not converge by `max_degree` is halved.
 //!
 //! The derivative series follow from c'_{k−1} = c'_{k+1} + 2k c_k (k = n … 1), with c'_0 halved,
 //! scaled by 2/(hi − lo) per derivative.
@@ -29,6 +30,10 @@
 //! allocation-free evaluation.
 
 use std::f64::consts::PI;
+
+/// Smallest scale, relative to the largest component, against which a component's tail is
+/// judged.
+const RELATIVE_FLOOR: f64 = 0.1;
 
 /// Settings of the adaptive fit.
 #[derive(Clone, Copy, Debug)]
@@ -183,10 +188,17 @@ fn fit_interval<F>(
     loop {
         let coeffs = chebyshev_coefficients(lo, hi, n, dim, f, buf);
         let len = n + 1;
-        let converged = (0..dim).all(|i| {
-            let scale = (0..len)
+        // A component's tail is judged against its own scale, but never against less than
+        // RELATIVE_FLOOR times the largest component: a component that is zero up to rounding
+        // (a wrench axis the path never loads) would otherwise never converge.
+        let scale_of = |i: usize| {
+            (0..len)
                 .map(|k| coeffs[k * dim + i].abs())
-                .fold(0.0, f64::max);
+                .fold(0.0, f64::max)
+        };
+        let global = (0..dim).map(scale_of).fold(0.0, f64::max);
+        let converged = (0..dim).all(|i| {
+            let scale = scale_of(i).max(RELATIVE_FLOOR * global);
             let tail_start = len - len / 4;
             (tail_start..len)
                 .all(|k| coeffs[k * dim + i].abs() <= settings.tol * scale + settings.abs_tol)
@@ -357,6 +369,16 @@ mod tests {
             assert!((v[0] - (x - 0.3f64).abs()).abs() < 1e-14);
             assert!((d1[0] - (x - 0.3f64).signum()).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn a_component_that_is_rounding_noise_does_not_stall_the_fit() {
+        let ch = Chebyshev::fit(&[0.0, 1.0], 2, FitSettings::default(), |x, out| {
+            out[0] = 1e3 * x.sin();
+            // Deterministic "noise" at the level of rounding.
+            out[1] = 1e-17 * ((x * 1e6).sin() * 1e3).fract();
+        });
+        assert_eq!(ch.size().0, 1, "one piece suffices");
     }
 
     #[test]

@@ -125,8 +125,12 @@ pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, Mo
     let mut link = vec![[0.0; 2]; n];
     let mut held = vec![0.0; n];
     let mut tau_d = vec![0.0; n];
-    // One sample past the last: its demand closes the last hold interval.
-    for k in 0..=count {
+    // With b_l > 0 the motor keeps relaxing after the link has stopped: keep sampling (the
+    // command then converges to N q_final) until every motor is within SETTLE_TOL of its final
+    // angle, at most MAX_SETTLE_S longer. One sample past the last closes the last hold.
+    let mut last = count;
+    let mut k = 0;
+    loop {
         let t = k as f64 * h;
         ff.eval(&profile.eval(t), &mut s, &mut at);
         for (l, (q, qd)) in link.iter_mut().zip(at.q.order(0).iter().zip(at.q.order(1))) {
@@ -145,8 +149,16 @@ pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, Mo
                 plan.tau_m_discrete.extend_from_slice(&tau_d);
             }
         }
-        if k == count {
-            break;
+        if k == last {
+            let settled = inversion
+                .joints()
+                .iter()
+                .zip(motor.iter().zip(&at.demand))
+                .all(|(j, (m, d))| j.settling_time(m, d[0], SETTLE_TOL) == 0.0);
+            if settled || (k - count) as f64 * h >= MAX_SETTLE_S {
+                break;
+            }
+            last += 1;
         }
         plan.t.push(t);
         plan.lambda.push(at.lambda[0]);
@@ -167,6 +179,7 @@ pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, Mo
         if controlled {
             plan.f_b.extend_from_slice(&at.f_b);
         }
+        k += 1;
     }
     Ok(plan)
 }
@@ -211,6 +224,12 @@ pub fn discrete_peaks(plan: &Plan) -> Vec<Peak> {
         column_peaks(plan, &plan.tau_m_discrete, plan.n)
     }
 }
+
+/// How close (rad, motor side) every motor must be to its final angle before a plan with
+/// b_l > 0 ends.
+const SETTLE_TOL: f64 = 1e-9;
+/// The longest a plan goes on after the motion for the motors to settle, s.
+const MAX_SETTLE_S: f64 = 60.0;
 
 /// Scratch for [`peaks`]: reuse across calls (the optimiser calls it per candidate).
 pub struct PeakScratch {
