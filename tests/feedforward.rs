@@ -209,22 +209,20 @@ fn continuous_peaks_bound_dense_samples_and_are_attained() {
                     &mut sc,
                     &mut at,
                 );
-                for j in 0..7 {
-                    dense[j] = dense[j].max(at.tau_m[j].abs());
+                for (d, t) in dense.iter_mut().zip(&at.tau_m) {
+                    *d = d.max(t.abs());
                 }
             }
         }
-        for j in 0..7 {
-            let p = pk.tau_m[j].abs;
+        for (j, (peak, d)) in pk.tau_m.iter().zip(dense).enumerate() {
+            let p = peak.abs;
             assert!(
-                p >= dense[j] * (1.0 - 1e-9),
-                "{mode} joint {j}: peak {p} below dense {}",
-                dense[j]
+                p >= d * (1.0 - 1e-9),
+                "{mode} joint {j}: peak {p} below dense {d}"
             );
             assert!(
-                p <= dense[j] * (1.0 + 1e-3),
-                "{mode} joint {j}: peak {p} above dense {}",
-                dense[j]
+                p <= d * (1.0 + 1e-3),
+                "{mode} joint {j}: peak {p} above dense {d}"
             );
         }
         // The samples of the plan never exceed the continuous peaks.
