@@ -21,9 +21,11 @@
 //!
 //! # Evaluation cost
 //!
-//! The coefficients are stored degree-major (`[k][component]`), so evaluation computes the
-//! T_k(x) once by their three-term recurrence and then accumulates contiguous rows: about
-//! 3 · (n + 1) · m multiply–adds for the value and two derivatives of m components.
+//! The coefficients are stored degree-major, value and derivative series interleaved
+//! (`[k][series][component]`), so evaluation computes the T_k(x) once by their three-term
+//! recurrence and then accumulates one contiguous row per degree: 3 · (n + 1) · m
+//! multiply–adds for the value and two derivatives of m components, in a loop the compiler
+//! vectorises.
 //!
 //! This small module is written here rather than taken from a crate because no maintained Rust
 //! crate offers adaptive vector-valued Chebyshev interpolation with derivative series and an
@@ -66,12 +68,10 @@ struct Piece {
     hi: f64,
     /// Number of coefficients per component (degree + 1).
     len: usize,
-    /// Value coefficients, `[k * dim + i]`.
-    c0: Vec<f64>,
-    /// First-derivative coefficients (already scaled to d/dλ), same layout, `len` rows.
-    c1: Vec<f64>,
-    /// Second-derivative coefficients (scaled to d²/dλ²), same layout, `len` rows.
-    c2: Vec<f64>,
+    /// Coefficients of the value and of the first and second λ-derivatives, interleaved by
+    /// degree: row k holds `[c0_k(0..dim), c1_k(0..dim), c2_k(0..dim)]`, so that evaluation is
+    /// one contiguous multiply–add per row.
+    rows: Vec<f64>,
 }
 
 /// A piecewise Chebyshev interpolant of a function R → R^dim on [lo, hi].
@@ -128,7 +128,7 @@ impl Chebyshev {
 
     /// Length of the scratch buffer [`Self::eval_into`] needs.
     pub fn scratch_len(&self) -> usize {
-        self.max_len
+        self.max_len + 3 * self.dim
     }
 
     /// Evaluates value and first two derivatives at `lambda` (clamped to the fitted range) into
@@ -136,7 +136,7 @@ impl Chebyshev {
     pub fn eval_into(&self, lambda: f64, scratch: &mut [f64], jet: Jet<'_>) {
         let piece = self.piece_at(lambda);
         let x = ((2.0 * lambda - piece.lo - piece.hi) / (piece.hi - piece.lo)).clamp(-1.0, 1.0);
-        let t = &mut scratch[..piece.len];
+        let (t, acc) = scratch.split_at_mut(piece.len);
         t[0] = 1.0;
         if piece.len > 1 {
             t[1] = x;
@@ -145,22 +145,16 @@ impl Chebyshev {
             t[k] = 2.0 * x * t[k - 1] - t[k - 2];
         }
         let d = self.dim;
-        jet.value.fill(0.0);
-        jet.d1.fill(0.0);
-        jet.d2.fill(0.0);
-        for (k, &tk) in t.iter().enumerate() {
-            let row = k * d..(k + 1) * d;
-            let (c0, c1, c2) = (
-                &piece.c0[row.clone()],
-                &piece.c1[row.clone()],
-                &piece.c2[row],
-            );
-            for i in 0..d {
-                jet.value[i] += c0[i] * tk;
-                jet.d1[i] += c1[i] * tk;
-                jet.d2[i] += c2[i] * tk;
+        let acc = &mut acc[..3 * d];
+        acc.fill(0.0);
+        for (row, &tk) in piece.rows.chunks_exact(3 * d).zip(t.iter()) {
+            for (a, c) in acc.iter_mut().zip(row) {
+                *a += c * tk;
             }
         }
+        jet.value.copy_from_slice(&acc[..d]);
+        jet.d1.copy_from_slice(&acc[d..2 * d]);
+        jet.d2.copy_from_slice(&acc[2 * d..]);
     }
 
     fn piece_at(&self, lambda: f64) -> &Piece {
@@ -279,14 +273,13 @@ fn make_piece(lo: f64, hi: f64, len: usize, dim: usize, c0: Vec<f64>) -> Piece {
     let scale = 2.0 / (hi - lo);
     let c1 = derivative(&c0, len, dim, scale);
     let c2 = derivative(&c1, len, dim, scale);
-    Piece {
-        lo,
-        hi,
-        len,
-        c0,
-        c1,
-        c2,
+    let mut rows = Vec::with_capacity(3 * len * dim);
+    for k in 0..len {
+        for c in [&c0, &c1, &c2] {
+            rows.extend_from_slice(&c[k * dim..(k + 1) * dim]);
+        }
     }
+    Piece { lo, hi, len, rows }
 }
 
 #[cfg(test)]
