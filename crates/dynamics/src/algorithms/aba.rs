@@ -1,6 +1,6 @@
 //! Articulated-body forward dynamics for a fixed base (Featherstone 2008, §7.3, Table 7.1).
 
-use super::kinematics::{check_len, joint_motion, update_joint_transforms};
+use super::kinematics::{check_inputs, joint_motion, update_joint_transforms};
 use crate::spatial::{skew, Force, Motion, Transform};
 use crate::{Error, Model, Workspace};
 use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
@@ -22,11 +22,7 @@ pub fn forward_dynamics<'w>(
     qd: &[f64],
     tau: &[f64],
 ) -> Result<&'w DVector<f64>, Error> {
-    ws.check(model)?;
-    let n = model.dof();
-    check_len("q", q, n)?;
-    check_len("qd", qd, n)?;
-    check_len("tau", tau, n)?;
+    check_inputs(model, ws, &[("q", q), ("qd", qd), ("tau", tau)])?;
     update_joint_transforms(model, ws, q);
     velocity_pass(model, ws, qd, &Motion::zero());
     articulated_pass(model, ws, tau)?;

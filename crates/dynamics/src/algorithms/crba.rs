@@ -1,7 +1,7 @@
 //! Composite-rigid-body algorithm for the joint-space mass matrix (Featherstone 2008, §6.2,
 //! Table 6.2).
 
-use super::kinematics::{check_len, joint_motion, update_joint_transforms};
+use super::kinematics::{check_inputs, joint_motion, update_joint_transforms};
 use crate::{Error, Model, Workspace};
 use nalgebra::DMatrix;
 
@@ -18,8 +18,7 @@ pub fn crba<'w>(
     ws: &'w mut Workspace,
     q: &[f64],
 ) -> Result<&'w DMatrix<f64>, Error> {
-    ws.check(model)?;
-    check_len("q", q, model.dof())?;
+    check_inputs(model, ws, &[("q", q)])?;
     update_joint_transforms(model, ws, q);
     composite_inertias(model, ws);
     let joints = model.chain().joints();

@@ -2,7 +2,7 @@
 //! Table 9.6, with no base actuation).
 
 use super::aba::{acceleration_pass, articulated_pass, congruence, velocity_pass};
-use super::kinematics::{check_len, update_joint_transforms};
+use super::kinematics::{check_inputs, update_joint_transforms};
 use crate::spatial::Motion;
 use crate::{Error, Model, Workspace};
 use nalgebra::{DVector, Vector3};
@@ -30,11 +30,7 @@ pub fn free_forward_dynamics<'w>(
     tau: &[f64],
     base_twist: &Motion,
 ) -> Result<(Motion, &'w DVector<f64>), Error> {
-    ws.check(model)?;
-    let n = model.dof();
-    check_len("q", q, n)?;
-    check_len("qd", qd, n)?;
-    check_len("tau", tau, n)?;
+    check_inputs(model, ws, &[("q", q), ("qd", qd), ("tau", tau)])?;
     update_joint_transforms(model, ws, q);
     let x_b_a = &model.base().root_pose;
     velocity_pass(model, ws, qd, &x_b_a.inverse_apply_motion(base_twist));

@@ -2,7 +2,7 @@
 //! §9.3).
 
 use super::crba::composite_inertias;
-use super::kinematics::{check_len, joint_motion, update_joint_transforms};
+use super::kinematics::{check_inputs, joint_motion, update_joint_transforms};
 use crate::spatial::Inertia;
 use crate::{Error, Model, Workspace};
 use nalgebra::{DMatrix, DMatrixView, Matrix6};
@@ -61,8 +61,7 @@ pub fn floating_mass_matrix<'w>(
     ws: &'w mut Workspace,
     q: &[f64],
 ) -> Result<&'w FloatingMassMatrix, Error> {
-    ws.check(model)?;
-    check_len("q", q, model.dof())?;
+    check_inputs(model, ws, &[("q", q)])?;
     update_joint_transforms(model, ws, q);
     composite_inertias(model, ws);
     let system = system_inertia(model, ws);

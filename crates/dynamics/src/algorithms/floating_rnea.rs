@@ -1,7 +1,7 @@
 //! Newton–Euler inverse dynamics with a moving base (Featherstone 2008, §9.5 with the base
 //! motion given).
 
-use super::kinematics::{check_len, update_joint_transforms};
+use super::kinematics::{check_inputs, update_joint_transforms};
 use super::rnea::newton_euler;
 use crate::spatial::{Force, Motion};
 use crate::{Error, Model, Workspace};
@@ -30,11 +30,7 @@ pub fn floating_rnea<'w>(
     base_twist: &Motion,
     base_acc: &Motion,
 ) -> Result<(Force, &'w DVector<f64>), Error> {
-    ws.check(model)?;
-    let n = model.dof();
-    check_len("q", q, n)?;
-    check_len("qd", qd, n)?;
-    check_len("qdd", qdd, n)?;
+    check_inputs(model, ws, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
     update_joint_transforms(model, ws, q);
     let f_b = floating_newton_euler(model, ws, qd, qdd, base_twist, base_acc);
     Ok((f_b, &ws.tau))

@@ -1,6 +1,6 @@
 //! Geometric Jacobians of frames fixed to a body.
 
-use super::kinematics::{check_len, update_joint_transforms, update_root_poses};
+use super::kinematics::{check_inputs, update_joint_transforms, update_root_poses};
 use crate::spatial::Transform;
 use crate::{Error, Model, Workspace};
 use nalgebra::Matrix6xX;
@@ -23,9 +23,8 @@ pub fn frame_jacobian<'w>(
     body: usize,
     x_body_frame: &Transform,
 ) -> Result<&'w Matrix6xX<f64>, Error> {
-    ws.check(model)?;
+    check_inputs(model, ws, &[("q", q)])?;
     let n = model.dof();
-    check_len("q", q, n)?;
     if body >= n {
         return Err(Error::Index {
             item: "jacobian body".into(),

@@ -17,6 +17,19 @@ pub(crate) fn check_len(what: &str, v: &[f64], n: usize) -> Result<(), Error> {
     }
 }
 
+/// The checks every algorithm makes on its inputs: the workspace belongs to `model`, and each
+/// named joint vector has one entry per joint.
+pub(crate) fn check_inputs(
+    model: &Model,
+    ws: &Workspace,
+    vectors: &[(&str, &[f64])],
+) -> Result<(), Error> {
+    ws.check(model)?;
+    vectors
+        .iter()
+        .try_for_each(|(what, v)| check_len(what, v, model.dof()))
+}
+
 /// The motion `S_i q̇ = [axis q̇; 0]` of a revolute joint, in its body's frame.
 #[inline]
 pub(crate) fn joint_motion(axis: &Vector3<f64>, rate: f64) -> Motion {

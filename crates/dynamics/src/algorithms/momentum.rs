@@ -1,6 +1,6 @@
 //! System momentum and kinetic energy of base, arm and payload.
 
-use super::kinematics::{check_len, joint_motion, update_joint_transforms};
+use super::kinematics::{check_inputs, joint_motion, update_joint_transforms};
 use crate::spatial::{Force, Motion};
 use crate::{Error, Model, Workspace};
 
@@ -19,9 +19,7 @@ pub fn momentum(
     qd: &[f64],
     base_twist: &Motion,
 ) -> Result<Force, Error> {
-    ws.check(model)?;
-    check_len("q", q, model.dof())?;
-    check_len("qd", qd, model.dof())?;
+    check_inputs(model, ws, &[("q", q), ("qd", qd)])?;
     update_joint_transforms(model, ws, q);
     Ok(system_momentum(model, ws, qd, base_twist))
 }
@@ -63,9 +61,7 @@ pub fn kinetic_energy(
     qd: &[f64],
     base_twist: &Motion,
 ) -> Result<f64, Error> {
-    ws.check(model)?;
-    check_len("q", q, model.dof())?;
-    check_len("qd", qd, model.dof())?;
+    check_inputs(model, ws, &[("q", q), ("qd", qd)])?;
     update_joint_transforms(model, ws, q);
     propagate_velocities(
         model,

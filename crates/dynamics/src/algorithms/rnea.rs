@@ -1,6 +1,6 @@
 //! Recursive Newton–Euler inverse dynamics (Featherstone 2008, §5.3, Table 5.1).
 
-use super::kinematics::{check_len, joint_motion, update_joint_transforms};
+use super::kinematics::{check_inputs, joint_motion, update_joint_transforms};
 use crate::spatial::Motion;
 use crate::{Error, Model, Workspace};
 use nalgebra::DVector;
@@ -22,11 +22,7 @@ pub fn rnea<'w>(
     qd: &[f64],
     qdd: &[f64],
 ) -> Result<&'w DVector<f64>, Error> {
-    ws.check(model)?;
-    let n = model.dof();
-    check_len("q", q, n)?;
-    check_len("qd", qd, n)?;
-    check_len("qdd", qdd, n)?;
+    check_inputs(model, ws, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
     update_joint_transforms(model, ws, q);
     let a_root = Motion::new(nalgebra::Vector3::zeros(), -model.gravity());
     newton_euler(model, ws, qd, qdd, &Motion::zero(), &a_root);

@@ -4,7 +4,7 @@
 use super::crba::composite_inertias;
 use super::floating_crba::system_inertia;
 use super::floating_rnea::floating_newton_euler;
-use super::kinematics::{check_len, update_joint_transforms};
+use super::kinematics::{check_inputs, update_joint_transforms};
 use super::momentum::system_momentum;
 use crate::spatial::Motion;
 use crate::{Error, Model, Workspace};
@@ -44,11 +44,7 @@ pub fn free_inverse_dynamics_zero_momentum<'w>(
     qd: &[f64],
     qdd: &[f64],
 ) -> Result<ZeroMomentumDynamics<'w>, Error> {
-    ws.check(model)?;
-    let n = model.dof();
-    check_len("q", q, n)?;
-    check_len("qd", qd, n)?;
-    check_len("qdd", qdd, n)?;
+    check_inputs(model, ws, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
     update_joint_transforms(model, ws, q);
     composite_inertias(model, ws);
     let m_b = system_inertia(model, ws).matrix();
