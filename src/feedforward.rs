@@ -255,30 +255,42 @@ impl Feedforward {
     /// `tau_m` hold the b_l = 0 values and the caller filters (see [`crate::motor`]).
     /// Allocation-free.
     pub fn eval(&self, lambda: &[f64; 5], s: &mut Scratch, out: &mut Instant) {
+        self.eval_demand(lambda, s, out);
+        let q = out.q.order(0);
+        let q1 = out.q.order(1);
+        for (i, d) in self.drives.iter().enumerate() {
+            let gain = d.gear_ratio / d.stiffness;
+            let [v, v1, v2] = out.demand[i];
+            out.q_m[i] = gain * v;
+            out.q_m_d1[i] = gain * v1;
+            out.q_m_d2[i] = gain * v2;
+            out.tau_m[i] = crate::motor::motor_torque(
+                d,
+                &[out.q_m[i], out.q_m_d1[i], out.q_m_d2[i]],
+                &[q[i], q1[i]],
+            );
+        }
+    }
+
+    /// The part of [`Self::eval`] that the motor inversion needs: `lambda`, `q`, `tau`,
+    /// `demand` and `f_b` of `out` (the motor fields are left as they were). Allocation-free.
+    pub fn eval_demand(&self, lambda: &[f64; 5], s: &mut Scratch, out: &mut Instant) {
         let n = self.n;
         out.lambda = *lambda;
         self.path.as_path().eval(lambda[0], &mut s.path);
         crate::trajectory::chain_rule(&s.path, lambda, &mut out.q);
         self.pathdyn.eval(lambda, &mut s.pd, &mut s.y);
         let [q, q1, q2, q3, _] = [0, 1, 2, 3, 4].map(|k| out.q.order(k));
-        for i in 0..n {
-            let d = &self.drives[i];
-            let (k, nn, bl) = (d.stiffness, d.gear_ratio, d.link_damping);
+        for (i, d) in self.drives.iter().enumerate() {
+            let (k, bl) = (d.stiffness, d.link_damping);
             let tau = s.y.y[i];
             // v = τ + K q + b_l q̇ and its derivatives.
-            let v = tau + k * q[i] + bl * q1[i];
-            let v1 = s.y.y_d1[i] + k * q1[i] + bl * q2[i];
-            let v2 = s.y.y_d2[i] + k * q2[i] + bl * q3[i];
             out.tau[i] = tau;
-            out.demand[i] = [v, v1, v2];
-            out.q_m[i] = nn * v / k;
-            out.q_m_d1[i] = nn * v1 / k;
-            out.q_m_d2[i] = nn * v2 / k;
-            out.tau_m[i] = crate::motor::motor_torque(
-                d,
-                &[out.q_m[i], out.q_m_d1[i], out.q_m_d2[i]],
-                &[q[i], q1[i]],
-            );
+            out.demand[i] = [
+                tau + k * q[i] + bl * q1[i],
+                s.y.y_d1[i] + k * q1[i] + bl * q2[i],
+                s.y.y_d2[i] + k * q2[i] + bl * q3[i],
+            ];
         }
         if self.mode == BaseMode::Controlled {
             out.f_b.copy_from_slice(&s.y.y[n..n + 6]);

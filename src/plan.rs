@@ -132,7 +132,7 @@ pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, Mo
     let mut k = 0;
     loop {
         let t = k as f64 * h;
-        ff.eval(&profile.eval(t), &mut s, &mut at);
+        ff.eval_demand(&profile.eval(t), &mut s, &mut at);
         for (l, (q, qd)) in link.iter_mut().zip(at.q.order(0).iter().zip(at.q.order(1))) {
             *l = [*q, *qd];
         }
