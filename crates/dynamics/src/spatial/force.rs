@@ -1,7 +1,6 @@
 //! Force six-vectors [n; f].
 
 use nalgebra::{Vector3, Vector6};
-use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
 /// A force vector (wrench, or momentum) `[n; f]`, angular first, expressed in some frame that
 /// the holder names: f the force (N) and n the moment (N·m) about that frame's origin. For
@@ -51,50 +50,4 @@ impl Force {
     }
 }
 
-impl Add for Force {
-    type Output = Force;
-    #[inline]
-    fn add(self, o: Force) -> Force {
-        Force::new(self.angular + o.angular, self.linear + o.linear)
-    }
-}
-
-impl Sub for Force {
-    type Output = Force;
-    #[inline]
-    fn sub(self, o: Force) -> Force {
-        Force::new(self.angular - o.angular, self.linear - o.linear)
-    }
-}
-
-impl Neg for Force {
-    type Output = Force;
-    #[inline]
-    fn neg(self) -> Force {
-        Force::new(-self.angular, -self.linear)
-    }
-}
-
-impl Mul<f64> for Force {
-    type Output = Force;
-    #[inline]
-    fn mul(self, s: f64) -> Force {
-        Force::new(self.angular * s, self.linear * s)
-    }
-}
-
-impl AddAssign for Force {
-    #[inline]
-    fn add_assign(&mut self, o: Force) {
-        self.angular += o.angular;
-        self.linear += o.linear;
-    }
-}
-
-impl SubAssign for Force {
-    #[inline]
-    fn sub_assign(&mut self, o: Force) {
-        self.angular -= o.angular;
-        self.linear -= o.linear;
-    }
-}
+six_vector_ops!(Force);

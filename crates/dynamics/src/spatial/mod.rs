@@ -32,6 +32,60 @@
 //! - Cross products: `crm(v) m = v × m` on motions and `crf(v) f = v ×* f` on forces, with
 //!   `crf(v) = −crm(v)ᵀ`.
 
+/// The vector-space operations of a six-vector type with `angular` and `linear` parts (the
+/// same for [`Motion`] and [`Force`], which stay distinct types).
+macro_rules! six_vector_ops {
+    ($t:ident) => {
+        impl std::ops::Add for $t {
+            type Output = $t;
+            #[inline]
+            fn add(self, o: $t) -> $t {
+                $t::new(self.angular + o.angular, self.linear + o.linear)
+            }
+        }
+
+        impl std::ops::Sub for $t {
+            type Output = $t;
+            #[inline]
+            fn sub(self, o: $t) -> $t {
+                $t::new(self.angular - o.angular, self.linear - o.linear)
+            }
+        }
+
+        impl std::ops::Neg for $t {
+            type Output = $t;
+            #[inline]
+            fn neg(self) -> $t {
+                $t::new(-self.angular, -self.linear)
+            }
+        }
+
+        impl std::ops::Mul<f64> for $t {
+            type Output = $t;
+            #[inline]
+            fn mul(self, s: f64) -> $t {
+                $t::new(self.angular * s, self.linear * s)
+            }
+        }
+
+        impl std::ops::AddAssign for $t {
+            #[inline]
+            fn add_assign(&mut self, o: $t) {
+                self.angular += o.angular;
+                self.linear += o.linear;
+            }
+        }
+
+        impl std::ops::SubAssign for $t {
+            #[inline]
+            fn sub_assign(&mut self, o: $t) {
+                self.angular -= o.angular;
+                self.linear -= o.linear;
+            }
+        }
+    };
+}
+
 mod force;
 pub(crate) mod inertia;
 mod motion;

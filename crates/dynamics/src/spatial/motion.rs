@@ -2,7 +2,6 @@
 
 use super::{skew, Force};
 use nalgebra::{Matrix6, Vector3, Vector6};
-use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
 /// A motion vector (twist, spatial velocity or spatial acceleration) `[ω; v]`, angular first,
 /// expressed in some frame that the holder names: ω (rad/s) and v, the velocity (m/s) of the
@@ -110,50 +109,4 @@ pub fn crf(v: &Motion) -> Matrix6<f64> {
     m
 }
 
-impl Add for Motion {
-    type Output = Motion;
-    #[inline]
-    fn add(self, o: Motion) -> Motion {
-        Motion::new(self.angular + o.angular, self.linear + o.linear)
-    }
-}
-
-impl Sub for Motion {
-    type Output = Motion;
-    #[inline]
-    fn sub(self, o: Motion) -> Motion {
-        Motion::new(self.angular - o.angular, self.linear - o.linear)
-    }
-}
-
-impl Neg for Motion {
-    type Output = Motion;
-    #[inline]
-    fn neg(self) -> Motion {
-        Motion::new(-self.angular, -self.linear)
-    }
-}
-
-impl Mul<f64> for Motion {
-    type Output = Motion;
-    #[inline]
-    fn mul(self, s: f64) -> Motion {
-        Motion::new(self.angular * s, self.linear * s)
-    }
-}
-
-impl AddAssign for Motion {
-    #[inline]
-    fn add_assign(&mut self, o: Motion) {
-        self.angular += o.angular;
-        self.linear += o.linear;
-    }
-}
-
-impl SubAssign for Motion {
-    #[inline]
-    fn sub_assign(&mut self, o: Motion) {
-        self.angular -= o.angular;
-        self.linear -= o.linear;
-    }
-}
+six_vector_ops!(Motion);
