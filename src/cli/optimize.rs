@@ -37,7 +37,7 @@ pub struct Args {
     #[arg(long, value_name = "PCT")]
     pub margin: Option<f64>,
     /// Profile family; the scenario's when omitted.
-    #[arg(long, value_parser = parse_kind)]
+    #[arg(long)]
     pub kind: Option<Kind>,
     /// Nelder–Mead runs besides the one from the scenario's η (more searches more widely).
     #[arg(long, value_name = "N")]
@@ -48,10 +48,6 @@ pub struct Args {
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-}
-
-fn parse_kind(s: &str) -> Result<Kind, String> {
-    s.parse::<Kind>().map_err(|e| e.to_string())
 }
 
 /// Loads the scenario with the margin override applied.

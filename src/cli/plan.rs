@@ -37,15 +37,11 @@ pub struct Args {
     #[arg(long, value_name = "HZ")]
     pub rate: Option<f64>,
     /// Profile family; the scenario's when omitted.
-    #[arg(long, value_parser = parse_kind)]
+    #[arg(long)]
     pub kind: Option<Kind>,
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-}
-
-fn parse_kind(s: &str) -> Result<Kind, String> {
-    s.parse::<Kind>().map_err(|e| e.to_string())
 }
 
 /// Parses `V,A,J,S`.

@@ -4,11 +4,10 @@
 //! `--out`, writes the samples t, λ, λ̇, λ̈, λ⃛, λ⁗ as CSV. The file is written to a temporary
 //! name beside the target and renamed into place, so a failure never leaves a partial file.
 
-use std::fs;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context};
+use anyhow::bail;
+use flextraj::output::{csv_text, write_atomic};
 use flextraj::profile::{Kind, Limits, Profile};
 use serde_json::json;
 
@@ -182,36 +181,11 @@ fn write_csv(profile: &Profile, rate: f64, path: &Path) -> anyhow::Result<()> {
             profile.duration()
         );
     }
-    let name = path
-        .file_name()
-        .with_context(|| format!("--out {}: expected a file name", path.display()))?;
-    let mut temporary_name = std::ffi::OsString::from(".");
-    temporary_name.push(name);
-    temporary_name.push(format!(".{}.tmp", std::process::id()));
-    let temporary = path.with_file_name(temporary_name);
-    let result = write_rows(&samples, rate, &temporary)
-        .and_then(|()| fs::rename(&temporary, path).context("cannot move it into place"))
-        .with_context(|| format!("--out {}", path.display()));
-    if result.is_err() {
-        // Best effort: the temporary file may not exist if its creation failed.
-        let _ = fs::remove_file(&temporary);
-    }
-    result
-}
-
-/// Writes the header and one row per sample to a new file at `path`.
-fn write_rows(samples: &[[f64; 5]], rate: f64, path: &Path) -> anyhow::Result<()> {
-    let file =
-        fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-    let mut writer = BufWriter::new(file);
-    let mut write = || -> std::io::Result<()> {
-        writeln!(writer, "{CSV_HEADER}")?;
-        for (k, [p, v, a, j, s]) in samples.iter().enumerate() {
-            let t = k as f64 / rate;
-            writeln!(writer, "{t},{p},{v},{a},{j},{s}")?;
-        }
-        writer.flush()?;
-        writer.get_ref().sync_all()
-    };
-    write().with_context(|| format!("cannot write {}", path.display()))
+    let header: Vec<String> = CSV_HEADER.split(',').map(String::from).collect();
+    let rows = samples
+        .iter()
+        .enumerate()
+        .map(|(k, [p, v, a, j, s])| vec![k as f64 / rate, *p, *v, *a, *j, *s]);
+    write_atomic(path, csv_text(&header, rows).as_bytes())?;
+    Ok(())
 }
