@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 /// Errors writing outputs.
 #[derive(Debug, thiserror::Error)]
-#[error("cannot write '{path}': {source}")]
+#[error("cannot write '{path}'")]
 pub struct OutputError {
     /// The file or folder.
     pub path: PathBuf,

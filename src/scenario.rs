@@ -63,7 +63,7 @@ pub const BUILTIN_SCENARIO: &str = include_str!("../scenarios/baxter_satellite.t
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// The file could not be read.
-    #[error("cannot read scenario file '{path}': {source}")]
+    #[error("cannot read scenario file '{path}'")]
     Read {
         /// The file.
         path: PathBuf,

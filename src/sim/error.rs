@@ -60,7 +60,7 @@ pub enum SimError {
         message: String,
     },
     /// An output file could not be written.
-    #[error("cannot write '{}': {source}", path.display())]
+    #[error("cannot write '{}'", path.display())]
     Write {
         /// The file.
         path: PathBuf,
