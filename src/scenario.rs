@@ -50,7 +50,7 @@
 //!
 //! Every check names the field, the value and what was expected; see [`ScenarioError`].
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path as FsPath, PathBuf};
 
 /// Name of the built-in scenario.
@@ -92,7 +92,7 @@ pub enum ScenarioError {
 }
 
 /// Base mode: how the base moves and what acts on it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum BaseMode {
     /// Base welded to inertial space.
@@ -114,7 +114,7 @@ impl std::fmt::Display for BaseMode {
 }
 
 /// A scalar broadcast to every joint, or one value per joint.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(untagged)]
 pub enum PerJoint {
     /// One value for every joint.
@@ -141,7 +141,7 @@ impl PerJoint {
 }
 
 /// A rigid body's mass properties as written in a scenario.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase", deny_unknown_fields)]
 pub enum BodySpec {
     /// Uniform solid cylinder, axis along z, centred at its COM.
@@ -173,7 +173,7 @@ pub enum BodySpec {
 }
 
 /// A frame pose: translation (m) and roll–pitch–yaw (rad, URDF convention R = Rz(y) Ry(p) Rx(r)).
-#[derive(Clone, Copy, Debug, Default, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PoseSpec {
     /// Translation, m.
@@ -185,7 +185,7 @@ pub struct PoseSpec {
 }
 
 /// `[robot]`.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
     /// `builtin:NAME` or a model file path (relative to the scenario file).
@@ -202,7 +202,7 @@ pub struct RobotSpec {
 }
 
 /// `[drives]`.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct DrivesSpec {
     /// K, N·m/rad.
@@ -218,7 +218,7 @@ pub struct DrivesSpec {
 }
 
 /// `[base]`.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct BaseSpec {
     /// Default base mode of the scenario.
@@ -240,7 +240,7 @@ fn default_mode() -> BaseMode {
 }
 
 /// `[payload]`.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PayloadSpec {
     /// The link that grasps it (any link of the URDF chain, merged or not).
@@ -253,7 +253,7 @@ pub struct PayloadSpec {
 }
 
 /// `[path]`.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PathSpec {
     /// Joint-space waypoints, rad, at least two.
@@ -261,7 +261,7 @@ pub struct PathSpec {
 }
 
 /// `[profile]`.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProfileSpec {
     /// η = [v, a, j, s].
@@ -276,7 +276,7 @@ fn default_kind() -> flextraj_profile::Kind {
 }
 
 /// `[control]`.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControlSpec {
     /// Motor control rate, Hz.
@@ -284,7 +284,7 @@ pub struct ControlSpec {
 }
 
 /// `[limits]`.
-#[derive(Clone, Debug, Default, Deserialize)]
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
     /// |τ_m| bound per joint, N·m (motor side).
@@ -301,7 +301,7 @@ pub struct LimitsSpec {
 }
 
 /// One value for x, y and z, or three.
-#[derive(Clone, Copy, Debug, Deserialize)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize)]
 #[serde(untagged)]
 pub enum PerAxis {
     /// The same bound on each axis.
@@ -321,7 +321,7 @@ impl PerAxis {
 }
 
 /// A scenario file, as written.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioFile {
     /// Short name, used in outputs.

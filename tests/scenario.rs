@@ -106,3 +106,35 @@ fn unknown_fields_are_rejected() {
     let err = edited("[control]\n", "[control]\nrat = 3\n").unwrap_err();
     assert!(err.contains("rat"), "{err}");
 }
+
+/// A scenario file written back as TOML and read again describes the same scenario: every
+/// shipped scenario, compared field by field through its debug form and through the model it
+/// builds.
+#[test]
+fn scenario_files_round_trip_through_toml() {
+    let shipped = [
+        ("builtin", BUILTIN_SCENARIO.to_string()),
+        (
+            "case1",
+            std::fs::read_to_string("scenarios/case1_free.toml").expect("case 1"),
+        ),
+        (
+            "case3",
+            std::fs::read_to_string("scenarios/case3_controlled.toml").expect("case 3"),
+        ),
+    ];
+    for (name, text) in shipped {
+        let file = ScenarioFile::parse(&text, &Origin::Builtin).expect(name);
+        let written = toml::to_string(&file).expect("serialisable");
+        let again = ScenarioFile::parse(&written, &Origin::Builtin).expect("re-parsed");
+        assert_eq!(format!("{file:?}"), format!("{again:?}"), "{name}");
+        let (a, b) = (
+            Scenario::build(file, Origin::Builtin).expect(name),
+            Scenario::build(again, Origin::Builtin).expect(name),
+        );
+        assert_eq!(a.joint_names, b.joint_names, "{name}");
+        assert_eq!(a.limits, b.limits, "{name}");
+        assert_eq!(a.model.dof(), b.model.dof(), "{name}");
+        assert_ne!(written, "", "{name}");
+    }
+}
