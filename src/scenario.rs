@@ -91,27 +91,8 @@ pub enum ScenarioError {
     Model(String),
 }
 
-/// Base mode: how the base moves and what acts on it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum BaseMode {
-    /// Base welded to inertial space.
-    Fixed,
-    /// Base held still by an ideal wrench f_b (thrusters, reaction wheels), which is reported.
-    Controlled,
-    /// No base actuation (f_b = 0): the base moves.
-    Free,
-}
-
-impl std::fmt::Display for BaseMode {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            BaseMode::Fixed => "fixed",
-            BaseMode::Controlled => "controlled",
-            BaseMode::Free => "free",
-        })
-    }
-}
+/// Base mode: how the base moves and what acts on it (defined beside the dynamics' base).
+pub use flextraj_dynamics::BaseMode;
 
 /// A scalar broadcast to every joint, or one value per joint.
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -407,11 +388,11 @@ fn is_builtin_name(p: &FsPath) -> bool {
 }
 
 /// Limits that a plan must respect, resolved per joint and with the margin applied.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlanLimits {
-    /// |τ_m,i| ≤ motor_torque[i], N·m (motor side), or `None` when the scenario sets none.
+    /// |τ_m,i| ≤ `motor_torque[i]`, N·m (motor side), or `None` when the scenario sets none.
     pub motor_torque: Option<Vec<f64>>,
-    /// |q̇_i| ≤ joint_speed[i], rad/s.
+    /// |q̇_i| ≤ `joint_speed[i]`, rad/s.
     pub joint_speed: Option<Vec<f64>>,
     /// |τ_b| ≤ base_torque per axis of B, N·m (controlled base).
     pub base_torque: Option<[f64; 3]>,

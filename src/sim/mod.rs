@@ -85,27 +85,27 @@
 //! [`Simulator::run`] takes a [`Command`], an initial [`State`] and [`Settings`] and returns a
 //! [`Run`]: the [`Record`] at the control instants, a [`Status`], the peak motor torques and the
 //! [`Health`] checks (energy balance, momentum drift). [`evaluate`] compares a run with the
-//! desired trajectory ([`Metrics`]); [`Plan`] reads a plan folder and builds the commands;
+//! desired trajectory ([`Metrics`]); [`crate::plan::Plan`] builds the commands (`from_plan`);
 //! [`locked_motor_frequencies`] gives the "brakes-on" modes.
 
 mod error;
 pub mod etd;
+mod from_plan;
 pub mod kinematics;
 pub mod metrics;
 pub mod modes;
-pub mod plan;
 pub mod se3;
 pub mod signal;
 mod simulator;
 mod system;
 
+pub use crate::io::{SUMMARY_FILE, TRAJECTORY_FILE};
 pub use error::SimError;
 pub use kinematics::{end_point_in_base, end_point_inertial};
 pub use metrics::{
     evaluate, BaseMotion, EndPointMetrics, Evaluation, JointMetrics, Metrics, Overall,
 };
 pub use modes::{frequencies_along, joint_space_inertia, locked_motor_frequencies};
-pub use plan::{Plan, SUMMARY_FILE, TRAJECTORY_FILE};
 pub use se3::BasePose;
 pub use signal::{Hold, Sampled, Signal, SignalPoint};
 pub use simulator::{

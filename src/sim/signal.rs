@@ -72,7 +72,7 @@ pub fn eval_at(signal: &dyn Signal, t: f64, out: &mut SignalPoint) {
 }
 
 /// How a sampled signal is reconstructed between samples.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Hold {
     /// Zero-order hold: each sample held over its interval.
@@ -83,13 +83,23 @@ pub enum Hold {
     Cubic,
 }
 
-impl std::fmt::Display for Hold {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+impl Hold {
+    /// Every reconstruction, in the order of the command line's help.
+    pub const ALL: [Hold; 3] = [Hold::Zoh, Hold::Linear, Hold::Cubic];
+
+    /// The name used on the command line and in files: `zoh`, `linear` or `cubic`.
+    pub fn as_str(self) -> &'static str {
+        match self {
             Hold::Zoh => "zoh",
             Hold::Linear => "linear",
             Hold::Cubic => "cubic",
-        })
+        }
+    }
+}
+
+impl std::fmt::Display for Hold {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
     }
 }
 

@@ -90,6 +90,6 @@ pub mod spatial;
 mod workspace;
 
 pub use error::Error;
-pub use model::{Base, Body, Chain, Drive, Joint, Model, ModelSpec, Payload};
+pub use model::{Base, BaseMode, Body, Chain, Drive, Joint, Model, ModelSpec, Payload};
 pub use spatial::{Force, Inertia, Motion, Transform};
 pub use workspace::Workspace;

@@ -211,7 +211,7 @@ pub struct Discrete {
 
 impl Discrete {
     /// Simulates from rest at q = q_m = `rest` (rad): input sample `u[k]` (rad) is held over
-    /// [t_k, t_k + h); `q[k]` (rad) is the output at t_k, so q[0] = `rest` and q[k] depends on
+    /// [t_k, t_k + h); `q[k]` (rad) is the output at t_k, so `q[0]` = `rest` and `q[k]` depends on
     /// u[0..k]. Writes `u.len() + 1` samples into `q` (cleared first): the last is the output at
     /// the end of the last hold interval.
     pub fn simulate_into(&self, rest: f64, u: &[f64], q: &mut Vec<f64>) {

@@ -15,7 +15,7 @@ mod robot;
 pub mod shapes;
 mod urdf;
 
-pub use base::Base;
+pub use base::{Base, BaseMode, ParseBaseModeError};
 pub use chain::{Body, Chain, Joint, MergedLink};
 pub use drive::Drive;
 pub use payload::Payload;

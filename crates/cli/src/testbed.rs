@@ -13,14 +13,14 @@
 
 use std::fmt::Write as _;
 use std::fs;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
+use flextraj::io::{FolderKind, OutputFolder};
 use flextraj::testbed::{
     estimate_frf, fit_second_order, run_testbed, simulate_measurement, Coefficients, Fit,
-    FitSettings, FrfSettings, ModelFamily, Multisine, MultisineDesign, Record, Scenario,
-    SecondOrder, TestbedReport,
+    FitSettings, FrfSettings, ModelFamily, Multisine, MultisineDesign, Scenario, SecondOrder,
+    TestbedReport,
 };
 
 /// The paper's Table 3: mean RMSE and STD (rad) for 10 s naive, 10 s inverted, 20 s naive,
@@ -43,7 +43,7 @@ pub enum Command {
 pub struct TestbedArgs {
     /// Scenario file (TOML, the format of scenarios/testbed.toml); default: the paper's experiment.
     pub scenario: Option<PathBuf>,
-    /// Folder for table3.csv, moves.csv, spectrum.csv, spectrum.png, trace_<T>s.csv and
+    /// Folder for table3.csv, moves.csv, spectrum.csv, spectrum.png, `trace_<T>s.csv` and
     /// summary.json.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -149,7 +149,8 @@ fn testbed(args: TestbedArgs) -> anyhow::Result<()> {
     };
     let report = run_testbed(&scenario)?;
     if let Some(dir) = &args.out {
-        write_testbed_outputs(dir, &report)?;
+        let inputs: Vec<&Path> = args.scenario.as_deref().into_iter().collect();
+        write_testbed_outputs(dir, &report, &inputs)?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -240,8 +241,12 @@ fn testbed_table(report: &TestbedReport) -> String {
     s
 }
 
-fn write_testbed_outputs(dir: &Path, report: &TestbedReport) -> anyhow::Result<()> {
-    fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+fn write_testbed_outputs(
+    dir: &Path,
+    report: &TestbedReport,
+    inputs: &[&Path],
+) -> anyhow::Result<()> {
+    let folder = OutputFolder::begin(dir, FolderKind::Testbed, inputs)?;
     let trials = report.cases.first().map_or(0, |c| c.rmse.len());
     let mut table = String::from(
         "duration,command,mean_rmse,std_rmse,noise_free_rmse,max_error,residual_amplitude",
@@ -267,7 +272,7 @@ fn write_testbed_outputs(dir: &Path, report: &TestbedReport) -> anyhow::Result<(
         }
         table.push('\n');
     }
-    write_file(&dir.join("table3.csv"), &table)?;
+    folder.file("table3.csv", table.as_bytes())?;
 
     let mut moves =
         String::from("duration,eta_v,eta_a,eta_j,eta_s,peak_rate,spectrum_at_mode,main_lobe_hz\n");
@@ -279,7 +284,7 @@ fn write_testbed_outputs(dir: &Path, report: &TestbedReport) -> anyhow::Result<(
             m.duration, m.peak_rate, m.spectrum_at_mode, m.main_lobe_hz
         );
     }
-    write_file(&dir.join("moves.csv"), &moves)?;
+    folder.file("moves.csv", moves.as_bytes())?;
 
     if let Some(first) = report.traces.first() {
         let mut spectrum = String::from("f_hz");
@@ -298,7 +303,7 @@ fn write_testbed_outputs(dir: &Path, report: &TestbedReport) -> anyhow::Result<(
             }
             spectrum.push('\n');
         }
-        write_file(&dir.join("spectrum.csv"), &spectrum)?;
+        folder.file("spectrum.csv", spectrum.as_bytes())?;
         let labels: Vec<String> = report
             .traces
             .iter()
@@ -328,7 +333,10 @@ fn write_testbed_outputs(dir: &Path, report: &TestbedReport) -> anyhow::Result<(
             .collect();
         let figure =
             flextraj::plot::figures::spectrum(&curves, &[report.plant_natural_frequency_hz])?;
-        render(&figure, &dir.join("spectrum.png"))?;
+        folder.file(
+            "spectrum.png",
+            &rendered(&figure, Path::new("spectrum.png"))?,
+        )?;
     }
 
     for tr in &report.traces {
@@ -351,55 +359,25 @@ fn write_testbed_outputs(dir: &Path, report: &TestbedReport) -> anyhow::Result<(
                 tr.inverted_measured[k]
             );
         }
-        write_file(&dir.join(format!("trace_{}s.csv", tr.duration)), &csv)?;
+        folder.file(&format!("trace_{}s.csv", tr.duration), csv.as_bytes())?;
     }
-    write_file(
-        &dir.join("summary.json"),
-        &(serde_json::to_string_pretty(report)? + "\n"),
-    )
+    folder.file(
+        "summary.json",
+        (serde_json::to_string_pretty(report)? + "\n").as_bytes(),
+    )?;
+    folder.commit()?;
+    Ok(())
 }
 
 fn write_file(path: &Path, contents: &str) -> anyhow::Result<()> {
-    fs::write(path, contents).with_context(|| format!("writing {}", path.display()))
-}
-
-fn read_record(path: &Path) -> anyhow::Result<Record> {
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(path)
-        .with_context(|| format!("reading {}", path.display()))?;
-    let headers = reader.headers()?.clone();
-    let column = |name: &str| {
-        headers.iter().position(|h| h == name).with_context(|| {
-            format!(
-                "{}: no column '{name}' (columns: {}), expected t, q_m and q",
-                path.display(),
-                headers.iter().collect::<Vec<_>>().join(", ")
-            )
-        })
-    };
-    let idx = [column("t")?, column("q_m")?, column("q")?];
-    let mut cols: [Vec<f64>; 3] = Default::default();
-    for (row, record) in reader.records().enumerate() {
-        let record = record.with_context(|| format!("{}: data row {}", path.display(), row + 1))?;
-        for (values, (&i, name)) in cols.iter_mut().zip(idx.iter().zip(["t", "q_m", "q"])) {
-            let field = record.get(i).unwrap_or("");
-            let value = field.parse::<f64>().with_context(|| {
-                format!(
-                    "{}: data row {}, column '{name}': '{field}' is not a number",
-                    path.display(),
-                    row + 1
-                )
-            })?;
-            values.push(value);
-        }
-    }
-    let [t, q_m, q] = cols;
-    Record::new(t, q_m, q).with_context(|| format!("{}", path.display()))
+    Ok(flextraj::io::write_atomic(path, contents.as_bytes())?)
 }
 
 fn identify(args: IdentifyArgs) -> anyhow::Result<()> {
-    let record = read_record(&args.data)?;
+    let record = flextraj::io::record::read(&args.data)?;
+    for out in args.bode_csv.iter().chain(&args.plot) {
+        flextraj::io::refuse_overwriting_input(out, &[&args.data])?;
+    }
     let samples_per_period = match args.period {
         Some(p) => {
             let n = p / record.step();
@@ -579,14 +557,19 @@ fn unwrapped_phase(g: &[nalgebra::Complex<f64>]) -> Vec<f64> {
     out
 }
 
-/// Renders a figure as PNG or SVG by the file's extension.
-fn render(figure: &flextraj::plot::Figure, path: &Path) -> anyhow::Result<()> {
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("png") => flextraj::plot::render_png(figure, path)?,
-        Some("svg") => flextraj::plot::render_svg(figure, path)?,
+/// A figure as PNG or SVG bytes, by the file's extension.
+fn rendered(figure: &flextraj::plot::Figure, path: &Path) -> anyhow::Result<Vec<u8>> {
+    Ok(match path.extension().and_then(|e| e.to_str()) {
+        Some("png") => flextraj::plot::to_png_bytes(figure)?,
+        Some("svg") => flextraj::plot::to_svg_string(figure)?.into_bytes(),
         _ => bail!("{}: expected a .png or .svg file name", path.display()),
-    }
-    Ok(())
+    })
+}
+
+/// Renders a figure as PNG or SVG by the file's extension, written atomically.
+fn render(figure: &flextraj::plot::Figure, path: &Path) -> anyhow::Result<()> {
+    let bytes = rendered(figure, path)?;
+    Ok(flextraj::io::write_atomic(path, &bytes)?)
 }
 
 fn fit_json(fit: &Fit, frf: &flextraj::testbed::FrequencyResponse) -> serde_json::Value {
@@ -637,6 +620,9 @@ fn multisine(args: MultisineArgs) -> anyhow::Result<()> {
     for (k, uk) in u.iter().enumerate() {
         let _ = writeln!(csv, "{},{uk}", k as f64 / args.rate);
     }
+    if let Some(measured) = &args.measured {
+        flextraj::io::refuse_overwriting_input(measured, &[&args.out])?;
+    }
     write_file(&args.out, &csv)?;
     let h = signal.harmonics();
     println!(
@@ -658,20 +644,7 @@ fn multisine(args: MultisineArgs) -> anyhow::Result<()> {
     if let Some(path) = &args.measured {
         let record =
             simulate_measurement(&SecondOrder::paper(), &u, args.rate, args.noise, args.seed)?;
-        let mut file = std::io::BufWriter::new(
-            fs::File::create(path).with_context(|| format!("writing {}", path.display()))?,
-        );
-        writeln!(file, "t,q_m,q")?;
-        for k in 0..record.len() {
-            writeln!(
-                file,
-                "{},{},{}",
-                record.t()[k],
-                record.q_m()[k],
-                record.q()[k]
-            )?;
-        }
-        file.flush()?;
+        write_file(path, &flextraj::io::record::write(&record))?;
         println!(
             "virtual measurement through the paper's G(s), vision noise {} rad → {}",
             args.noise,

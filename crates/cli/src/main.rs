@@ -1,12 +1,20 @@
 //! The `flextraj` command line: one subcommand per stage of the pipeline.
 //!
-//! Every subcommand lives in its own module under `src/cli/`, defines its clap `Args` and a
-//! `run` function. Errors reach the user as one message naming the item, the value and what was
+//! Every subcommand lives in its own module of this crate, defines its clap `Args` and a `run`
+//! function. Errors reach the user as one message naming the item, the value and what was
 //! expected, with exit status 1 (usage errors: 2, from clap).
 
 use clap::{Parser, Subcommand};
 
-mod cli;
+mod compare;
+mod inspect;
+mod optimize;
+mod plan;
+mod profile;
+mod report;
+mod simulate;
+mod testbed;
+mod values;
 
 /// Trajectory planning for flexible-joint robot arms on floating bases.
 #[derive(Parser)]
@@ -19,21 +27,21 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Rigid-body dynamics of a scenario's robot at one state, as JSON.
-    Inspect(cli::inspect::Args),
+    Inspect(inspect::Args),
     /// Bounded-snap motion profile λ(t) for limits η = [v, a, j, s].
-    Profile(cli::profile::Args),
+    Profile(profile::Args),
     /// Feedforward motor trajectory, motor torque and base wrench for one η.
-    Plan(cli::plan::Args),
+    Plan(plan::Args),
     /// The shortest η under the scenario's limits (eq. 19), with its plan.
-    Optimize(cli::optimize::Args),
+    Optimize(optimize::Args),
     /// Forward simulation of a plan's command on the elastic system.
-    Simulate(cli::simulate::Args),
+    Simulate(simulate::Args),
     /// The paper's section 6.1 comparisons: naive vs feedforward, base-unaware vs base-aware.
-    Compare(cli::compare::Args),
+    Compare(compare::Args),
     /// Figures (PNG, SVG) and a self-contained HTML report of a plan, simulate or compare folder.
-    Report(cli::report::Args),
+    Report(report::Args),
     #[command(flatten)]
-    Testbed(cli::testbed::Command),
+    Testbed(testbed::Command),
 }
 
 fn main() {
@@ -46,14 +54,14 @@ fn main() {
     }
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Inspect(args) => cli::inspect::run(args),
-        Command::Profile(args) => cli::profile::run(args),
-        Command::Plan(args) => cli::plan::run(args),
-        Command::Optimize(args) => cli::optimize::run(args),
-        Command::Simulate(args) => cli::simulate::run(args),
-        Command::Compare(args) => cli::compare::run(args),
-        Command::Report(args) => cli::report::run(args),
-        Command::Testbed(cmd) => cli::testbed::run(cmd),
+        Command::Inspect(args) => inspect::run(args),
+        Command::Profile(args) => profile::run(args),
+        Command::Plan(args) => plan::run(args),
+        Command::Optimize(args) => optimize::run(args),
+        Command::Simulate(args) => simulate::run(args),
+        Command::Compare(args) => compare::run(args),
+        Command::Report(args) => report::run(args),
+        Command::Testbed(cmd) => testbed::run(cmd),
     };
     if let Err(err) = result {
         eprintln!("error: {err:#}");

@@ -20,7 +20,7 @@
 //! frame B, about the base centre of mass.
 
 use anyhow::{bail, Context};
-use flextraj::output::{ensure_dir, write_atomic};
+use flextraj::io::{ensure_dir, write_atomic, FolderKind, OutputFolder};
 use flextraj::plot::figures::{self, Curve, Traces};
 use flextraj::plot::spectrum::{Spectrum, SpectrumPlanner};
 use flextraj::plot::{Figure, Report, Table};
@@ -54,7 +54,8 @@ Reads a folder written by `flextraj plan`, `optimize`, `simulate` or `compare`. 
 pub struct Args {
     /// Folder written by plan, optimize, simulate or compare.
     pub dir: PathBuf,
-    /// Scenario file (TOML) the folder was made from; the built-in case study when omitted.
+    /// Scenario file (TOML) the folder was made from; by default the folder's own copy
+    /// (DIR/scenario.toml), or the built-in case study for a folder without one.
     pub scenario: Option<PathBuf>,
     /// Output folder (created if needed); DIR when omitted.
     #[arg(long, value_name = "DIR2")]
@@ -953,7 +954,15 @@ fn build(contents: &Contents, scenario: &Scenario) -> anyhow::Result<(Report, Ve
 
 /// Runs `flextraj report`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let scenario = Scenario::load(args.scenario.as_deref())?;
+    let own = if args.scenario.is_none() {
+        flextraj::io::provenance::read(&args.dir)?
+    } else {
+        None
+    };
+    let scenario = match own {
+        Some(s) => s,
+        None => Scenario::load(args.scenario.as_deref())?,
+    };
     let contents = detect(&args.dir, scenario.base_mode)?;
     let made_with = match &contents {
         Contents::Plan(p) | Contents::Optimize(p) | Contents::Simulate(p, _) => &p.summary,
@@ -972,20 +981,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let (report, figs) = build(&contents, &scenario)?;
     let out = args.out.unwrap_or_else(|| args.dir.clone());
     let figures_dir = out.join("figures");
-    ensure_dir(&figures_dir)?;
+    ensure_dir(&out)?;
+    // The figures are written as one folder, swapped in whole; then the page that shows them.
+    let folder = OutputFolder::begin(&figures_dir, FolderKind::Figures, &[])?;
     for f in &figs {
         if matches!(args.format, Format::Png | Format::Both) {
             let bytes = flextraj::plot::to_png_bytes(&f.figure)
                 .with_context(|| format!("figure '{}'", f.stem))?;
-            write_atomic(&figures_dir.join(format!("{}.png", f.stem)), &bytes)?;
+            folder.file(&format!("{}.png", f.stem), &bytes)?;
         }
         if matches!(args.format, Format::Svg | Format::Both) {
             let svg = flextraj::plot::to_svg_string(&f.figure)
                 .with_context(|| format!("figure '{}'", f.stem))?;
-            write_atomic(&figures_dir.join(format!("{}.svg", f.stem)), svg.as_bytes())?;
+            folder.file(&format!("{}.svg", f.stem), svg.as_bytes())?;
         }
     }
     let html = report.to_html().context("report.html")?;
+    folder.commit()?;
     write_atomic(&out.join("report.html"), html.as_bytes())?;
     eprintln!(
         "report: {} figures ({}) -> {}, report -> {}",

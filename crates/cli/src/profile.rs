@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::bail;
-use flextraj::output::{csv_text, write_atomic};
+use flextraj::io::{csv_text, write_atomic};
 use flextraj::profile::{Kind, Limits, Profile};
 use serde_json::json;
 

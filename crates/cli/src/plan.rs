@@ -1,0 +1,94 @@
+//! `flextraj plan`: the feedforward of a scenario for one η, written as `trajectory.csv` and
+//! `summary.json`.
+
+use anyhow::{bail, Context};
+use flextraj::io::{write_plan_folder, FolderKind};
+use flextraj::profile::{Kind, Limits};
+use flextraj::scenario::{BaseMode, Scenario};
+use flextraj::study::{self, PlanOptions, PlanStatus};
+use std::path::PathBuf;
+
+/// Arguments of `flextraj plan`.
+#[derive(clap::Args)]
+#[command(after_help = "\
+Writes into --out:
+  trajectory.csv  t,lambda,q_1..q_n,qd_1..qd_n,q_m_1..q_m_n,tau_m_1..tau_m_n[,f_b_1..f_b_6]
+                  one row per control sample t_k = k/rate; q_m of row k is the motor command held
+                  over [t_k, t_k + 1/rate) (its value at the middle of the hold); f_b (controlled
+                  base) is [n; f] on the base, in B, about the base COM.
+  summary.json    scenario, base mode, eta, T_f, continuous-time peaks of |tau_m|, |qd|, |f_b|
+                  per joint or component (value, time, lambda, limit), the binding constraints.
+  scenario.toml   the scenario as used (and model.toml or model.urdf when its model is a file)
+  manifest.json   which command wrote the folder, and its files.
+The folder is replaced whole: a failed run leaves the previous outputs as they were.")]
+pub struct Args {
+    /// Scenario file (TOML); the built-in case study when omitted.
+    pub scenario: Option<PathBuf>,
+    /// Time-law limits η = V,A,J,S (λ's speed, acceleration, jerk, snap); the scenario's when
+    /// omitted.
+    #[arg(long, value_name = "V,A,J,S")]
+    pub eta: Option<String>,
+    /// Base mode; the scenario's when omitted.
+    #[arg(long, value_parser = crate::values::base_mode())]
+    pub base: Option<BaseMode>,
+    /// Motor control rate, Hz; the scenario's when omitted.
+    #[arg(long, value_name = "HZ")]
+    pub rate: Option<f64>,
+    /// Profile family; the scenario's when omitted.
+    #[arg(long)]
+    pub kind: Option<Kind>,
+    /// Output folder (created if needed).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Parses `V,A,J,S`.
+pub fn parse_eta(text: &str) -> anyhow::Result<Limits> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<f64>()
+                .with_context(|| format!("--eta: '{s}' is not a number"))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let [v, a, j, s] = v[..] else {
+        bail!("--eta: {} values given, expected 4 (V,A,J,S)", v.len());
+    };
+    Ok(Limits { v, a, j, s })
+}
+
+/// Runs `flextraj plan`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let scenario = Scenario::load(args.scenario.as_deref())?;
+    let options = PlanOptions {
+        eta: args.eta.as_deref().map(parse_eta).transpose()?,
+        base: args.base,
+        rate: args.rate,
+        kind: args.kind,
+    };
+    let outcome = study::plan(&scenario, &options)?;
+    let inputs: Vec<&std::path::Path> = args.scenario.as_deref().into_iter().collect();
+    write_plan_folder(
+        &args.out,
+        FolderKind::Plan,
+        &outcome.plan,
+        &outcome.summary,
+        &scenario,
+        &inputs,
+    )?;
+    let s = &outcome.summary;
+    eprintln!(
+        "plan: T_f = {:.6} s, {} samples at {} Hz, {} base, {} -> {}",
+        s.t_f,
+        s.samples,
+        s.rate,
+        s.base_mode,
+        match s.status {
+            PlanStatus::WithinLimits => "within limits",
+            PlanStatus::LimitsExceeded => "LIMITS EXCEEDED",
+        },
+        args.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,161 @@
+//! `flextraj simulate`: the forward simulation of a plan's command on the elastic system,
+//! written as `simulation.csv` and `summary.json`.
+
+use anyhow::bail;
+use flextraj::io::{provenance, trajectory, write_sim_folder};
+use flextraj::scenario::{BaseMode, Scenario};
+use flextraj::sim::Hold;
+use flextraj::study::{self, CommandKind, Drive, SimulateOptions};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+
+/// Arguments of `flextraj simulate`.
+#[derive(clap::Args)]
+#[command(after_help = "\
+Reads PLAN/trajectory.csv and PLAN/summary.json (written by `flextraj plan`), and the scenario the
+plan was made from (PLAN/scenario.toml) when no SCENARIO is given. Writes into --out:
+  simulation.csv  t,q_1..q_n,qd_1..qd_n[,base_x,base_y,base_z,base_qw,base_qx,base_qy,base_qz]
+                  ,err_1..err_n[,f_b_1..f_b_6] at the control instants t_j = j/rate: link angles
+                  (rad) and rates (rad/s); for a free base the pose of the base frame B (origin
+                  at the base COM) in the inertial frame (B at t = 0), m and a unit quaternion;
+                  the link error q - q_d (rad); for a controlled base the wrench [n; f] that
+                  holds it (in B, about the base COM, N m and N).
+  summary.json    settings, RMS and max link error during (t <= T_f) and after the motion, the
+                  residual vibration, end-point (payload COM) error, base motion, peak motor
+                  torque, energy and momentum checks, locked-motor frequencies, wall time and
+                  real-time factor.
+  scenario.toml   the scenario simulated (and its model file when not built in)
+  manifest.json   which command wrote the folder, and its files.")]
+pub struct Args {
+    /// Scenario file (TOML); the plan's own (PLAN/scenario.toml) when omitted, or the built-in
+    /// case study for a plan folder without one. A scenario that differs from the plan's is
+    /// refused unless --other-scenario is given.
+    pub scenario: Option<PathBuf>,
+    /// Plan folder written by `flextraj plan`.
+    #[arg(long, value_name = "DIR")]
+    pub plan: PathBuf,
+    /// Motor command to simulate.
+    #[arg(long, value_parser = crate::values::command_kind(), default_value_t = CommandKind::Feedforward)]
+    pub command: CommandKind,
+    /// Prescribed quantity: motor position q_m or motor torque τ_m.
+    #[arg(long, value_parser = crate::values::drive(), default_value_t = Drive::Position)]
+    pub drive: Drive,
+    /// Reconstruction of the command between control samples. The plan's q_m is the command
+    /// held over each interval; its τ_m are samples τ_m(t_k) of the continuous torque, which the
+    /// zero-order hold holds at their interval mean (τ_k + τ_{k+1})/2.
+    #[arg(long, value_parser = crate::values::hold(), default_value_t = Hold::Zoh)]
+    pub hold: Hold,
+    /// Time simulated after the end of the motion, command held, s.
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 30.0,
+        allow_negative_numbers = true
+    )]
+    pub settle: f64,
+    /// Base mode; the plan's when omitted (free for --command fixed-base).
+    #[arg(long, value_parser = crate::values::base_mode())]
+    pub base: Option<BaseMode>,
+    /// Integration steps per control period; by default the fewest with ω_max h ≤ 0.02 rad
+    /// for the fastest locked-motor mode.
+    #[arg(long, value_name = "N")]
+    pub substeps: Option<usize>,
+    /// Simulate a plan made from another scenario than the one given (e.g. to see how a plan
+    /// fares on a different robot).
+    #[arg(long)]
+    pub other_scenario: bool,
+    /// Output folder (created if needed).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Runs `flextraj simulate`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let (header, plan) = trajectory::read(&args.plan)?;
+    let own = provenance::read(&args.plan)?;
+    let scenario = match (&args.scenario, own) {
+        (None, Some(own)) => own,
+        (None, None) => Scenario::load(None)?,
+        (Some(path), own) => {
+            let given = Scenario::load(Some(path))?;
+            let same = match &own {
+                Some(own) => provenance::same_scenario(&given, own),
+                None => given.name == header.scenario,
+            };
+            if !same && !args.other_scenario {
+                bail!(
+                    "plan '{}' was made from scenario '{}'{}, not from '{}' ({}); pass \
+                     --other-scenario to simulate it on this one anyway",
+                    args.plan.display(),
+                    header.scenario,
+                    if own.is_some() {
+                        " as recorded in its scenario.toml"
+                    } else {
+                        ""
+                    },
+                    given.name,
+                    path.display()
+                );
+            }
+            given
+        }
+    };
+    let options = SimulateOptions {
+        command: args.command,
+        drive: args.drive,
+        hold: args.hold,
+        settle: args.settle,
+        base: args.base,
+        substeps: args.substeps,
+        plan_source: args.plan.clone(),
+        plan_scenario: header.scenario.clone(),
+    };
+    let intervals = if args.settle.is_finite() && args.settle >= 0.0 {
+        ((plan.duration + args.settle) * plan.rate - 1e-9)
+            .ceil()
+            .max(0.0) as u64
+    } else {
+        0
+    };
+    let bar = ProgressBar::new(intervals);
+    bar.set_style(
+        ProgressStyle::with_template("simulate {bar:40} {msg} (eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let mut last_drawn = 0u64;
+    let rate = plan.rate;
+    let result = study::simulate(&scenario, &plan, &options, &mut |p| {
+        let j = (p.t * rate).round() as u64;
+        if j >= last_drawn + 40 || j == intervals {
+            last_drawn = j;
+            bar.set_position(j);
+            bar.set_message(format!("t = {:.1} / {:.1} s", p.t, p.end));
+        }
+    });
+    bar.finish_and_clear();
+    let outcome = result?;
+    let mut inputs = vec![args.plan.as_path()];
+    inputs.extend(args.scenario.as_deref());
+    write_sim_folder(&args.out, &outcome, &scenario, &inputs)?;
+    let s = &outcome.summary;
+    let m = &s.metrics.overall;
+    eprintln!(
+        "simulate: {} {} command on a {} base, {:.2} s in {:.2} s ({:.0}x real time); \
+         max error {:.3e} rad during the motion, {} after, residual vibration {} -> {}",
+        args.command.as_str(),
+        args.drive.as_str(),
+        outcome.base,
+        s.settings.t_end,
+        s.wall_time_s,
+        s.real_time_factor,
+        m.max_motion,
+        m.max_after.map_or("-".into(), |x| format!("{x:.3e} rad")),
+        m.residual_vibration
+            .map_or("-".into(), |x| format!("{x:.3e} rad")),
+        args.out.display()
+    );
+    if let Some(message) = outcome.divergence() {
+        bail!("{message}");
+    }
+    Ok(())
+}

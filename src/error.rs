@@ -1,0 +1,86 @@
+//! The crate's one error type: every library call of flextraj returns `Result<_, Error>`.
+//!
+//! Each stage keeps its own error enum, which names the item, the value and what was expected
+//! ([`ScenarioError`], [`PathError`], [`FeedforwardError`], [`MotorError`], [`OptimizeError`],
+//! [`SimError`], [`IoError`], and those of the dynamics, profile, testbed and plot crates);
+//! `Error` wraps them without changing their messages, so that a caller can match on the stage
+//! or print the message as it is.
+
+use crate::feedforward::FeedforwardError;
+use crate::io::IoError;
+use crate::motor::MotorError;
+use crate::optimize::OptimizeError;
+use crate::path::PathError;
+use crate::scenario::ScenarioError;
+use crate::sim::SimError;
+
+/// Any error of flextraj's library calls.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The scenario file or its contents.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A joint-space path.
+    #[error(transparent)]
+    Path(#[from] PathError),
+    /// The time law.
+    #[error(transparent)]
+    Profile(#[from] flextraj_profile::ProfileError),
+    /// The feedforward (inverse dynamics along the path).
+    #[error(transparent)]
+    Feedforward(#[from] FeedforwardError),
+    /// The motor inversion.
+    #[error(transparent)]
+    Motor(#[from] MotorError),
+    /// The optimiser's input, or an infeasible problem.
+    #[error(transparent)]
+    Optimize(#[from] OptimizeError),
+    /// The simulator's input.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// Reading or writing files.
+    #[error(transparent)]
+    Io(#[from] IoError),
+    /// The rigid-body dynamics.
+    #[error(transparent)]
+    Dynamics(#[from] flextraj_dynamics::Error),
+    /// The single-joint testbed.
+    #[error(transparent)]
+    Testbed(#[from] flextraj_testbed::TestbedError),
+    /// A figure or report.
+    #[error(transparent)]
+    Plot(#[from] flextraj_plot::Error),
+    /// A setting out of its range.
+    #[error("{item} {value}: expected {expected}")]
+    Invalid {
+        /// The setting, as the user names it (`--rate`, `limits.margin`, …).
+        item: String,
+        /// The value given.
+        value: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// A combination of settings that does not make sense.
+    #[error("{0}")]
+    Usage(String),
+    /// An error with what was being done when it happened (the message holds both; the
+    /// inner error is not repeated as a source).
+    #[error("{context}: {inner}")]
+    Context {
+        /// What was being done.
+        context: String,
+        /// The error.
+        inner: Box<Error>,
+    },
+}
+
+impl Error {
+    /// This error with `context` in front of its message.
+    pub fn context(self, context: impl Into<String>) -> Error {
+        Error::Context {
+            context: context.into(),
+            inner: Box::new(self),
+        }
+    }
+}

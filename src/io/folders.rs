@@ -1,0 +1,101 @@
+//! The output folders of the commands, each written as one unit ([`OutputFolder`]) with the
+//! scenario it was made from ([`super::provenance`]).
+
+use super::{
+    json_text, provenance, simulation, trajectory, FolderKind, IoError, OutputFolder, COMPARE_FILE,
+    SIMULATION_FILE, SUMMARY_FILE, TRAJECTORY_FILE,
+};
+use crate::plan::Plan;
+use crate::scenario::Scenario;
+use crate::study::{Comparison, SimOutcome};
+use std::path::{Path, PathBuf};
+
+/// Writes the files that describe `scenario` into `folder`.
+fn describe(folder: &OutputFolder, scenario: &Scenario) -> Result<(), IoError> {
+    for (name, bytes) in provenance::files(scenario)? {
+        folder.file(&name, &bytes)?;
+    }
+    Ok(())
+}
+
+/// A plan or optimize folder: `trajectory.csv`, `summary.json` (the record `summary`), the
+/// scenario copy and the manifest. `inputs` are the files the command read (refused as
+/// outputs).
+pub fn write_plan_folder(
+    target: &Path,
+    kind: FolderKind,
+    plan: &Plan,
+    summary: &impl serde::Serialize,
+    scenario: &Scenario,
+    inputs: &[&Path],
+) -> Result<PathBuf, IoError> {
+    let folder = OutputFolder::begin(target, kind, inputs)?;
+    folder.file(TRAJECTORY_FILE, trajectory::write(plan).as_bytes())?;
+    folder.file(SUMMARY_FILE, json_text(summary).as_bytes())?;
+    describe(&folder, scenario)?;
+    folder.commit()
+}
+
+/// A simulate folder: `simulation.csv`, `summary.json`, the scenario copy and the manifest.
+pub fn write_sim_folder(
+    target: &Path,
+    outcome: &SimOutcome,
+    scenario: &Scenario,
+    inputs: &[&Path],
+) -> Result<PathBuf, IoError> {
+    let folder = OutputFolder::begin(target, FolderKind::Simulate, inputs)?;
+    write_sim_files(&folder, "", outcome, scenario)?;
+    folder.commit()
+}
+
+fn write_sim_files(
+    folder: &OutputFolder,
+    prefix: &str,
+    outcome: &SimOutcome,
+    scenario: &Scenario,
+) -> Result<(), IoError> {
+    folder.file(
+        &format!("{prefix}{SIMULATION_FILE}"),
+        simulation::write(&outcome.run, &outcome.evaluation, outcome.base).as_bytes(),
+    )?;
+    // simulate has always written its summary without a final newline.
+    let text = serde_json::to_string_pretty(&outcome.summary).unwrap_or_default();
+    folder.file(&format!("{prefix}{SUMMARY_FILE}"), text.as_bytes())?;
+    for (name, bytes) in provenance::files(scenario)? {
+        folder.file(&format!("{prefix}{name}"), &bytes)?;
+    }
+    Ok(())
+}
+
+/// A compare folder: `plan-fixed/`, `plan-free/`, one simulate folder per row and
+/// `compare.json`, all swapped into place together.
+pub fn write_compare_folder(
+    target: &Path,
+    comparison: &Comparison,
+    scenario: &Scenario,
+    inputs: &[&Path],
+) -> Result<PathBuf, IoError> {
+    let folder = OutputFolder::begin(target, FolderKind::Compare, inputs)?;
+    for (name, plan) in [
+        ("plan-fixed", &comparison.plan_fixed),
+        ("plan-free", &comparison.plan_free),
+    ] {
+        folder.file(
+            &format!("{name}/{TRAJECTORY_FILE}"),
+            trajectory::write(&plan.plan).as_bytes(),
+        )?;
+        folder.file(
+            &format!("{name}/{SUMMARY_FILE}"),
+            json_text(&plan.summary).as_bytes(),
+        )?;
+        for (file, bytes) in provenance::files(scenario)? {
+            folder.file(&format!("{name}/{file}"), &bytes)?;
+        }
+    }
+    for row in &comparison.rows {
+        write_sim_files(&folder, &format!("{}/", row.folder), &row.outcome, scenario)?;
+    }
+    folder.file(COMPARE_FILE, json_text(&comparison.summary).as_bytes())?;
+    describe(&folder, scenario)?;
+    folder.commit()
+}

@@ -1,0 +1,418 @@
+//! `simulate`: the forward simulation of a plan's command on the elastic system, evaluated.
+
+use crate::plan::Plan;
+use crate::scenario::{BaseMode, Scenario};
+use crate::sim::{
+    evaluate, frequencies_along, locked_motor_frequencies, Command, Evaluation, Hold, Metrics,
+    Progress, Run, Sampled, Settings, Signal, SignalPoint, SimError, Simulator, State, Status,
+    Substeps,
+};
+use crate::Error;
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// Which motor command to simulate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CommandKind {
+    /// The plan's feedforward q_m (or τ_m with the torque drive).
+    Feedforward,
+    /// Rigid joints assumed: q_m = N q_d from the plan's q columns.
+    Naive,
+    /// The feedforward of a plan made for a fixed base, simulated (by default) on a free base.
+    FixedBase,
+}
+
+impl CommandKind {
+    /// Every kind, in the order of the command line's help.
+    pub const ALL: [CommandKind; 3] = [
+        CommandKind::Feedforward,
+        CommandKind::Naive,
+        CommandKind::FixedBase,
+    ];
+
+    /// The name used on the command line and in files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CommandKind::Feedforward => "feedforward",
+            CommandKind::Naive => "naive",
+            CommandKind::FixedBase => "fixed-base",
+        }
+    }
+}
+
+impl std::fmt::Display for CommandKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Which quantity the command prescribes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Drive {
+    /// Motor angle prescribed (perfect motor control).
+    Position,
+    /// Motor torque prescribed, through the motor dynamics (eq. 6).
+    Torque,
+}
+
+impl Drive {
+    /// Every drive, in the order of the command line's help.
+    pub const ALL: [Drive; 2] = [Drive::Position, Drive::Torque];
+
+    /// The name used on the command line and in files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Drive::Position => "position",
+            Drive::Torque => "torque",
+        }
+    }
+}
+
+impl std::fmt::Display for Drive {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// How to simulate a plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimulateOptions {
+    /// Which command.
+    pub command: CommandKind,
+    /// Position or torque drive.
+    pub drive: Drive,
+    /// Reconstruction of the command between control samples.
+    pub hold: Hold,
+    /// Time simulated after the end of the motion, command held, s.
+    pub settle: f64,
+    /// Base mode; the plan's when `None` (free for the fixed-base command).
+    pub base: Option<BaseMode>,
+    /// Integration steps per control period; from the fastest locked-motor mode when `None`.
+    pub substeps: Option<usize>,
+    /// Where the plan came from (its folder), for the summary and messages.
+    pub plan_source: PathBuf,
+    /// The scenario name the plan was made for.
+    pub plan_scenario: String,
+}
+
+impl Default for SimulateOptions {
+    fn default() -> Self {
+        SimulateOptions {
+            command: CommandKind::Feedforward,
+            drive: Drive::Position,
+            hold: Hold::Zoh,
+            settle: 30.0,
+            base: None,
+            substeps: None,
+            plan_source: PathBuf::new(),
+            plan_scenario: String::new(),
+        }
+    }
+}
+
+/// Progress of a simulation: simulated time, end time (s) and the control intervals done.
+pub type SimProgress = Progress;
+
+/// Settings of a run, in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimSettingsSummary {
+    /// The command.
+    pub command: CommandKind,
+    /// The drive.
+    pub drive: Drive,
+    /// The hold.
+    pub hold: Hold,
+    /// The simulated base mode.
+    pub base_mode: BaseMode,
+    /// Control rate, Hz.
+    pub rate: f64,
+    /// End of the motion, s.
+    #[serde(rename = "T_f")]
+    pub t_f: f64,
+    /// Settling time, s.
+    pub settle: f64,
+    /// Last recorded instant, s.
+    pub t_end: f64,
+    /// Integration steps per control period.
+    pub substeps: usize,
+    /// Integration step, s.
+    pub step: f64,
+}
+
+/// How a run ended, in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunStatus {
+    /// It reached its end.
+    Completed,
+    /// The state stopped being finite.
+    Diverged {
+        /// When, s.
+        t: f64,
+        /// What failed.
+        reason: String,
+    },
+}
+
+/// Angular and linear parts of a momentum figure.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MomentumPair {
+    /// N·m·s.
+    pub angular_n_m_s: f64,
+    /// N·s.
+    pub linear_n_s: f64,
+}
+
+/// Health checks, in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HealthSummary {
+    /// max |E − E(0) − w|, J.
+    pub energy_residual_j: f64,
+    /// Energy scale, J.
+    pub energy_scale_j: f64,
+    /// Their ratio.
+    pub energy_residual_relative: f64,
+    /// Momentum drift (free base).
+    pub momentum_drift: Option<MomentumPair>,
+    /// Momentum scale (free base).
+    pub momentum_scale: Option<MomentumPair>,
+    /// Drift relative to scale.
+    pub momentum_drift_relative: Option<f64>,
+}
+
+/// Locked-motor frequencies along the plan, about once a second.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FrequenciesAlong {
+    /// Times, s.
+    pub t: Vec<f64>,
+    /// Frequencies per time, Hz.
+    pub hz: Vec<Vec<f64>>,
+}
+
+/// Locked-motor frequencies, in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Frequencies {
+    /// At the first configuration, Hz.
+    pub start: Vec<f64>,
+    /// At the last one, Hz.
+    pub end: Vec<f64>,
+    /// Along the plan.
+    pub along: FrequenciesAlong,
+}
+
+/// `summary.json` of a simulation.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// The plan's folder.
+    pub plan: String,
+    /// The scenario the plan was made for.
+    pub plan_scenario: String,
+    /// The base mode the plan was made for.
+    pub plan_base_mode: BaseMode,
+    /// Joint names.
+    pub joints: Vec<String>,
+    /// Settings of the run.
+    pub settings: SimSettingsSummary,
+    /// How it ended.
+    pub status: RunStatus,
+    /// Tracking metrics.
+    pub metrics: Metrics,
+    /// Health checks.
+    pub health: HealthSummary,
+    /// Locked-motor frequencies.
+    pub locked_motor_frequencies_hz: Frequencies,
+    /// Wall time of the integration, s.
+    pub wall_time_s: f64,
+    /// Simulated time per wall time.
+    pub real_time_factor: f64,
+    /// Wall time of the whole call, s.
+    pub total_time_s: f64,
+}
+
+/// The result of [`simulate()`].
+#[derive(Clone, Debug)]
+pub struct SimOutcome {
+    /// The simulated base mode.
+    pub base: BaseMode,
+    /// The run.
+    pub run: Run,
+    /// Its evaluation against the plan's desired motion.
+    pub evaluation: Evaluation,
+    /// The record written as `summary.json`.
+    pub summary: SimSummary,
+}
+
+impl SimOutcome {
+    /// The error of a diverged run (its outputs stop there), `None` for a completed one.
+    pub fn divergence(&self) -> Option<String> {
+        match &self.run.status {
+            Status::Diverged { t, reason } => Some(format!(
+                "the simulation diverged at t = {t} s ({reason}); the outputs stop there"
+            )),
+            Status::Completed => None,
+        }
+    }
+}
+
+fn mismatch(options: &SimulateOptions, message: String) -> Error {
+    SimError::PlanMismatch {
+        dir: options.plan_source.clone(),
+        message,
+    }
+    .into()
+}
+
+/// Simulates `plan`'s command on `scenario`'s elastic system and evaluates the run;
+/// `on_progress` hears about it about every 40 control intervals.
+pub fn simulate(
+    scenario: &Scenario,
+    plan: &Plan,
+    options: &SimulateOptions,
+    on_progress: &mut dyn FnMut(Progress),
+) -> Result<SimOutcome, Error> {
+    let started = std::time::Instant::now();
+    let model = &scenario.model;
+    let n = model.dof();
+    if plan.n != n {
+        return Err(mismatch(
+            options,
+            format!(
+                "{} joints in {}, but scenario '{}' has {n}",
+                plan.n,
+                crate::io::TRAJECTORY_FILE,
+                scenario.name
+            ),
+        ));
+    }
+    let base = match (options.command, options.base) {
+        (CommandKind::FixedBase, _) if plan.base_mode != BaseMode::Fixed => {
+            return Err(mismatch(
+                options,
+                format!(
+                    "--command fixed-base expects a plan made with --base fixed, this one is for a {} base",
+                    plan.base_mode
+                ),
+            ))
+        }
+        (_, Some(b)) => b,
+        (CommandKind::FixedBase, None) => BaseMode::Free,
+        (_, None) => plan.base_mode,
+    };
+    let hold = options.hold;
+    let gear: Vec<f64> = model.drives().iter().map(|d| d.gear_ratio).collect();
+    let signal: Sampled = match (options.command, options.drive) {
+        (CommandKind::Naive, Drive::Torque) => {
+            return Err(Error::Usage(
+                "--command naive is a motor position (q_m = N q_d); --drive torque needs the \
+                 plan's τ_m (--command feedforward or fixed-base)"
+                    .into(),
+            ))
+        }
+        (CommandKind::Naive, Drive::Position) => plan.naive_command(&gear, hold)?,
+        (_, Drive::Position) => plan.motor_position_command(hold)?,
+        (_, Drive::Torque) => plan.motor_torque_command(hold)?,
+    };
+    let q0 = nalgebra::DVector::from_column_slice(&plan.q[..n]);
+    let q_m0 = match options.drive {
+        Drive::Position => {
+            let mut p = SignalPoint::zeros(n);
+            signal.eval(0, 0.0, &mut p);
+            p.value
+        }
+        Drive::Torque => nalgebra::DVector::from_column_slice(&plan.q_m[..n]),
+    };
+    let initial = State::at_rest(q0, q_m0);
+    let settings = Settings {
+        base,
+        motion_end: plan.duration,
+        settle: options.settle,
+        substeps: options
+            .substeps
+            .map_or(Substeps::default(), Substeps::Fixed),
+    };
+    let command = match options.drive {
+        Drive::Position => Command::MotorPosition(&signal),
+        Drive::Torque => Command::MotorTorque(&signal),
+    };
+    let mut sim = Simulator::new(model);
+    let sim_started = std::time::Instant::now();
+    let run = sim.run(command, &initial, &settings, on_progress)?;
+    let wall = sim_started.elapsed().as_secs_f64();
+
+    let desired = plan.desired()?;
+    let evaluation = evaluate(model, sim.workspace(), &run, &desired, plan.duration, base)?;
+    let rows = plan.t.len();
+    let ws = sim.workspace();
+    let f_start = locked_motor_frequencies(model, ws, &plan.q[..n], base)?;
+    let f_end = locked_motor_frequencies(model, ws, &plan.q[(rows - 1) * n..rows * n], base)?;
+    // along the plan, about once a second
+    let stride = (plan.rate.round() as usize).max(1);
+    let picks: Vec<usize> = (0..rows).step_by(stride).collect();
+    let q_picked = nalgebra::DMatrix::from_fn(n, picks.len(), |i, j| plan.q[picks[j] * n + i]);
+    let along = frequencies_along(model, ws, &q_picked, base)?;
+    let simulated = run.record.t.last().copied().unwrap_or(0.0);
+    let h = &run.health;
+    let pair = |d: [f64; 2]| MomentumPair {
+        angular_n_m_s: d[0],
+        linear_n_s: d[1],
+    };
+    let summary = SimSummary {
+        scenario: scenario.name.clone(),
+        plan: options.plan_source.display().to_string(),
+        plan_scenario: options.plan_scenario.clone(),
+        plan_base_mode: plan.base_mode,
+        joints: scenario.joint_names.clone(),
+        settings: SimSettingsSummary {
+            command: options.command,
+            drive: options.drive,
+            hold,
+            base_mode: base,
+            rate: plan.rate,
+            t_f: plan.duration,
+            settle: options.settle,
+            t_end: simulated,
+            substeps: run.substeps,
+            step: run.step(),
+        },
+        status: match &run.status {
+            Status::Completed => RunStatus::Completed,
+            Status::Diverged { t, reason } => RunStatus::Diverged {
+                t: *t,
+                reason: reason.clone(),
+            },
+        },
+        metrics: evaluation.metrics.clone(),
+        health: HealthSummary {
+            energy_residual_j: h.energy_residual,
+            energy_scale_j: h.energy_scale,
+            energy_residual_relative: h.relative_energy_residual(),
+            momentum_drift: h.momentum_drift.map(pair),
+            momentum_scale: h.momentum_scale.map(pair),
+            momentum_drift_relative: h.relative_momentum_drift(),
+        },
+        locked_motor_frequencies_hz: Frequencies {
+            start: f_start.as_slice().to_vec(),
+            end: f_end.as_slice().to_vec(),
+            along: FrequenciesAlong {
+                t: picks.iter().map(|&k| plan.t[k]).collect(),
+                hz: along
+                    .column_iter()
+                    .map(|c| c.iter().copied().collect())
+                    .collect(),
+            },
+        },
+        wall_time_s: wall,
+        real_time_factor: simulated / wall.max(1e-12),
+        total_time_s: started.elapsed().as_secs_f64(),
+    };
+    Ok(SimOutcome {
+        base,
+        run,
+        evaluation,
+        summary,
+    })
+}
