@@ -106,7 +106,16 @@ impl Chebyshev {
         let mut pieces = Vec::new();
         let mut buf = vec![0.0; dim];
         for w in breaks.windows(2) {
-            fit_interval(w[0], w[1], dim, &settings, &mut f, &mut buf, &mut pieces);
+            fit_interval(
+                w[0],
+                w[1],
+                dim,
+                &settings,
+                &mut f,
+                &mut buf,
+                &mut pieces,
+                f64::INFINITY,
+            );
         }
         let max_len = pieces.iter().map(|p| p.len).max().unwrap_or(1);
         Self {
@@ -167,6 +176,15 @@ impl Chebyshev {
     }
 }
 
+/// Largest tail (relative to its component's scale) at which a fit that stops improving under
+/// halving is taken as converged: the function's own rounding noise, not a lack of smoothness.
+const NOISE_CEILING: f64 = 1e-9;
+/// Least reduction of the relative tail that one halving must bring for the fit to keep
+/// splitting. A smooth function's degree-n tail shrinks by ≈ 2^(n+1) per halving (512 at
+/// degree 8); rounding noise does not shrink at all.
+const HALVING_GAIN: f64 = 16.0;
+
+#[allow(clippy::too_many_arguments)]
 fn fit_interval<F>(
     lo: f64,
     hi: f64,
@@ -175,6 +193,7 @@ fn fit_interval<F>(
     f: &mut F,
     buf: &mut [f64],
     out: &mut Vec<Piece>,
+    parent_tail: f64,
 ) where
     F: FnMut(f64, &mut [f64]),
 {
@@ -191,20 +210,35 @@ fn fit_interval<F>(
                 .fold(0.0, f64::max)
         };
         let global = (0..dim).map(scale_of).fold(0.0, f64::max);
-        let converged = (0..dim).all(|i| {
+        let tail_start = len - len / 4;
+        let mut converged = true;
+        // The worst tail relative to its component's scale.
+        let mut tail = 0.0f64;
+        for i in 0..dim {
             let scale = scale_of(i).max(RELATIVE_FLOOR * global);
-            let tail_start = len - len / 4;
-            (tail_start..len)
-                .all(|k| coeffs[k * dim + i].abs() <= settings.tol * scale + settings.abs_tol)
-        });
-        if converged || (n * 2 > settings.max_degree && hi - lo <= settings.min_width) {
+            for k in tail_start..len {
+                let c = coeffs[k * dim + i].abs();
+                converged &= c <= settings.tol * scale + settings.abs_tol;
+                if scale > 0.0 {
+                    tail = tail.max(c / scale);
+                }
+            }
+        }
+        // Rounding noise in f (inverse dynamics sums large terms that cancel) puts a floor
+        // under the tail that no halving lowers: without this test a noisy piece would split
+        // down to `min_width` (measured: 99,417 pieces and 14 s for 80 random waypoints).
+        let plateau = n * 2 > settings.max_degree
+            && tail <= NOISE_CEILING
+            && tail * HALVING_GAIN > parent_tail;
+        if converged || plateau || (n * 2 > settings.max_degree && hi - lo <= settings.min_width)
+        {
             out.push(make_piece(lo, hi, len, dim, coeffs));
             return;
         }
         if n * 2 > settings.max_degree {
             let mid = 0.5 * (lo + hi);
-            fit_interval(lo, mid, dim, settings, f, buf, out);
-            fit_interval(mid, hi, dim, settings, f, buf, out);
+            fit_interval(lo, mid, dim, settings, f, buf, out, tail);
+            fit_interval(mid, hi, dim, settings, f, buf, out, tail);
             return;
         }
         n *= 2;

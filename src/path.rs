@@ -97,6 +97,11 @@ pub enum PathError {
         /// Index of the first of the two coinciding waypoints.
         index: usize,
     },
+    /// The two ends of a line coincide: the path does not move.
+    #[error(
+        "waypoints 0 and 1 coincide: the path does not move, expected two distinct waypoints"
+    )]
+    NoMotion,
     /// Given knots do not match the waypoints.
     #[error("{got} knots given for {expected} waypoints, expected one knot per waypoint")]
     KnotCount {
@@ -345,7 +350,7 @@ fn validate_waypoints<W: AsRef<[f64]>>(waypoints: &[W]) -> Result<usize, PathErr
 // The joint-space line
 // ---------------------------------------------------------------------------------------------
 
-/// The straight joint-space line q(λ) = q_a + λ (q_b − q_a).
+/// The straight joint-space line q(λ) = q_a + λ (q_b − q_a), q_a ≠ q_b.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointLine {
     start: Vec<f64>,
@@ -356,6 +361,9 @@ impl JointLine {
     /// The line from `q_a` (λ = 0) to `q_b` (λ = 1), both in rad, one entry per joint.
     pub fn new(q_a: &[f64], q_b: &[f64]) -> Result<Self, PathError> {
         validate_waypoints(&[q_a, q_b])?;
+        if q_a == q_b {
+            return Err(PathError::NoMotion);
+        }
         Ok(Self {
             start: q_a.to_vec(),
             delta: q_b.iter().zip(q_a).map(|(b, a)| b - a).collect(),

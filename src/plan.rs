@@ -92,11 +92,38 @@ pub struct Plan {
 /// discrete motor torque is the paper's ZOH motor model (eqs. 12–18) inverted sample by sample
 /// ([`DiscreteTorque`], link state interpolated linearly between samples); it is absent when a
 /// drive has no motor inertia (the model needs I_m > 0).
-pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, MotorError> {
+///
+/// Errors, before anything is allocated: a rate that is not finite and positive, fewer than
+/// [`MIN_PLAN_SAMPLES`](crate::limits::MIN_PLAN_SAMPLES) control intervals over the motion (the
+/// samples could not represent it), more than
+/// [`MAX_PLAN_SAMPLES`](crate::limits::MAX_PLAN_SAMPLES) rows (the settling rows of b_l > 0
+/// included). After sampling: any value that is not finite, named
+/// with its column, joint and time.
+pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, PlanError> {
     let n = ff.dof();
     let duration = profile.duration();
-    let count = (duration * rate).ceil() as usize + 1;
+    let count = crate::limits::plan_samples(duration, rate)?;
     let h = 1.0 / rate;
+    // Rows a settling motor (b_l > 0) may add, reserved in the bound too.
+    let settle_rows = if ff.algebraic() {
+        0
+    } else {
+        (MAX_SETTLE_S * rate).ceil() as usize
+    };
+    if count + settle_rows > crate::limits::MAX_PLAN_SAMPLES {
+        return Err(crate::limits::LimitError::above(
+            format!(
+                "rate {rate} Hz over T_f = {duration} s and up to {MAX_SETTLE_S} s of motor \
+                 settling (b_l > 0)"
+            ),
+            "plan samples",
+            (count + settle_rows) as f64,
+            crate::limits::MAX_PLAN_SAMPLES as u64,
+            "MAX_PLAN_SAMPLES",
+            "lower the rate",
+        )
+        .into());
+    }
     let mut s = ff.scratch();
     let mut at = Instant::new(n);
     let controlled = ff.base_mode() == BaseMode::Controlled;
@@ -181,7 +208,59 @@ pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, Mo
         }
         k += 1;
     }
+    check_finite(&plan)?;
     Ok(plan)
+}
+
+/// Why a plan could not be sampled.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// The motor model refused the drives or the period.
+    #[error(transparent)]
+    Motor(#[from] MotorError),
+    /// The rate and the motion's duration give too few or too many samples.
+    #[error(transparent)]
+    Size(#[from] crate::limits::LimitError),
+    /// A sampled value is not finite: the inputs are outside the range of f64 arithmetic.
+    #[error(
+        "plan column '{column}', joint {joint}, at t = {time} s: value {value} is not finite \
+         (the scenario's numbers or η are outside the range of f64 arithmetic)"
+    )]
+    NotFinite {
+        /// The column (`q`, `qd`, `q_m`, `tau_m`, `f_b`, `tau_m_discrete`).
+        column: &'static str,
+        /// Index of the joint (or wrench component), from 0.
+        joint: usize,
+        /// Time of the sample, s.
+        time: f64,
+        /// The value.
+        value: f64,
+    },
+}
+
+/// The first non-finite value of a plan, as an error.
+fn check_finite(plan: &Plan) -> Result<(), PlanError> {
+    let columns: [(&'static str, &[f64], usize); 7] = [
+        ("lambda", &plan.lambda, 1),
+        ("q", &plan.q, plan.n),
+        ("qd", &plan.qd, plan.n),
+        ("q_m", &plan.q_m, plan.n),
+        ("tau_m", &plan.tau_m, plan.n),
+        ("tau_m_discrete", &plan.tau_m_discrete, plan.n),
+        ("f_b", &plan.f_b, 6),
+    ];
+    for (column, values, width) in columns {
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            let k = i / width.max(1);
+            return Err(PlanError::NotFinite {
+                column,
+                joint: i % width.max(1),
+                time: plan.t.get(k).copied().unwrap_or(k as f64 / plan.rate),
+                value: values[i],
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Largest |·| of one joint-major column set at the samples.

@@ -13,6 +13,7 @@
 //! [robot]
 //! model = "builtin:baxter_left_arm"   # or a model file (TOML, relative to the scenario),
 //! # urdf = "robot.urdf", root = "left_arm_mount", tip = "left_hand"   # or a URDF chain
+//! # frozen = { finger_joint1 = 0.02 }   # URDF joints below the tip, frozen (default 0)
 //! gravity = [0.0, 0.0, 0.0]           # m/s², in the arm's root frame (fixed/controlled base)
 //! [drives]                            # one value for every joint, or one per joint
 //! stiffness = [843.0, …]              # K, N·m/rad
@@ -89,6 +90,14 @@ pub enum ScenarioError {
     /// The robot model could not be built.
     #[error("scenario robot model: {0}")]
     Model(String),
+    /// The model file (`robot.model`) could not be read.
+    #[error("cannot read model file '{path}' (robot.model)")]
+    ModelRead {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
 }
 
 /// Base mode: how the base moves and what acts on it.
@@ -114,13 +123,212 @@ impl std::fmt::Display for BaseMode {
 }
 
 /// A scalar broadcast to every joint, or one value per joint.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Serialize)]
 #[serde(untagged)]
 pub enum PerJoint {
     /// One value for every joint.
     All(f64),
     /// One value per joint, root to tip.
     Each(Vec<f64>),
+}
+
+/// Deserialises "a number or a list of numbers" without the Rust type names that serde's
+/// untagged enums put in their messages.
+struct NumberOrList {
+    expected: &'static str,
+    len: Option<usize>,
+}
+
+impl<'de> serde::de::Visitor<'de> for NumberOrList {
+    type Value = Result<f64, Vec<f64>>;
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(self.expected)
+    }
+    fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Self::Value, E> {
+        Ok(Ok(v))
+    }
+    fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Self::Value, E> {
+        Ok(Ok(v as f64))
+    }
+    fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Self::Value, E> {
+        Ok(Ok(v as f64))
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+        let mut v = Vec::new();
+        while let Some(x) = seq.next_element::<Number>()? {
+            v.push(x.0);
+        }
+        if let Some(len) = self.len {
+            if v.len() != len {
+                return Err(serde::de::Error::invalid_length(v.len(), &self.expected));
+            }
+        }
+        Ok(Err(v))
+    }
+}
+
+/// One number of a list, integer or float, with a message free of Rust type names.
+struct Number(f64);
+
+impl<'de> Deserialize<'de> for Number {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = f64;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<f64, E> {
+                Ok(v)
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<f64, E> {
+                Ok(v as f64)
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<f64, E> {
+                Ok(v as f64)
+            }
+        }
+        d.deserialize_any(V).map(Number)
+    }
+}
+
+impl<'de> Deserialize<'de> for PerJoint {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = d.deserialize_any(NumberOrList {
+            expected: "a number (for every joint) or a list of numbers (one per joint)",
+            len: None,
+        })?;
+        Ok(match v {
+            Ok(x) => PerJoint::All(x),
+            Err(v) => PerJoint::Each(v),
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for PerAxis {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = d.deserialize_any(NumberOrList {
+            expected: "a number (for every axis) or a list of 3 numbers [x, y, z]",
+            len: Some(3),
+        })?;
+        Ok(match v {
+            Ok(x) => PerAxis::All(x),
+            Err(v) => PerAxis::Each([v[0], v[1], v[2]]),
+        })
+    }
+}
+
+/// Exact-length lists of numbers: serde's arrays drop the elements past their length, these
+/// refuse them with the length expected.
+mod exact {
+    use super::Number;
+    use serde::{Deserialize, Deserializer};
+
+    fn list<'de, D: Deserializer<'de>, const N: usize>(
+        d: D,
+        expected: &'static str,
+    ) -> Result<[f64; N], D::Error> {
+        struct V<const N: usize>(&'static str);
+        impl<'de, const N: usize> serde::de::Visitor<'de> for V<N> {
+            type Value = [f64; N];
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(self.0)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<[f64; N], A::Error> {
+                let mut out = [0.0; N];
+                let mut len = 0;
+                while let Some(x) = seq.next_element::<Number>()? {
+                    if len < N {
+                        out[len] = x.0;
+                    }
+                    len += 1;
+                }
+                if len != N {
+                    return Err(serde::de::Error::invalid_length(len, &self.0));
+                }
+                Ok(out)
+            }
+        }
+        d.deserialize_seq(V::<N>(expected))
+    }
+
+    /// `[x, y, z]`.
+    pub fn xyz<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+        list::<D, 3>(d, "a list of exactly 3 numbers [x, y, z]")
+    }
+
+    /// `[roll, pitch, yaw]`.
+    pub fn rpy<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+        list::<D, 3>(d, "a list of exactly 3 numbers [roll, pitch, yaw]")
+    }
+
+    /// `[v, a, j, s]`.
+    pub fn eta<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 4], D::Error> {
+        list::<D, 4>(d, "a list of exactly 4 numbers [v, a, j, s]")
+    }
+
+    /// `[ixx, iyy, izz, ixy, ixz, iyz]`.
+    pub fn inertia<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 6], D::Error> {
+        list::<D, 6>(
+            d,
+            "a list of exactly 6 numbers [ixx, iyy, izz, ixy, ixz, iyz]",
+        )
+    }
+
+    /// A `Vec<Vec<f64>>` of waypoints, with messages free of Rust type names.
+    pub fn waypoints<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec<f64>>, D::Error> {
+        struct Row(Vec<f64>);
+        impl<'de> Deserialize<'de> for Row {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                struct V;
+                impl<'de> serde::de::Visitor<'de> for V {
+                    type Value = Vec<f64>;
+                    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                        f.write_str("a waypoint: a list of joint angles (rad), one per joint")
+                    }
+                    fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                        self,
+                        mut seq: A,
+                    ) -> Result<Vec<f64>, A::Error> {
+                        let mut v = Vec::new();
+                        while let Some(x) = seq.next_element::<Number>()? {
+                            v.push(x.0);
+                        }
+                        Ok(v)
+                    }
+                }
+                d.deserialize_seq(V).map(Row)
+            }
+        }
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Vec<Vec<f64>>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a list of waypoints, each a list of joint angles (rad)")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Vec<Vec<f64>>, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = seq.next_element::<Row>()? {
+                    if v.len() == crate::limits::MAX_WAYPOINTS {
+                        return Err(serde::de::Error::custom(format!(
+                            "more than {} waypoints, the limit \
+                             (flextraj::limits::MAX_WAYPOINTS)",
+                            crate::limits::MAX_WAYPOINTS
+                        )));
+                    }
+                    v.push(x.0);
+                }
+                Ok(v)
+            }
+        }
+        d.deserialize_seq(V)
+    }
 }
 
 impl PerJoint {
@@ -158,6 +366,7 @@ pub enum BodySpec {
         /// kg.
         mass: f64,
         /// Edge lengths along x, y, z, m.
+        #[serde(deserialize_with = "exact::xyz")]
         size: [f64; 3],
     },
     /// Explicit mass properties.
@@ -165,9 +374,10 @@ pub enum BodySpec {
         /// kg.
         mass: f64,
         /// COM in the body frame, m.
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exact::xyz")]
         com: [f64; 3],
         /// [ixx, iyy, izz, ixy, ixz, iyz] about the COM, body axes, kg·m².
+        #[serde(deserialize_with = "exact::inertia")]
         inertia: [f64; 6],
     },
 }
@@ -177,10 +387,10 @@ pub enum BodySpec {
 #[serde(deny_unknown_fields)]
 pub struct PoseSpec {
     /// Translation, m.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::xyz")]
     pub xyz: [f64; 3],
     /// Roll, pitch, yaw, rad.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::rpy")]
     pub rpy: [f64; 3],
 }
 
@@ -197,8 +407,12 @@ pub struct RobotSpec {
     /// Tip link of the chain in the URDF.
     pub tip: Option<String>,
     /// Gravity in the arm's root frame, m/s².
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::xyz")]
     pub gravity: [f64; 3],
+    /// Positions of the URDF's moving joints below the tip (a gripper's fingers), which are
+    /// frozen: joint name → rad (m for a prismatic joint). Joints not named are frozen at 0.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub frozen: std::collections::BTreeMap<String, f64>,
 }
 
 /// `[drives]`.
@@ -256,7 +470,9 @@ pub struct PayloadSpec {
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PathSpec {
-    /// Joint-space waypoints, rad, at least two.
+    /// Joint-space waypoints, rad, at least two (at most
+    /// [`MAX_WAYPOINTS`](crate::limits::MAX_WAYPOINTS)).
+    #[serde(deserialize_with = "exact::waypoints")]
     pub waypoints: Vec<Vec<f64>>,
 }
 
@@ -265,6 +481,7 @@ pub struct PathSpec {
 #[serde(deny_unknown_fields)]
 pub struct ProfileSpec {
     /// η = [v, a, j, s].
+    #[serde(deserialize_with = "exact::eta")]
     pub eta: [f64; 4],
     /// Profile family.
     #[serde(default = "default_kind")]
@@ -301,7 +518,7 @@ pub struct LimitsSpec {
 }
 
 /// One value for x, y and z, or three.
-#[derive(Clone, Copy, Debug, Deserialize, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize)]
 #[serde(untagged)]
 pub enum PerAxis {
     /// The same bound on each axis.
@@ -475,6 +692,9 @@ pub struct Scenario {
     pub limits: PlanLimits,
     /// The file as read.
     pub file: ScenarioFile,
+    /// What building the scenario decided on its own and the user should be told (a URDF's
+    /// moving joints below the tip frozen, moving branches left out), one sentence each.
+    pub warnings: Vec<String>,
 }
 
 /// The project's own model files, compiled in.
@@ -578,8 +798,18 @@ fn resolve_relative(origin: &Origin, file: &str) -> PathBuf {
     }
 }
 
-fn chain(robot: &RobotSpec, origin: &Origin) -> Result<flextraj_dynamics::Chain, ScenarioError> {
+/// The robot's chain and the warnings building it gave (frozen or left-out URDF joints).
+fn chain(
+    robot: &RobotSpec,
+    origin: &Origin,
+) -> Result<(flextraj_dynamics::Chain, Vec<String>), ScenarioError> {
     use flextraj_dynamics::Chain;
+    if robot.urdf.is_none() && !robot.frozen.is_empty() {
+        return Err(invalid(
+            "robot.frozen",
+            "given without 'urdf': frozen joints are those below the tip of a URDF chain",
+        ));
+    }
     match (&robot.model, &robot.urdf) {
         (Some(_), Some(_)) => Err(invalid(
             "robot",
@@ -602,17 +832,21 @@ fn chain(robot: &RobotSpec, origin: &Origin) -> Result<flextraj_dynamics::Chain,
                             format!("unknown built-in model '{name}', expected one of {known:?}"),
                         )
                     })?;
-                Chain::from_toml_str(text).map_err(model_err)
+                Chain::from_toml_str(text)
+                    .map(|c| (c, Vec::new()))
+                    .map_err(model_err)
             } else {
                 let path = resolve_relative(origin, m);
                 let text =
-                    std::fs::read_to_string(&path).map_err(|source| ScenarioError::Read {
+                    std::fs::read_to_string(&path).map_err(|source| ScenarioError::ModelRead {
                         path: path.clone(),
                         source,
                     })?;
-                Chain::from_toml_str(&text).map_err(|e| {
-                    ScenarioError::Model(format!("model file '{}': {e}", path.display()))
-                })
+                Chain::from_toml_str(&text)
+                    .map(|c| (c, Vec::new()))
+                    .map_err(|e| {
+                        ScenarioError::Model(format!("model file '{}': {e}", path.display()))
+                    })
             }
         }
         (None, Some(u)) => {
@@ -624,8 +858,20 @@ fn chain(robot: &RobotSpec, origin: &Origin) -> Result<flextraj_dynamics::Chain,
                 .as_deref()
                 .ok_or_else(|| invalid("robot.tip", "missing: a URDF chain needs its tip link"))?;
             let path = resolve_relative(origin, u);
-            Chain::from_urdf_file(&path, root, tip)
-                .map_err(|e| ScenarioError::Model(format!("URDF '{}': {e}", path.display())))
+            let frozen: Vec<(String, f64)> = robot
+                .frozen
+                .iter()
+                .map(|(k, v)| (k.clone(), *v))
+                .collect();
+            let (chain, warnings) = Chain::from_urdf_file_frozen(&path, root, tip, &frozen)
+                .map_err(|e| ScenarioError::Model(format!("URDF '{}': {e}", path.display())))?;
+            Ok((
+                chain,
+                warnings
+                    .into_iter()
+                    .map(|w| format!("URDF '{}': {w}", path.display()))
+                    .collect(),
+            ))
         }
     }
 }
@@ -641,7 +887,7 @@ impl Scenario {
     pub fn build(file: ScenarioFile, origin: Origin) -> Result<Scenario, ScenarioError> {
         use flextraj_dynamics::{Base, Drive, Inertia, Model, ModelSpec, Payload};
 
-        let chain = chain(&file.robot, &origin)?;
+        let (chain, warnings) = chain(&file.robot, &origin)?;
         let n = chain.dof();
         let joint_names: Vec<String> = chain.joints().iter().map(|j| j.name.clone()).collect();
 
@@ -771,6 +1017,16 @@ impl Scenario {
 
         // Path.
         let wp = &file.path.waypoints;
+        if wp.len() > crate::limits::MAX_WAYPOINTS {
+            return Err(invalid(
+                "path.waypoints",
+                format!(
+                    "{} waypoints, more than the limit of {} (flextraj::limits::MAX_WAYPOINTS)",
+                    wp.len(),
+                    crate::limits::MAX_WAYPOINTS
+                ),
+            ));
+        }
         for (k, w) in wp.iter().enumerate() {
             if w.len() != n {
                 return Err(invalid(
@@ -782,7 +1038,7 @@ impl Scenario {
                 check_finite(&format!("path.waypoints[{k}][{i}]"), *x)?;
             }
         }
-        let path_err = |e: crate::path::PathError| invalid("path", e.to_string());
+        let path_err = |e: crate::path::PathError| invalid("path.waypoints", e.to_string());
         let path = match wp.len() {
             0 | 1 => {
                 return Err(invalid(
@@ -822,6 +1078,7 @@ impl Scenario {
             rate,
             limits,
             file,
+            warnings,
         })
     }
 }

@@ -162,6 +162,9 @@ pub enum OptimizeError {
     /// The discrete motor model rejected the drives or the rate.
     #[error("discrete motor model: {0}")]
     Motor(#[from] crate::motor::MotorError),
+    /// A candidate's plan could not be sampled (too few or too many samples, a value not finite).
+    #[error("plan: {0}")]
+    Plan(#[from] crate::plan::PlanError),
 }
 
 /// Settings of [`optimize`]; `Settings::default()` is what `flextraj optimize` uses.

@@ -15,7 +15,6 @@
 
 use super::constraints::{worst, Constraints, Worst};
 use crate::feedforward::{Feedforward, Instant};
-use crate::motor::MotorError;
 use crate::plan::{discrete_peaks, peaks, sample, PeakScratch, Peaks, Plan};
 use flextraj_profile::Profile;
 
@@ -51,7 +50,7 @@ pub fn sampled_worst(
     constraints: &Constraints,
     profile: &Profile,
     rate: f64,
-) -> Result<(Plan, SampledWorst), MotorError> {
+) -> Result<(Plan, SampledWorst), crate::plan::PlanError> {
     let plan = sample(ff, profile, rate)?;
     let inverse = &constraints.inverse_limits()[..ff.dof()];
     let mut out = SampledWorst {

@@ -68,18 +68,27 @@ pub enum Error {
         /// Its URDF type.
         kind: String,
     },
-    /// A moving joint that carries links off the path from root to tip.
+    /// Root and tip give a chain without a moving joint.
     #[error(
-        "joint '{joint}' moves link '{link}', which hangs on the chain but is not on the path \
-         from '{root}' to '{tip}'; only fixed joints may branch off the path"
+        "root link '{root}' and tip link '{tip}': {reason}, so the chain has no moving joint; \
+         expected a tip below the root with at least one revolute or continuous joint between"
     )]
-    BranchOffPath {
-        /// The moving joint.
-        joint: String,
-        /// Its child link.
-        link: String,
+    NoJoints {
         /// The root link.
         root: String,
+        /// The tip link.
+        tip: String,
+        /// Why ("root and tip are the same link", "only fixed joints join them").
+        reason: &'static str,
+    },
+    /// A frozen position given for a joint that is not a moving joint below the tip.
+    #[error(
+        "a frozen position is given for joint '{joint}', which is not a moving joint below the \
+         tip '{tip}' (only those are frozen)"
+    )]
+    NotFrozen {
+        /// The joint named.
+        joint: String,
         /// The tip link.
         tip: String,
     },

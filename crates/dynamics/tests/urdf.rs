@@ -274,21 +274,45 @@ fn urdf_errors_name_the_item() {
         "{text}"
     );
 
-    // A moving joint branching off the path.
+    // A moving joint branching off the path is left out with its links, with a warning that
+    // names it.
     let branch = small_urdf(
         r#"<link name="finger"><inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>
         <joint name="finger_joint" type="revolute"><parent link="l1"/><child link="finger"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>"#,
     );
-    let (e, text) = error(&branch, "base", "l2");
-    assert!(matches!(e, Error::BranchOffPath { .. }), "{text}");
+    let (chain, warnings) = Chain::from_urdf_str_frozen(&branch, "base", "l2", &[]).unwrap();
+    assert_eq!(chain.dof(), 2);
+    assert_relative_eq!(chain.bodies()[0].inertia.mass(), 3.0);
+    assert!(chain.link_pose("finger").is_none());
+    assert_eq!(warnings.len(), 1);
     assert!(
-        text.contains("'finger_joint'") && text.contains("'finger'"),
-        "{text}"
+        warnings[0].joint == "finger_joint" && warnings[0].message.contains("'l1'"),
+        "{}",
+        warnings[0]
     );
-    // With the finger as tip, the other moving branch (j2) is off the path instead.
-    let (e, text) = error(&branch, "base", "finger");
+    // With the finger as tip, the other moving branch (j2) is left out instead.
+    let (chain, warnings) = Chain::from_urdf_str_frozen(&branch, "base", "finger", &[]).unwrap();
+    assert_eq!(chain.joints()[1].name, "finger_joint");
+    assert!(warnings.len() == 1 && warnings[0].joint == "j2", "{warnings:?}");
+
+    // Root = tip, and a tip joined to the root by fixed joints only, have their own message.
+    let (e, text) = error(&xml, "l1", "l1");
+    assert!(matches!(e, Error::NoJoints { .. }), "{text}");
+    assert!(text.contains("same link"), "{text}");
+    let (e, text) = error(&xml, "base", "plate");
+    assert!(matches!(e, Error::NoJoints { .. }), "{text}");
+
+    // A link or a joint defined twice.
+    let twice = small_urdf(r#"<link name="l2"/>"#);
+    let (e, text) = error(&twice, "base", "l2");
+    assert!(matches!(e, Error::DuplicateName { .. }), "{text}");
+    assert!(text.contains("'l2'"), "{text}");
+    let twice = small_urdf(
+        r#"<link name="extra"/><joint name="j1" type="fixed"><parent link="l2"/><child link="extra"/></joint>"#,
+    );
+    let (e, text) = error(&twice, "base", "l2");
     assert!(
-        matches!(e, Error::BranchOffPath { .. }) && text.contains("'j2'"),
+        matches!(e, Error::DuplicateName { .. }) && text.contains("'j1'"),
         "{text}"
     );
 

@@ -57,5 +57,5 @@ mod segment;
 pub use error::ProfileError;
 pub use limits::{Limits, Reached};
 pub use optimal::optimal_max_distance;
-pub use profile::{duration, Kind, ParseKindError, Profile, MAX_SEGMENTS};
+pub use profile::{duration, Kind, ParseKindError, Profile, MAX_SAMPLES, MAX_SEGMENTS};
 pub use segment::Segment;

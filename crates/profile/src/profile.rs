@@ -254,15 +254,14 @@ impl Profile {
     }
 
     /// Number of samples [`Profile::sample_into`] writes at `rate_hz`: ⌈T_f·rate⌉ + 1, or
-    /// `None` when the rate is not finite and positive or the count does not fit in memory
-    /// indices.
+    /// `None` when the rate is not finite and positive or the count exceeds [`MAX_SAMPLES`].
     pub fn sample_count(&self, rate_hz: f64) -> Option<usize> {
         if !(rate_hz.is_finite() && rate_hz > 0.0) {
             return None;
         }
-        let last = (self.duration * rate_hz).ceil();
-        if last < (isize::MAX as f64) / 64.0 {
-            Some(last as usize + 1)
+        let count = (self.duration * rate_hz).ceil() + 1.0;
+        if count <= MAX_SAMPLES as f64 {
+            Some(count as usize)
         } else {
             None
         }
@@ -298,6 +297,10 @@ impl Profile {
         }
     }
 }
+
+/// Most samples [`Profile::sample_into`] writes (40 bytes each: 640 MB): above it the rate asks
+/// for more than any use of a profile needs, and [`Profile::sample_count`] is `None`.
+pub const MAX_SAMPLES: usize = 16_000_000;
 
 /// T_f of the recursive bounded-snap profile without building it (s): the paper's T_f(η), for
 /// optimisers that need it many times.

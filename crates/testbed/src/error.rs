@@ -71,6 +71,20 @@ pub enum TestbedError {
     /// The motion profile could not be built.
     #[error("motion profile: {0}")]
     Profile(#[from] flextraj_profile::ProfileError),
+    /// A size computed from input is above its limit ([`crate::limits`]).
+    #[error("{input} gives {needed} {what}, more than the limit of {limit} (flextraj_testbed::limits::{constant})")]
+    TooLarge {
+        /// The input that caused it, with its value.
+        input: String,
+        /// What was counted ("move samples").
+        what: &'static str,
+        /// The size it would have needed.
+        needed: f64,
+        /// The limit.
+        limit: u64,
+        /// The name of the limit's constant.
+        constant: &'static str,
+    },
     /// The input is not periodic over the record, so its spectrum has no exact lines.
     #[error("column 'q_m' is not periodic over {duration} s of data, expected a periodic excitation repeated at least twice (a multisine)")]
     NotPeriodic {

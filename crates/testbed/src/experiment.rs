@@ -32,6 +32,7 @@ use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{non_negative, positive, Result, TestbedError};
+use crate::limits::{check, MAX_RECORD_SAMPLES, MAX_TRIAL_SAMPLES};
 use crate::inversion::{
     inverse_command_into, naive_command_into, CommandGrid, HoldSample, Reference,
 };
@@ -315,6 +316,32 @@ pub fn run_testbed(scenario: &Scenario) -> Result<TestbedReport> {
     let discrete = plant.discretise(h)?;
     let omega_d = plant.natural_frequency() * (1.0 - plant.damping_ratio().powi(2)).max(0.0).sqrt();
 
+    // Every size from the input, checked before anything is allocated.
+    let move_samples = |duration: f64, settle: f64, rate: f64| {
+        (((duration + settle) * rate).ceil() + 1.0) as usize
+    };
+    for &duration in &mv.durations {
+        positive("move duration T (s)", duration)?;
+        let samples = check(
+            || format!("move duration {duration} s + settling window {settle} s at {rate} Hz"),
+            "move samples",
+            ((duration + settle) * rate).ceil() + 1.0,
+            MAX_RECORD_SAMPLES as u64,
+            "MAX_RECORD_SAMPLES",
+        )?;
+        check(
+            || {
+                format!(
+                    "trials.count = {} over {samples} samples of the {duration} s move",
+                    scenario.trials.count
+                )
+            },
+            "noise samples",
+            scenario.trials.count as f64 * samples as f64,
+            MAX_TRIAL_SAMPLES,
+            "MAX_TRIAL_SAMPLES",
+        )?;
+    }
     let mut report = TestbedReport {
         name: scenario.name.clone(),
         plant_natural_frequency: plant.natural_frequency(),
@@ -337,7 +364,7 @@ pub fn run_testbed(scenario: &Scenario) -> Result<TestbedReport> {
             spectrum_at_mode: spectrum.ratio(plant.natural_frequency_hz()),
             main_lobe_hz: spectrum.main_lobe_hz(),
         });
-        let samples = ((duration + settle) * rate).ceil() as usize + 1;
+        let samples = move_samples(duration, settle, rate);
         let t: Vec<f64> = (0..samples).map(|k| k as f64 * h).collect();
         let q_d: Vec<f64> = t.iter().map(|&tk| reference.eval(tk)[0]).collect();
         let grid = CommandGrid {

@@ -56,6 +56,7 @@ pub mod experiment;
 pub mod fit;
 pub mod frf;
 pub mod inversion;
+pub mod limits;
 pub mod moves;
 pub mod multisine;
 pub mod plant;

@@ -25,6 +25,7 @@
 use std::f64::consts::{PI, TAU};
 
 use crate::error::{positive, Result, TestbedError};
+use crate::limits::{check, MAX_DESIGN_WORK, MAX_HARMONICS, MAX_RECORD_SAMPLES};
 
 /// What the user asks of a multisine excitation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,6 +68,25 @@ impl Multisine {
         }
         let ratio = rate / f0;
         let samples_per_period = ratio.round();
+        check(
+            || format!("command rate {rate} Hz over base frequency f0 = {f0} Hz"),
+            "samples per multisine period",
+            samples_per_period,
+            MAX_RECORD_SAMPLES as u64,
+            "MAX_RECORD_SAMPLES",
+        )?;
+        check(
+            || {
+                format!(
+                    "{} periods of {samples_per_period} samples (f_s/f0 = {rate} Hz / {f0} Hz)",
+                    design.periods
+                )
+            },
+            "multisine command samples",
+            design.periods as f64 * samples_per_period,
+            MAX_RECORD_SAMPLES as u64,
+            "MAX_RECORD_SAMPLES",
+        )?;
         if (ratio - samples_per_period).abs() > 1e-9 * ratio || samples_per_period < 4.0 {
             return Err(TestbedError::InvalidParameter {
                 item: "samples per multisine period f_s/f0".to_owned(),
@@ -90,6 +110,20 @@ impl Multisine {
                 ),
             });
         }
+        let lines = check(
+            || format!("band [{lo}, {hi}] Hz at base frequency f0 = {f0} Hz"),
+            "multisine lines",
+            k_hi - k_lo + 1.0,
+            MAX_HARMONICS as u64,
+            "MAX_HARMONICS",
+        )?;
+        check(
+            || format!("{lines} lines over {samples_per_period} samples per period"),
+            "line evaluations to design the multisine",
+            lines as f64 * samples_per_period as f64,
+            MAX_DESIGN_WORK,
+            "MAX_DESIGN_WORK",
+        )?;
         let harmonics: Vec<usize> = (k_lo as usize..=k_hi as usize).collect();
         let n = harmonics.len() as f64;
         let phases = (0..harmonics.len())

@@ -20,3 +20,4 @@ pub use chain::{Body, Chain, Joint, MergedLink};
 pub use drive::Drive;
 pub use payload::Payload;
 pub use robot::{Model, ModelSpec};
+pub use urdf::UrdfWarning;

@@ -1,0 +1,235 @@
+//! Resource limits: every size that is computed from user input (samples, waypoints, intervals,
+//! periods, trials, output bytes) is checked against one of these constants *before* anything is
+//! allocated or any long loop starts, and a violation is a [`LimitError`] that names the input,
+//! the size it would have needed and the limit.
+//!
+//! The limits are set one to three orders of magnitude above every use the project knows of (the
+//! case study plans 11,241 samples of 36 numbers; the paper's testbed moves hold 601 samples), so
+//! that they stop only runaway input — a rate of 1e6 Hz, η of 1e-300, 10⁹ periods — and never a
+//! real run. What each one bounds, and why that figure:
+//!
+//! | constant | bounds | memory / time at the limit |
+//! |---|---|---|
+//! | [`MAX_PLAN_SAMPLES`] | rows of a plan, ⌈T_f·rate⌉ + 1 (+ settling rows) | ≈ 60 doubles a row: 0.5 GB, about 2 s to sample |
+//! | [`MIN_PLAN_SAMPLES`] | intervals of a plan over its motion, ⌈T_f·rate⌉ | — (below it the samples cannot represent the motion) |
+//! | [`MAX_WAYPOINTS`] | waypoints of a path | path build and fit linear: ≈ 0.1 s per 1,000 waypoints |
+//! | [`MAX_OUTPUT_BYTES`] | bytes of one output file estimated before it is formatted | 2 GiB |
+//! | [`MAX_SIM_STEPS`] | integration steps of a simulation, intervals × substeps | ≈ 10 min at 2 µs a step |
+//! | [`MAX_PROFILE_SAMPLES`] | samples of `profile --out` | 16 million × 40 bytes |
+//! | [`testbed::MAX_RECORD_SAMPLES`] | samples of a testbed move or multisine command | 100 million doubles |
+//! | [`testbed::MAX_TRIAL_SAMPLES`] | trials × samples of the testbed's noisy RMSE | ≈ 10 s |
+//! | [`testbed::MAX_HARMONICS`] | lines of a multisine | — |
+//! | [`testbed::MAX_DESIGN_WORK`] | samples per period × lines, the work of a multisine design | ≈ 10 s |
+//!
+//! The testbed's limits live in its own crate (which the library depends on) and are re-exported
+//! here, so that this module is the one place that lists them all.
+
+pub use flextraj_profile::MAX_SAMPLES as MAX_PROFILE_SAMPLES;
+/// The testbed crate's limits.
+pub mod testbed {
+    pub use flextraj_testbed::limits::*;
+}
+
+/// Most rows a plan may hold: ⌈T_f·rate⌉ + 1, plus the rows a motor with b_l > 0 needs to
+/// settle. At 400 Hz this is 83 minutes of motion; a plan row holds ≈ 6n + 8 doubles (n joints),
+/// so the limit is ≈ 0.5 GB for the 7-joint arm.
+pub const MAX_PLAN_SAMPLES: usize = 1_000_000;
+
+/// Fewest control intervals ⌈T_f·rate⌉ over the motion of a plan. With fewer, one hold of the
+/// zero-order-held command spans a large part of the motion: the samples cannot represent it
+/// (`--rate 0.001` for a 28 s motion gives 2 samples and a compensated command of 292,847 rad),
+/// so a plan with fewer is an error, never a result.
+pub const MIN_PLAN_SAMPLES: usize = 20;
+
+/// Most waypoints of a path. Path construction and the fit of the path dynamics are linear in
+/// the number of waypoints (≈ 0.1 s per 1,000, see [`crate::pathdyn`]); each waypoint adds one
+/// piece to every evaluation's search and ≈ 12 kB to the fitted interpolants.
+pub const MAX_WAYPOINTS: usize = 10_000;
+
+/// Most bytes one output file may take, estimated from its row count and width before it is
+/// formatted (a plan's CSV row is ≈ 25 bytes a number).
+pub const MAX_OUTPUT_BYTES: u64 = 2 << 30;
+
+/// Most integration steps of one simulation: control intervals over T_f + settle times substeps
+/// per interval. At ≈ 2 µs a step for the 7-joint arm this is about ten minutes; the case study
+/// takes 0.45 million.
+pub const MAX_SIM_STEPS: u64 = 300_000_000;
+
+/// A size computed from input that exceeds (or falls short of) its limit.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "{input} gives {needed} {what}, {relation} the limit of {limit} (flextraj::limits::{constant}){hint}"
+)]
+pub struct LimitError {
+    /// The input that caused it, with its value (`"rate 1000000 Hz over T_f = 28.1 s"`).
+    pub input: String,
+    /// What was counted (`"plan samples"`).
+    pub what: &'static str,
+    /// The size the input would have needed (as f64: it may not fit any integer).
+    pub needed: f64,
+    /// "more than" or "fewer than".
+    pub relation: &'static str,
+    /// The limit.
+    pub limit: u64,
+    /// The name of the constant.
+    pub constant: &'static str,
+    /// What to change, with a leading separator, or empty.
+    pub hint: String,
+}
+
+impl LimitError {
+    /// `needed` (computed in f64, so that it cannot wrap) is above `limit`.
+    pub fn above(
+        input: impl Into<String>,
+        what: &'static str,
+        needed: f64,
+        limit: u64,
+        constant: &'static str,
+        hint: &str,
+    ) -> Self {
+        LimitError {
+            input: input.into(),
+            what,
+            needed,
+            relation: "more than",
+            limit,
+            constant,
+            hint: if hint.is_empty() {
+                String::new()
+            } else {
+                format!("; {hint}")
+            },
+        }
+    }
+
+    /// `needed` is below `limit`.
+    pub fn below(
+        input: impl Into<String>,
+        what: &'static str,
+        needed: f64,
+        limit: u64,
+        constant: &'static str,
+        hint: &str,
+    ) -> Self {
+        LimitError {
+            relation: "fewer than",
+            ..Self::above(input, what, needed, limit, constant, hint)
+        }
+    }
+}
+
+/// Checks `needed ≤ limit` (NaN and infinity fail) and returns `needed` as an integer.
+pub fn at_most(
+    needed: f64,
+    limit: u64,
+    err: impl FnOnce() -> LimitError,
+) -> Result<u64, LimitError> {
+    if needed.is_finite() && needed >= 0.0 && needed <= limit as f64 {
+        Ok(needed as u64)
+    } else {
+        Err(err())
+    }
+}
+
+/// Rows of a plan of a motion of `duration` s at `rate` Hz, ⌈duration·rate⌉ + 1, checked against
+/// [`MIN_PLAN_SAMPLES`] and [`MAX_PLAN_SAMPLES`] before anything is allocated.
+pub fn plan_samples(duration: f64, rate: f64) -> Result<usize, LimitError> {
+    let input = || format!("rate {rate} Hz over the motion's T_f = {duration} s");
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(LimitError::below(
+            input(),
+            "plan samples",
+            0.0,
+            MIN_PLAN_SAMPLES as u64,
+            "MIN_PLAN_SAMPLES",
+            "expected a finite rate > 0 Hz",
+        ));
+    }
+    let intervals = (duration * rate).ceil();
+    if intervals.is_nan() || intervals < MIN_PLAN_SAMPLES as f64 {
+        let hint = if duration > 0.0 && duration.is_finite() {
+            format!(
+                "the samples cannot represent the motion: expected a rate ≥ {} Hz",
+                MIN_PLAN_SAMPLES as f64 / duration
+            )
+        } else {
+            "the samples cannot represent the motion".to_owned()
+        };
+        return Err(LimitError::below(
+            input(),
+            "control intervals",
+            intervals,
+            MIN_PLAN_SAMPLES as u64,
+            "MIN_PLAN_SAMPLES",
+            &hint,
+        ));
+    }
+    let rows = at_most(intervals + 1.0, MAX_PLAN_SAMPLES as u64, || {
+        LimitError::above(
+            input(),
+            "plan samples",
+            intervals + 1.0,
+            MAX_PLAN_SAMPLES as u64,
+            "MAX_PLAN_SAMPLES",
+            "lower the rate, or raise η (a shorter motion)",
+        )
+    })?;
+    Ok(rows as usize)
+}
+
+/// Integration steps of a simulation of `intervals` control intervals with `substeps` steps
+/// each, checked against [`MAX_SIM_STEPS`]; for the simulator to call before it starts.
+pub fn sim_steps(intervals: u64, substeps: u64, input: &str) -> Result<u64, LimitError> {
+    at_most(intervals as f64 * substeps as f64, MAX_SIM_STEPS, || {
+        LimitError::above(
+            format!("{input} ({intervals} control intervals × {substeps} substeps)"),
+            "integration steps",
+            intervals as f64 * substeps as f64,
+            MAX_SIM_STEPS,
+            "MAX_SIM_STEPS",
+            "lower --settle or --substeps",
+        )
+    })
+}
+
+/// Bytes of a CSV file of `rows` rows of `columns` numbers (≈ 25 bytes a number), checked
+/// against [`MAX_OUTPUT_BYTES`] before it is formatted.
+pub fn csv_bytes(rows: usize, columns: usize, file: &str) -> Result<u64, LimitError> {
+    let bytes = rows as f64 * columns as f64 * 25.0;
+    at_most(bytes, MAX_OUTPUT_BYTES, || {
+        LimitError::above(
+            format!("{file} with {rows} rows of {columns} numbers"),
+            "bytes",
+            bytes,
+            MAX_OUTPUT_BYTES,
+            "MAX_OUTPUT_BYTES",
+            "",
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plan_samples_counts_and_bounds() {
+        assert_eq!(plan_samples(28.0, 400.0).unwrap(), 11_201);
+        let e = plan_samples(28.0, 1e6).unwrap_err();
+        assert_eq!(e.constant, "MAX_PLAN_SAMPLES");
+        assert_eq!(e.needed, 28_000_001.0);
+        assert!(e.to_string().contains("rate 1000000 Hz"), "{e}");
+        let e = plan_samples(28.0, 0.001).unwrap_err();
+        assert_eq!(e.constant, "MIN_PLAN_SAMPLES");
+        assert!(plan_samples(f64::INFINITY, 400.0).is_err());
+        assert!(plan_samples(1e300, 1e300).is_err());
+        assert!(plan_samples(28.0, f64::NAN).is_err());
+        assert!(plan_samples(28.0, -1.0).is_err());
+    }
+
+    #[test]
+    fn sim_steps_cannot_wrap() {
+        assert_eq!(sim_steps(1000, 10, "x").unwrap(), 10_000);
+        assert!(sim_steps(u64::MAX, u64::MAX, "x").is_err());
+    }
+}
