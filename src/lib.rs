@@ -16,6 +16,7 @@ pub use flextraj_testbed as testbed;
 
 pub mod chebyshev;
 pub mod feedforward;
+pub mod inspect;
 pub mod limits;
 pub mod motor;
 pub mod optimize;

@@ -11,8 +11,8 @@
 //! | constant | bounds | memory / time at the limit |
 //! |---|---|---|
 //! | [`MAX_PLAN_SAMPLES`] | rows of a plan, ⌈T_f·rate⌉ + 1 (+ settling rows) | ≈ 60 doubles a row: 0.5 GB, about 2 s to sample |
-//! | [`MIN_PLAN_SAMPLES`] | intervals of a plan over its motion, ⌈T_f·rate⌉ | — (below it the samples cannot represent the motion) |
-//! | [`MAX_WAYPOINTS`] | waypoints of a path | path build and fit linear: ≈ 0.1 s per 1,000 waypoints |
+//! | [`MIN_PLAN_INTERVALS`] | intervals of a plan over its motion, ⌈T_f·rate⌉ | — (below it the samples cannot represent the motion) |
+//! | [`MAX_WAYPOINTS`] | waypoints of a path | fit linear, ≈ 17 ms and 0.2 MB a random waypoint: ≈ 35 s |
 //! | [`MAX_OUTPUT_BYTES`] | bytes of one output file estimated before it is formatted | 2 GiB |
 //! | [`MAX_SIM_STEPS`] | integration steps of a simulation, intervals × substeps | ≈ 10 min at 2 µs a step |
 //! | [`MAX_PROFILE_SAMPLES`] | samples of `profile --out` | 16 million × 40 bytes |
@@ -39,12 +39,13 @@ pub const MAX_PLAN_SAMPLES: usize = 1_000_000;
 /// zero-order-held command spans a large part of the motion: the samples cannot represent it
 /// (`--rate 0.001` for a 28 s motion gives 2 samples and a compensated command of 292,847 rad),
 /// so a plan with fewer is an error, never a result.
-pub const MIN_PLAN_SAMPLES: usize = 20;
+pub const MIN_PLAN_INTERVALS: usize = 20;
 
 /// Most waypoints of a path. Path construction and the fit of the path dynamics are linear in
-/// the number of waypoints (≈ 0.1 s per 1,000, see [`crate::pathdyn`]); each waypoint adds one
-/// piece to every evaluation's search and ≈ 12 kB to the fitted interpolants.
-pub const MAX_WAYPOINTS: usize = 10_000;
+/// the number of waypoints, but a waypoint of a fast-varying path costs ≈ 17 ms and 0.2 MB of
+/// fitted interpolants (measured, see [`crate::pathdyn`]), so this bounds that work to about
+/// half a minute.
+pub const MAX_WAYPOINTS: usize = 2_000;
 
 /// Most bytes one output file may take, estimated from its row count and width before it is
 /// formatted (a plan's CSV row is ≈ 25 bytes a number).
@@ -58,7 +59,8 @@ pub const MAX_SIM_STEPS: u64 = 300_000_000;
 /// A size computed from input that exceeds (or falls short of) its limit.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error(
-    "{input} gives {needed} {what}, {relation} the limit of {limit} (flextraj::limits::{constant}){hint}"
+    "{input} gives {} {what}, {relation} the limit of {limit} (flextraj::limits::{constant}){hint}",
+    num(*needed)
 )]
 pub struct LimitError {
     /// The input that caused it, with its value (`"rate 1000000 Hz over T_f = 28.1 s"`).
@@ -118,6 +120,15 @@ impl LimitError {
     }
 }
 
+/// A number for a message: plain when moderate, in scientific notation when huge or tiny.
+pub fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e9).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// Checks `needed ≤ limit` (NaN and infinity fail) and returns `needed` as an integer.
 pub fn at_most(
     needed: f64,
@@ -132,25 +143,25 @@ pub fn at_most(
 }
 
 /// Rows of a plan of a motion of `duration` s at `rate` Hz, ⌈duration·rate⌉ + 1, checked against
-/// [`MIN_PLAN_SAMPLES`] and [`MAX_PLAN_SAMPLES`] before anything is allocated.
+/// [`MIN_PLAN_INTERVALS`] and [`MAX_PLAN_SAMPLES`] before anything is allocated.
 pub fn plan_samples(duration: f64, rate: f64) -> Result<usize, LimitError> {
-    let input = || format!("rate {rate} Hz over the motion's T_f = {duration} s");
+    let input = || format!("rate {} Hz over the motion's T_f = {} s", num(rate), num(duration));
     if !(rate.is_finite() && rate > 0.0) {
         return Err(LimitError::below(
             input(),
             "plan samples",
             0.0,
-            MIN_PLAN_SAMPLES as u64,
-            "MIN_PLAN_SAMPLES",
+            MIN_PLAN_INTERVALS as u64,
+            "MIN_PLAN_INTERVALS",
             "expected a finite rate > 0 Hz",
         ));
     }
     let intervals = (duration * rate).ceil();
-    if intervals.is_nan() || intervals < MIN_PLAN_SAMPLES as f64 {
+    if intervals.is_nan() || intervals < MIN_PLAN_INTERVALS as f64 {
         let hint = if duration > 0.0 && duration.is_finite() {
             format!(
                 "the samples cannot represent the motion: expected a rate ≥ {} Hz",
-                MIN_PLAN_SAMPLES as f64 / duration
+                num(MIN_PLAN_INTERVALS as f64 / duration)
             )
         } else {
             "the samples cannot represent the motion".to_owned()
@@ -159,8 +170,8 @@ pub fn plan_samples(duration: f64, rate: f64) -> Result<usize, LimitError> {
             input(),
             "control intervals",
             intervals,
-            MIN_PLAN_SAMPLES as u64,
-            "MIN_PLAN_SAMPLES",
+            MIN_PLAN_INTERVALS as u64,
+            "MIN_PLAN_INTERVALS",
             &hint,
         ));
     }
@@ -219,8 +230,11 @@ mod tests {
         assert_eq!(e.constant, "MAX_PLAN_SAMPLES");
         assert_eq!(e.needed, 28_000_001.0);
         assert!(e.to_string().contains("rate 1000000 Hz"), "{e}");
+        assert!(e.to_string().contains("gives 28000001 plan samples"), "{e}");
+        let e = plan_samples(1e300, 400.0).unwrap_err();
+        assert!(e.to_string().contains("T_f = 1e300 s gives 4e302"), "{e}");
         let e = plan_samples(28.0, 0.001).unwrap_err();
-        assert_eq!(e.constant, "MIN_PLAN_SAMPLES");
+        assert_eq!(e.constant, "MIN_PLAN_INTERVALS");
         assert!(plan_samples(f64::INFINITY, 400.0).is_err());
         assert!(plan_samples(1e300, 1e300).is_err());
         assert!(plan_samples(28.0, f64::NAN).is_err());

@@ -28,6 +28,28 @@
 //!
 //! ÿ is what the motor torque needs (through q̈_m ∝ v̈ when b_l = 0), and it is exact here, not a
 //! finite difference.
+//!
+//! # Cost in the number of waypoints
+//!
+//! The fit is done knot interval by knot interval, so its cost is linear in the number of
+//! waypoints as long as each interval needs a bounded number of pieces. Inverse dynamics sums
+//! large terms that cancel, so A and B carry rounding noise: the adaptive fit used to split
+//! a noisy interval down to its minimum width (1e-6), thousands of pieces per waypoint. It now
+//! stops at the noise plateau ([`crate::chebyshev`]). `flextraj plan` of the free-floating case
+//! study with pseudo-random waypoints within ±0.3 rad (2 cores, load average ≈ 10):
+//!
+//! | waypoints | before: time, peak memory | after |
+//! |---|---|---|
+//! | 75 | 18.4 s, 285 MB | 1.3 s, 28 MB |
+//! | 150 | 41.2 s, 612 MB | 2.5 s, 47 MB |
+//! | 300 | 94.3 s, 1.30 GB | 5.1 s, 85 MB |
+//! | 600 | 122 s, 2.11 GB | 11.8 s, 155 MB |
+//! | 1,200 | — | 20.8 s, 282 MB |
+//! | 300 smooth (slow sines) | 1.6 s, 35 MB | 0.55 s, 22 MB |
+//! | 1,200 smooth | 5.9 s, 97 MB | 1.5 s, 31 MB |
+//!
+//! About 75 pieces of degree 8 per random knot interval remain (their dynamics vary fast), so
+//! the number of waypoints is bounded by [`crate::limits::MAX_WAYPOINTS`].
 
 use crate::chebyshev::{Chebyshev, FitSettings, Jet as ChebJet};
 use crate::path::{Jet, Path};

@@ -94,7 +94,7 @@ pub struct Plan {
 /// drive has no motor inertia (the model needs I_m > 0).
 ///
 /// Errors, before anything is allocated: a rate that is not finite and positive, fewer than
-/// [`MIN_PLAN_SAMPLES`](crate::limits::MIN_PLAN_SAMPLES) control intervals over the motion (the
+/// [`MIN_PLAN_INTERVALS`](crate::limits::MIN_PLAN_INTERVALS) control intervals over the motion (the
 /// samples could not represent it), more than
 /// [`MAX_PLAN_SAMPLES`](crate::limits::MAX_PLAN_SAMPLES) rows (the settling rows of b_l > 0
 /// included). After sampling: any value that is not finite, named

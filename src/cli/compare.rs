@@ -19,7 +19,12 @@ pub struct Args {
     /// Scenario file (TOML); the built-in case study when omitted.
     pub scenario: Option<PathBuf>,
     /// Time simulated after the end of the motion, s.
-    #[arg(long, value_name = "SECONDS", default_value_t = 30.0)]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 30.0,
+        allow_hyphen_values = true
+    )]
     pub settle: f64,
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR", default_value = "out/compare")]

@@ -2,8 +2,7 @@
 //! object on standard output.
 
 use anyhow::{bail, Context};
-use flextraj::dynamics::algorithms as alg;
-use flextraj::dynamics::{Motion, Workspace};
+use flextraj::inspect::inspect;
 use flextraj::scenario::Scenario;
 use nalgebra::DMatrix;
 use serde_json::{json, Value};
@@ -77,13 +76,12 @@ fn matrix(m: &DMatrix<f64>) -> Value {
     )
 }
 
-fn six(m: &[f64]) -> Value {
-    Value::from(m.to_vec())
-}
-
 /// Runs `flextraj inspect`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scenario = Scenario::load(args.scenario.as_deref())?;
+    for w in &scenario.warnings {
+        eprintln!("warning: {w}");
+    }
     let model = &scenario.model;
     let n = model.dof();
     let q = parse_vector("q", args.q.as_deref(), n)?;
@@ -91,30 +89,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let qdd = parse_vector("qdd", args.qdd.as_deref(), n)?;
     let tau_in = parse_vector("tau", args.tau.as_deref(), n)?;
     let w = parse_vector("base-twist", args.base_twist.as_deref(), 6)?;
-    let w = Motion::from_slice(&w).context("--base-twist: expected 6 values")?;
-
-    let mut ws = Workspace::new(model);
-    let mass_matrix = matrix(alg::crba(model, &mut ws, &q)?);
-    let bias = alg::rnea(model, &mut ws, &q, &qd, &vec![0.0; n])?
-        .as_slice()
-        .to_vec();
-    let tau = alg::rnea(model, &mut ws, &q, &qd, &qdd)?
-        .as_slice()
-        .to_vec();
-    let floating = matrix(alg::floating_mass_matrix(model, &mut ws, &q)?.matrix());
-    let hold = alg::hold_wrench(model, &mut ws, &q, &qd, &qdd)?.to_vector();
-    let (free_acc, free_qdd) = {
-        let (acc, qdd) = alg::free_forward_dynamics(model, &mut ws, &q, &qd, &tau_in, &w)?;
-        (acc.to_vector(), qdd.as_slice().to_vec())
-    };
-    let zm = alg::free_inverse_dynamics_zero_momentum(model, &mut ws, &q, &qd, &qdd)?;
-    let (zm_tau, zm_twist, zm_acc) = (
-        zm.tau.as_slice().to_vec(),
-        zm.base_twist.to_vector(),
-        zm.base_acc.to_vector(),
-    );
-    let momentum = alg::momentum(model, &mut ws, &q, &qd, &w)?.to_vector();
-    let energy = alg::kinetic_energy(model, &mut ws, &q, &qd, &w)?;
+    let r = inspect(model, &q, &qd, &qdd, &tau_in, &w)?;
 
     let out = json!({
         "scenario": scenario.name,
@@ -123,19 +98,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "qd": qd,
         "qdd": qdd,
         "tau_in": tau_in,
-        "base_twist": six(w.to_vector().as_slice()),
-        "mass_matrix": mass_matrix,
-        "bias": bias,
-        "tau": tau,
-        "floating_mass_matrix": floating,
-        "hold_wrench": six(hold.as_slice()),
-        "free_base_acc": six(free_acc.as_slice()),
-        "free_qdd": free_qdd,
-        "free_tau_zero_momentum": zm_tau,
-        "free_base_twist_zero_momentum": six(zm_twist.as_slice()),
-        "free_base_acc_zero_momentum": six(zm_acc.as_slice()),
-        "momentum": six(momentum.as_slice()),
-        "kinetic_energy": energy,
+        "base_twist": w,
+        "mass_matrix": matrix(&r.mass_matrix),
+        "bias": r.bias,
+        "tau": r.tau,
+        "floating_mass_matrix": matrix(&r.floating_mass_matrix),
+        "hold_wrench": r.hold_wrench,
+        "free_base_acc": r.free_base_acc,
+        "free_qdd": r.free_qdd,
+        "free_tau_zero_momentum": r.free_tau_zero_momentum,
+        "free_base_twist_zero_momentum": r.free_base_twist_zero_momentum,
+        "free_base_acc_zero_momentum": r.free_base_acc_zero_momentum,
+        "momentum": r.momentum,
+        "kinetic_energy": r.kinetic_energy,
+        "warnings": scenario.warnings,
     });
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())

@@ -30,17 +30,17 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub base: Option<BaseMode>,
     /// Motor control rate, Hz, for the plan and the sampled check; the scenario's when omitted.
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
     pub rate: Option<f64>,
     /// Safety margin: percent of every limit held in reserve (replaces the scenario's
     /// limits.margin).
-    #[arg(long, value_name = "PCT")]
+    #[arg(long, value_name = "PCT", allow_hyphen_values = true)]
     pub margin: Option<f64>,
     /// Profile family; the scenario's when omitted.
     #[arg(long)]
     pub kind: Option<Kind>,
     /// Nelder–Mead runs besides the one from the scenario's η (more searches more widely).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub starts: Option<usize>,
     /// Offset into the sequence of screened shapes.
     #[arg(long, default_value_t = 0)]

@@ -28,13 +28,13 @@ pub struct Args {
     pub scenario: Option<PathBuf>,
     /// Time-law limits η = V,A,J,S (λ's speed, acceleration, jerk, snap); the scenario's when
     /// omitted.
-    #[arg(long, value_name = "V,A,J,S")]
+    #[arg(long, value_name = "V,A,J,S", allow_hyphen_values = true)]
     pub eta: Option<String>,
     /// Base mode; the scenario's when omitted.
     #[arg(long, value_enum)]
     pub base: Option<BaseMode>,
     /// Motor control rate, Hz; the scenario's when omitted.
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
     pub rate: Option<f64>,
     /// Profile family; the scenario's when omitted.
     #[arg(long)]

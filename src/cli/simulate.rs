@@ -79,7 +79,7 @@ pub struct Args {
     pub base: Option<BaseMode>,
     /// Integration steps per control period; by default the fewest with ω_max h ≤ 0.02 rad
     /// for the fastest locked-motor mode.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub substeps: Option<usize>,
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR")]

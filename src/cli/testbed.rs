@@ -58,13 +58,13 @@ pub struct IdentifyArgs {
     /// Record: CSV with a header naming columns t (s), q_m (rad) and q (rad), uniformly sampled.
     pub data: PathBuf,
     /// Use only lines in this band, LO,HI in Hz.
-    #[arg(long, value_parser = parse_pair)]
+    #[arg(long, value_parser = parse_pair, allow_hyphen_values = true)]
     pub band: Option<[f64; 2]>,
     /// Excitation period in seconds (default: found from the command's exact periodicity).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub period: Option<f64>,
     /// Leading periods discarded as start-up transient.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     pub discard: usize,
     /// Fit a left-half-plane zero too: G = (b1 s + ω²)/(s² + 2ζω s + ω²), b1 ≥ 0.
     #[arg(long)]
@@ -87,19 +87,19 @@ pub struct IdentifyArgs {
 #[derive(clap::Args)]
 pub struct MultisineArgs {
     /// Base frequency f0 (Hz): line spacing and inverse period; rate / f0 must be an integer.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub f0: f64,
     /// Excited band LO,HI (Hz).
-    #[arg(long, value_parser = parse_pair, default_value = "0.01,0.4")]
+    #[arg(long, value_parser = parse_pair, default_value = "0.01,0.4", allow_hyphen_values = true)]
     pub band: [f64; 2],
     /// Peak motor command (rad).
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
     pub peak: f64,
     /// Number of periods (the first is discarded by `identify` as transient).
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, allow_hyphen_values = true)]
     pub periods: usize,
     /// Command rate (Hz).
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = 20.0, allow_hyphen_values = true)]
     pub rate: f64,
     /// Output CSV t,q_m.
     #[arg(long)]
@@ -108,7 +108,7 @@ pub struct MultisineArgs {
     #[arg(long)]
     pub measured: Option<PathBuf>,
     /// Vision noise of the virtual measurement (rad, standard deviation).
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub noise: f64,
     /// Seed of the virtual measurement's noise.
     #[arg(long, default_value_t = 1)]
