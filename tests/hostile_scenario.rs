@@ -314,3 +314,21 @@ fn urdf_root_equal_to_tip_and_duplicated_names_have_their_own_messages() {
     let e = Scenario::load(Some(&path)).unwrap_err().to_string();
     assert!(e.contains("'panda_link2'") && e.contains("twice"), "{e}");
 }
+
+#[test]
+fn the_testbed_scenario_refuses_extra_elements_too() {
+    let text = std::fs::read_to_string("scenarios/testbed.toml").unwrap();
+    assert!(toml::from_str::<flextraj::testbed::Scenario>(&text).is_ok());
+    let bad = text.replace(
+        "eta_shape = [0.04, 0.05, 0.02, 0.3]",
+        "eta_shape = [0.04, 0.05, 0.02, 0.3, 1.0]",
+    );
+    assert_ne!(bad, text);
+    let e = toml::from_str::<flextraj::testbed::Scenario>(&bad)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("eta_shape") && e.contains("invalid length 5"),
+        "{e}"
+    );
+}

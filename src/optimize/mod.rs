@@ -163,7 +163,7 @@ pub enum OptimizeError {
     #[error("discrete motor model: {0}")]
     Motor(#[from] crate::motor::MotorError),
     /// A candidate's plan could not be sampled (too few or too many samples, a value not finite).
-    #[error("plan: {0}")]
+    #[error(transparent)]
     Plan(#[from] crate::plan::PlanError),
 }
 

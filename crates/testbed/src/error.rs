@@ -72,7 +72,11 @@ pub enum TestbedError {
     #[error("motion profile: {0}")]
     Profile(#[from] flextraj_profile::ProfileError),
     /// A size computed from input is above its limit ([`crate::limits`]).
-    #[error("{input} gives {needed} {what}, more than the limit of {limit} (flextraj_testbed::limits::{constant})")]
+    #[error(
+        "{input} gives {} {what}, more than the limit of {limit} \
+         (flextraj_testbed::limits::{constant})",
+        crate::limits::num(*needed)
+    )]
     TooLarge {
         /// The input that caused it, with its value.
         input: String,

@@ -127,9 +127,18 @@ pub struct MoveSettings {
     pub durations: Vec<f64>,
     /// Limit shape η₀ = [v, a, j, s] for λ ∈ [0, 1], scaled to each duration; default
     /// [0.04, 0.05, 0.02, 0.3].
+    #[serde(deserialize_with = "exactly_four")]
     pub eta_shape: [f64; 4],
     /// Settling window after the move that the RMSE also covers (s), default 10.
     pub settle: f64,
+}
+
+/// `[v, a, j, s]`, refusing a list of another length (serde's arrays drop extra elements).
+fn exactly_four<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<[f64; 4], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    <[f64; 4]>::try_from(v.as_slice()).map_err(|_| {
+        serde::de::Error::invalid_length(v.len(), &"a list of exactly 4 numbers [v, a, j, s]")
+    })
 }
 
 impl Default for MoveSettings {
@@ -320,6 +329,7 @@ pub fn run_testbed(scenario: &Scenario) -> Result<TestbedReport> {
     let move_samples = |duration: f64, settle: f64, rate: f64| {
         (((duration + settle) * rate).ceil() + 1.0) as usize
     };
+    let mut total = 0.0;
     for &duration in &mv.durations {
         positive("move duration T (s)", duration)?;
         let samples = check(
@@ -340,6 +350,14 @@ pub fn run_testbed(scenario: &Scenario) -> Result<TestbedReport> {
             scenario.trials.count as f64 * samples as f64,
             MAX_TRIAL_SAMPLES,
             "MAX_TRIAL_SAMPLES",
+        )?;
+        total += ((duration + settle) * rate).ceil() + 1.0;
+        check(
+            || format!("{} move durations at {rate} Hz", mv.durations.len()),
+            "samples over all moves",
+            total,
+            MAX_RECORD_SAMPLES as u64,
+            "MAX_RECORD_SAMPLES",
         )?;
     }
     let mut report = TestbedReport {

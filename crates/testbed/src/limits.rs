@@ -20,6 +20,15 @@ pub const MAX_HARMONICS: usize = 100_000;
 /// one sampled period): ≈ 10 s.
 pub const MAX_DESIGN_WORK: u64 = 1_000_000_000;
 
+/// A number for a message: plain when moderate, in scientific notation when huge or tiny.
+pub(crate) fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e9).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// Checks `needed ≤ limit`, computed in f64 so that it cannot wrap.
 pub(crate) fn check(
     input: impl FnOnce() -> String,

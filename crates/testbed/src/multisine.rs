@@ -25,7 +25,7 @@
 use std::f64::consts::{PI, TAU};
 
 use crate::error::{positive, Result, TestbedError};
-use crate::limits::{check, MAX_DESIGN_WORK, MAX_HARMONICS, MAX_RECORD_SAMPLES};
+use crate::limits::{check, num, MAX_DESIGN_WORK, MAX_HARMONICS, MAX_RECORD_SAMPLES};
 
 /// What the user asks of a multisine excitation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -69,7 +69,7 @@ impl Multisine {
         let ratio = rate / f0;
         let samples_per_period = ratio.round();
         check(
-            || format!("command rate {rate} Hz over base frequency f0 = {f0} Hz"),
+            || format!("command rate {rate} Hz over base frequency f0 = {} Hz", num(f0)),
             "samples per multisine period",
             samples_per_period,
             MAX_RECORD_SAMPLES as u64,
@@ -111,7 +111,7 @@ impl Multisine {
             });
         }
         let lines = check(
-            || format!("band [{lo}, {hi}] Hz at base frequency f0 = {f0} Hz"),
+            || format!("band [{lo}, {hi}] Hz at base frequency f0 = {} Hz", num(f0)),
             "multisine lines",
             k_hi - k_lo + 1.0,
             MAX_HARMONICS as u64,
