@@ -33,6 +33,15 @@ pub enum Error {
     /// The motor inversion.
     #[error(transparent)]
     Motor(#[from] MotorError),
+    /// Sampling a plan (sizes, non-finite values).
+    #[error(transparent)]
+    Plan(#[from] crate::plan::PlanError),
+    /// A size computed from the input exceeds its documented limit.
+    #[error(transparent)]
+    Limit(#[from] crate::limits::LimitError),
+    /// The rigid-body quantities at one state.
+    #[error(transparent)]
+    Inspect(#[from] crate::inspect::InspectError),
     /// The optimiser's input, or an infeasible problem.
     #[error(transparent)]
     Optimize(#[from] OptimizeError),

@@ -18,7 +18,12 @@ pub struct Args {
     /// Scenario file (TOML); the built-in case study when omitted.
     pub scenario: Option<PathBuf>,
     /// Time simulated after the end of the motion, s.
-    #[arg(long, value_name = "SECONDS", default_value_t = 30.0)]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 30.0,
+        allow_hyphen_values = true
+    )]
     pub settle: f64,
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR", default_value = "out/compare")]
@@ -28,6 +33,7 @@ pub struct Args {
 /// Runs `flextraj compare`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scenario = Scenario::load(args.scenario.as_deref())?;
+    crate::warn(&scenario);
     let options = CompareOptions {
         settle: args.settle,
         out: args.out.clone(),

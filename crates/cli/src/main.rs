@@ -44,6 +44,13 @@ enum Command {
     Testbed(testbed::Command),
 }
 
+/// Prints the warnings a scenario was built with (frozen joints, …).
+fn warn(scenario: &flextraj::scenario::Scenario) {
+    for w in &scenario.warnings {
+        eprintln!("warning: {w}");
+    }
+}
+
 fn main() {
     // Let `flextraj … | head` end quietly on a closed pipe, as command-line tools do, instead of
     // panicking inside println!.

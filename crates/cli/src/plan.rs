@@ -26,13 +26,13 @@ pub struct Args {
     pub scenario: Option<PathBuf>,
     /// Time-law limits η = V,A,J,S (λ's speed, acceleration, jerk, snap); the scenario's when
     /// omitted.
-    #[arg(long, value_name = "V,A,J,S")]
+    #[arg(long, value_name = "V,A,J,S", allow_hyphen_values = true)]
     pub eta: Option<String>,
     /// Base mode; the scenario's when omitted.
     #[arg(long, value_parser = crate::values::base_mode())]
     pub base: Option<BaseMode>,
     /// Motor control rate, Hz; the scenario's when omitted.
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
     pub rate: Option<f64>,
     /// Profile family; the scenario's when omitted.
     #[arg(long)]
@@ -61,6 +61,7 @@ pub fn parse_eta(text: &str) -> anyhow::Result<Limits> {
 /// Runs `flextraj plan`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scenario = Scenario::load(args.scenario.as_deref())?;
+    crate::warn(&scenario);
     let options = PlanOptions {
         eta: args.eta.as_deref().map(parse_eta).transpose()?,
         base: args.base,

@@ -58,7 +58,7 @@ pub struct Args {
     pub base: Option<BaseMode>,
     /// Integration steps per control period; by default the fewest with ω_max h ≤ 0.02 rad
     /// for the fastest locked-motor mode.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub substeps: Option<usize>,
     /// Simulate a plan made from another scenario than the one given (e.g. to see how a plan
     /// fares on a different robot).
@@ -100,6 +100,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             given
         }
     };
+    crate::warn(&scenario);
     let options = SimulateOptions {
         command: args.command,
         drive: args.drive,
