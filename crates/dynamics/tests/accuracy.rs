@@ -128,14 +128,9 @@ fn measure(model: &Model, free: bool, states: usize, seed: u64) -> Figures {
                 &Motion::zero(),
             )
             .unwrap();
-            let mut b = DVector::zeros(6 + n);
-            b.fixed_rows_mut::<6>(0).copy_from(&(-c_b.to_vector()));
-            b.rows_mut(6, n).copy_from(&(col(&tau) - c_r));
+            let b = stack(&(-c_b.to_vector()), (col(&tau) - c_r).as_slice());
             let (alpha, qdd) = free_forward_dynamics(model, &mut ws, &q, &qd, &tau, &v_b).unwrap();
-            let mut x = DVector::zeros(6 + n);
-            x.fixed_rows_mut::<6>(0).copy_from(&alpha.to_vector());
-            x.rows_mut(6, n).copy_from(qdd);
-            (m, b, x)
+            (m, b, nu(&alpha, qdd.as_slice()))
         } else {
             let m = crba(model, &mut ws, &q).unwrap().clone();
             let b = col(&tau) - rnea(model, &mut ws, &q, &qd, &vec![0.0; n]).unwrap();

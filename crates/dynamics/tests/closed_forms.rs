@@ -2,6 +2,8 @@
 
 mod common;
 
+use common::z_joint;
+
 use approx::assert_relative_eq;
 use flextraj_dynamics::algorithms::{crba, forward_dynamics, rnea};
 use flextraj_dynamics::model::shapes::{solid_box, solid_cylinder};
@@ -9,18 +11,6 @@ use flextraj_dynamics::{
     Base, Body, Chain, Inertia, Joint, Model, ModelSpec, Transform, Workspace,
 };
 use nalgebra::{Matrix3, Vector3};
-
-fn joint(name: &str, parent: Option<usize>, origin: Vector3<f64>) -> Joint {
-    Joint {
-        name: name.into(),
-        parent,
-        origin: Transform::from_translation(origin),
-        axis: Vector3::z(),
-        lower: f64::NEG_INFINITY,
-        upper: f64::INFINITY,
-        velocity_limit: f64::INFINITY,
-    }
-}
 
 /// A link of mass m whose COM lies `lc` along its x axis, with rotational inertia `izz` about
 /// the COM (and small transverse moments keeping it physical).
@@ -60,7 +50,7 @@ fn pendulum_link() {
     let (m, l, ic, g) = (2.5, 0.4, 0.03, 9.81);
     let model = planar_model(
         vec![link("arm", m, l, ic)],
-        vec![joint("hinge", None, Vector3::zeros())],
+        vec![z_joint("hinge", None, Vector3::zeros())],
         Vector3::new(0.0, -g, 0.0),
     );
     let mut ws = Workspace::new(&model);
@@ -94,8 +84,8 @@ fn two_link_planar_arm() {
     let model = planar_model(
         vec![link("upper", m1, lc1, i1), link("fore", m2, lc2, i2)],
         vec![
-            joint("shoulder", None, Vector3::zeros()),
-            joint("elbow", Some(0), Vector3::new(l1, 0.0, 0.0)),
+            z_joint("shoulder", None, Vector3::zeros()),
+            z_joint("elbow", Some(0), Vector3::new(l1, 0.0, 0.0)),
         ],
         Vector3::new(0.0, -g, 0.0),
     );

@@ -2,13 +2,11 @@
 
 mod common;
 
-use common::case_study;
+use common::{case_study, unit_body, z_joint};
 use flextraj_dynamics::algorithms::{
     crba, floating_rnea, forward_dynamics, free_forward_dynamics, payload_com_jacobian, rnea,
 };
-use flextraj_dynamics::{
-    Body, Chain, Error, Inertia, Joint, Model, ModelSpec, Motion, Transform, Workspace,
-};
+use flextraj_dynamics::{Chain, Error, Inertia, Model, ModelSpec, Motion, Transform, Workspace};
 use nalgebra::{Matrix3, Vector3};
 
 fn spec() -> ModelSpec {
@@ -163,53 +161,36 @@ fn masses_and_inertias() {
     );
 }
 
-fn joint(name: &str, parent: Option<usize>) -> Joint {
-    Joint {
-        name: name.into(),
-        parent,
-        origin: Transform::identity(),
-        axis: Vector3::z(),
-        lower: -1.0,
-        upper: 1.0,
-        velocity_limit: 1.0,
-    }
-}
-
-fn body(name: &str) -> Body {
-    Body {
-        name: name.into(),
-        inertia: Inertia::from_com(1.0, Vector3::zeros(), Matrix3::identity()),
-        merged: vec![],
-    }
-}
-
 #[test]
 fn chains() {
     let e = Chain::new(
         "r",
-        vec![body("a"), body("b")],
-        vec![joint("j0", None), joint("j1", Some(1))],
+        vec![unit_body("a"), unit_body("b")],
+        vec![
+            z_joint("j0", None, Vector3::zeros()),
+            z_joint("j1", Some(1), Vector3::zeros()),
+        ],
     )
     .unwrap_err();
     assert_eq!(e.to_string(), "joint 'j1' (carrying body 1) parent: index 1 is out of range, expected < 1 (parents come before their children)");
-    let mut j = joint("j0", None);
+    let mut j = z_joint("j0", None, Vector3::zeros());
     j.axis = Vector3::zeros();
-    let e = Chain::new("r", vec![body("a")], vec![j]).unwrap_err();
+    let e = Chain::new("r", vec![unit_body("a")], vec![j]).unwrap_err();
     assert_eq!(
         e.to_string(),
         "joint 'j0': axis length = 0, expected finite and > 0"
     );
-    let mut j = joint("j0", None);
+    let mut j = z_joint("j0", None, Vector3::zeros());
     j.lower = 2.0;
-    let e = Chain::new("r", vec![body("a")], vec![j]).unwrap_err();
+    let e = Chain::new("r", vec![unit_body("a")], vec![j]).unwrap_err();
     assert!(
         e.to_string()
             .starts_with("joint 'j0': upper limit (lower limit 2 rad) = 1 rad"),
         "{e}"
     );
-    let mut j = joint("j0", None);
+    let mut j = z_joint("j0", None, Vector3::zeros());
     j.velocity_limit = f64::NAN;
-    let e = Chain::new("r", vec![body("a")], vec![j]).unwrap_err();
+    let e = Chain::new("r", vec![unit_body("a")], vec![j]).unwrap_err();
     assert!(
         e.to_string()
             .starts_with("joint 'j0': velocity limit = NaN rad/s"),
@@ -217,12 +198,15 @@ fn chains() {
     );
     let e = Chain::new(
         "r",
-        vec![body("a"), body("a")],
-        vec![joint("j0", None), joint("j1", None)],
+        vec![unit_body("a"), unit_body("a")],
+        vec![
+            z_joint("j0", None, Vector3::zeros()),
+            z_joint("j1", None, Vector3::zeros()),
+        ],
     )
     .unwrap_err();
     assert_eq!(e.to_string(), "name 'a' is used twice (links)");
-    let e = Chain::new("r", vec![body("a")], vec![]).unwrap_err();
+    let e = Chain::new("r", vec![unit_body("a")], vec![]).unwrap_err();
     assert_eq!(e.to_string(), "joints has 0 entries, expected 1");
 }
 
@@ -279,7 +263,12 @@ fn algorithm_inputs() {
         e.to_string(),
         "the model has no payload, expected one for the payload-COM Jacobian"
     );
-    let chain = Chain::new("r", vec![body("a")], vec![joint("j0", None)]).unwrap();
+    let chain = Chain::new(
+        "r",
+        vec![unit_body("a")],
+        vec![z_joint("j0", None, Vector3::zeros())],
+    )
+    .unwrap();
     let mut one = model.spec().clone();
     one.chain = chain;
     one.drives.truncate(1);

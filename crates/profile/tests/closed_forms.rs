@@ -1,11 +1,10 @@
 //! Closed forms derived independently of the implementation, input errors and the API
 //! contract (clamping, sampling, phase roles).
 
-use flextraj_profile::{duration, Kind, Limits, Profile, ProfileError, Reached};
+mod common;
 
-fn close(a: f64, b: f64, tolerance: f64) -> bool {
-    (a - b).abs() <= tolerance * a.abs().max(b.abs())
-}
+use common::close;
+use flextraj_profile::{duration, Kind, Limits, Profile, ProfileError, Reached};
 
 /// η0 of the paper, D = 1: velocity reached, acceleration not, jerk reached. Then the peak
 /// acceleration solves a²/j + a·j/s = v and T_f = D/v + v/a_p + a_p/j + j/s.

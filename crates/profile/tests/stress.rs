@@ -7,7 +7,7 @@ mod common;
 
 use std::collections::BTreeSet;
 
-use common::{check_profile, log_uniform, random_limits, rng, stress_cases};
+use common::{check_profile, close, log_uniform, random_limits, rng, stress_cases};
 use flextraj_profile::{duration, optimal_max_distance, Limits, Profile, ProfileError};
 
 /// The nested bisections of [`reference_duration`] are slow: check one case in this many.
@@ -38,10 +38,6 @@ fn reference_duration(limits: &[f64], x: f64) -> f64 {
         0.5 * (lo + hi)
     };
     x / peak + reference_duration(rest, peak)
-}
-
-fn close(a: f64, b: f64, tolerance: f64) -> bool {
-    (a - b).abs() <= tolerance * a.abs().max(b.abs())
 }
 
 #[test]

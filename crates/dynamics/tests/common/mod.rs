@@ -3,9 +3,9 @@
 
 use flextraj_dynamics::model::shapes::{solid_box, solid_cylinder};
 use flextraj_dynamics::{
-    Base, Body, Chain, Drive, Inertia, Joint, Model, ModelSpec, Motion, Payload, Transform,
+    Base, Body, Chain, Drive, Force, Inertia, Joint, Model, ModelSpec, Motion, Payload, Transform,
 };
-use nalgebra::{DMatrix, DVector, Rotation3, Unit, Vector3};
+use nalgebra::{DMatrix, DVector, Rotation3, Unit, Vector3, Vector6};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
@@ -235,4 +235,60 @@ pub fn col(v: &[f64]) -> DVector<f64> {
 /// A random base twist with entries in [−r, r].
 pub fn random_twist(rng: &mut StdRng, r: f64) -> Motion {
     Motion::new(random_vector(rng, r), random_vector(rng, r))
+}
+
+/// A spatial 6-vector stacked over joint entries: `[top; rest]`, as ν = [V_B; q̇] or
+/// [f_b; τ] of the floating-base equations.
+pub fn stack(top: &Vector6<f64>, rest: &[f64]) -> DVector<f64> {
+    let mut x = DVector::zeros(6 + rest.len());
+    x.fixed_rows_mut::<6>(0).copy_from(top);
+    x.rows_mut(6, rest.len()).copy_from_slice(rest);
+    x
+}
+
+/// ν = [V_B; q̇] as one column.
+pub fn nu(v: &Motion, qd: &[f64]) -> DVector<f64> {
+    stack(&v.to_vector(), qd)
+}
+
+/// [f_b; τ] as one column.
+pub fn wrench_tau(f: &Force, tau: &[f64]) -> DVector<f64> {
+    stack(&f.to_vector(), tau)
+}
+
+/// The `j`-th unit vector of length `n`.
+pub fn unit(n: usize, j: usize) -> Vec<f64> {
+    let mut e = vec![0.0; n];
+    e[j] = 1.0;
+    e
+}
+
+/// The `k`-th unit spatial motion (angular first).
+pub fn motion_unit(k: usize) -> Motion {
+    let mut v = Vector6::zeros();
+    v[k] = 1.0;
+    Motion::from_vector(&v)
+}
+
+/// A revolute joint about its z axis at `origin` (no rotation) in its parent, limits ±1 rad and
+/// 1 rad/s.
+pub fn z_joint(name: &str, parent: Option<usize>, origin: Vector3<f64>) -> Joint {
+    Joint {
+        name: name.into(),
+        parent,
+        origin: Transform::from_translation(origin),
+        axis: Vector3::z(),
+        lower: -1.0,
+        upper: 1.0,
+        velocity_limit: 1.0,
+    }
+}
+
+/// A body of 1 kg at its frame origin with unit rotational inertia.
+pub fn unit_body(name: &str) -> Body {
+    Body {
+        name: name.into(),
+        inertia: Inertia::from_com(1.0, Vector3::zeros(), nalgebra::Matrix3::identity()),
+        merged: vec![],
+    }
 }

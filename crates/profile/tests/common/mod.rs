@@ -14,6 +14,11 @@ pub fn stress_cases(default: usize) -> usize {
         .unwrap_or(default)
 }
 
+/// `a` and `b` agree to `tolerance` relative to the larger magnitude.
+pub fn close(a: f64, b: f64, tolerance: f64) -> bool {
+    (a - b).abs() <= tolerance * a.abs().max(b.abs())
+}
+
 /// A seeded generator, so a failing case can be replayed.
 pub fn rng(seed: u64) -> StdRng {
     StdRng::seed_from_u64(seed)
