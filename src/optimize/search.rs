@@ -10,6 +10,31 @@
 //! that collapsed early.
 //!
 //! [`halton`] supplies the deterministic, well-spread points from which the starts are chosen.
+//!
+//! # Why hand-written
+//!
+//! argmin (0.11) has a Nelder–Mead. Both were run on the optimiser's own objective (the fast
+//! estimate of T_f at the largest feasible scale) for the three shipped cases, from η₀ and four
+//! Halton starts, each a run and a restart with a quarter step, argmin from the same initial
+//! simplices and stopped by its only rule, the spread of the vertex values (standard
+//! deviation below 1e-6 T_f):
+//!
+//! - Results: the same T_f to within the objective's own resolution (its scale search stops
+//!   at 1e-5 in the ratio): case 1 11.32719–11.32723 s here, 11.32719–11.32721 s with argmin;
+//!   case 2 13.0263–13.0296 s and 13.0264–13.0276 s; case 3 14.94308 s and 14.94307–14.94310 s.
+//! - Evaluations per start: 149–346 here, 64–231 with argmin. The difference is the stopping
+//!   rule, not the method: without its vertex test this search takes 56–105 on case 1. With
+//!   the spread at 1e-7 T_f argmin never stops (917–1602 evaluations, the budget), as the
+//!   objective is resolved only to about 1e-6. Time per start 0.02–0.14 s for both: the
+//!   evaluations are the cost.
+//! - Fit: argmin has no domain (its simplex leaves the box, so the projection must move into
+//!   the cost, which is then flat outside); its cost function takes `&self`, so the objective's
+//!   warm-started scale search and scratch would sit in a `RefCell`; its points are `Vec<f64>`
+//!   (allocating in the loop) or nalgebra ≤ 0.34 (the workspace uses 0.35); 4 more crates.
+//! - A switch changes the optimiser's results in their last digits, and with them the output
+//!   of `flextraj optimize`, for no shorter T_f.
+//!
+//! So the method stays here, in about 130 lines.
 
 /// Settings of one Nelder–Mead run.
 #[derive(Clone, Copy, Debug, PartialEq)]

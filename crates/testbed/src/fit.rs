@@ -29,6 +29,21 @@
 //!
 //! Parameter standard errors come from the Gauss–Newton covariance (JᵀJ)⁻¹ s², s² the weighted
 //! cost per degree of freedom.
+//!
+//! # Why hand-written
+//!
+//! The levenberg-marquardt crate (0.15, after MINPACK's lmder) was run on the same weighted
+//! residuals and analytic Jacobian from the same Levy start, for [`ModelFamily::NoZero`] on the
+//! paper's plant (4 periods, vision noise 0.01 rad) and on the eight random plants of the
+//! identification tests. It finds the same optimum (ω_n and ζ agree to ≤ 1.2e-10 relative,
+//! the cost to 9 digits) in 4–7 residual evaluations where this iteration takes 3–13 steps,
+//! and both take about 30 µs a fit (here 27–31 µs including the covariance and the line table,
+//! the crate 31–37 µs for the start and the iteration alone; a 2-core machine under load).
+//! The crate is built on nalgebra 0.34 while the workspace uses 0.35: a switch compiles a
+//! second nalgebra and simba (7 crates new to the workspace), converts every vector between
+//! the two, and still needs this module's own code for the bound b₁ ≥ 0 and for JᵀJ at the
+//! optimum (the standard errors). For three parameters and an iteration of about 50 lines,
+//! the fit stays here.
 
 use nalgebra::{Complex, DMatrix, DVector, Matrix3, Vector3};
 
