@@ -70,7 +70,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let profile = Profile::new(args.kind, limits, args.distance)?;
     let recursive = match args.kind {
         Kind::Recursive => None,
-        Kind::Optimal => Some(Profile::recursive(limits, args.distance)?),
+        Kind::Optimal | Kind::Free => Some(Profile::recursive(limits, args.distance)?),
     };
     if let Some(path) = &args.out {
         if !(args.rate.is_finite() && args.rate > 0.0) {

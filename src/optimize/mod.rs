@@ -55,6 +55,7 @@
 //! is feasible and [`optimize`] returns [`OptimizeError::Infeasible`] naming the channel.
 
 pub mod constraints;
+pub mod free;
 pub mod scaling;
 pub mod search;
 pub mod shape;
@@ -212,6 +213,9 @@ impl Settings {
         };
         if !(self.rate.is_finite() && self.rate > 0.0) {
             return bad("rate", self.rate, "a finite rate > 0 Hz");
+        }
+        if self.kind == Kind::Free {
+            return Err(OptimizeError::Profile(ProfileError::FreeFromLimits));
         }
         if self.max_evaluations < 8 {
             return bad("max_evaluations", self.max_evaluations as f64, "at least 8");
@@ -412,6 +416,7 @@ fn duration(kind: Kind, eta: Limits) -> Result<f64, ProfileError> {
     match kind {
         Kind::Recursive => flextraj_profile::duration(eta, 1.0),
         Kind::Optimal => Profile::optimal(eta, 1.0).map(|p| p.duration()),
+        Kind::Free => Err(ProfileError::FreeFromLimits),
     }
 }
 

@@ -130,7 +130,7 @@ impl Space {
     pub fn for_kind(kind: flextraj_profile::Kind) -> Space {
         match kind {
             flextraj_profile::Kind::Recursive => Space::Phases,
-            flextraj_profile::Kind::Optimal => Space::Limits,
+            flextraj_profile::Kind::Optimal | flextraj_profile::Kind::Free => Space::Limits,
         }
     }
 

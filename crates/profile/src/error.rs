@@ -58,4 +58,22 @@ pub enum ProfileError {
         /// [`crate::optimal_max_distance`].
         max_distance: f64,
     },
+    /// A free-form time law was asked for from limits η: it is built from its snaps or from a
+    /// record instead.
+    #[error(
+        "profile kind 'free' has no construction from limits η: it is built from its snaps \
+         (Profile::from_snaps, the optimiser) or read from a time-law record; expected kind \
+         'recursive' or 'optimal' with η"
+    )]
+    FreeFromLimits,
+    /// A free-form law or a time-law record is malformed.
+    #[error("time law: {item} = {value}, expected {expected}")]
+    TimeLaw {
+        /// What is wrong, e.g. `"piece 3 start λ̇"`.
+        item: String,
+        /// The offending value.
+        value: f64,
+        /// What was expected.
+        expected: String,
+    },
 }

@@ -21,6 +21,9 @@
 //! 3. [`Profile`] — either one as a function of time: its phases ([`Segment`]s with their
 //!    switch times and start states), [`Profile::eval`] at any time and
 //!    [`Profile::sample_into`] at a sample rate without allocation per sample.
+//! 4. [`free`] — the free-form law of [`Kind::Free`]: any number of pieces of constant snap
+//!    from rest to rest, and the exact record ([`TimeLaw`]) of any profile, with its
+//!    validated inverse.
 //!
 //! ```
 //! use flextraj_profile::{Limits, Profile};
@@ -47,6 +50,7 @@
 #![warn(missing_docs)]
 
 mod error;
+pub mod free;
 mod limits;
 pub mod optimal;
 mod profile;
@@ -55,6 +59,7 @@ mod roots;
 mod segment;
 
 pub use error::ProfileError;
+pub use free::{Piece, TimeLaw};
 pub use limits::{Limits, Reached};
 pub use optimal::optimal_max_distance;
 pub use profile::{duration, Kind, ParseKindError, Profile, MAX_SEGMENTS};

@@ -2,6 +2,7 @@
 
 use std::fmt;
 use std::str::FromStr;
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
@@ -25,6 +26,10 @@ pub enum Kind {
     /// The minimum-time profile ([`crate::optimal`]): 11 phases, exists while the velocity
     /// limit is inactive, |D| ≤ [`crate::optimal_max_distance`].
     Optimal,
+    /// A free-form time law ([`crate::free`]): any number of pieces of constant snap, built from
+    /// the snaps ([`Profile::from_snaps`]) or from an exact record ([`Profile::from_record`]),
+    /// not from η.
+    Free,
 }
 
 impl Kind {
@@ -33,6 +38,7 @@ impl Kind {
         match self {
             Kind::Recursive => "recursive",
             Kind::Optimal => "optimal",
+            Kind::Free => "free",
         }
     }
 }
@@ -45,7 +51,7 @@ impl fmt::Display for Kind {
 
 /// A profile kind that is neither `recursive` nor `optimal`.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("profile kind '{0}', expected 'recursive' or 'optimal'")]
+#[error("profile kind '{0}', expected 'recursive', 'optimal' or 'free'")]
 pub struct ParseKindError(pub String);
 
 impl FromStr for Kind {
@@ -55,26 +61,48 @@ impl FromStr for Kind {
         match text.trim().to_ascii_lowercase().as_str() {
             "recursive" => Ok(Kind::Recursive),
             "optimal" => Ok(Kind::Optimal),
+            "free" => Ok(Kind::Free),
             _ => Err(ParseKindError(text.to_string())),
+        }
+    }
+}
+
+/// Where the segments of a profile live: inline for the bounded-snap kinds (at most
+/// [`MAX_SEGMENTS`], built without heap allocation), shared on the heap for a free-form law
+/// (any number; a clone shares them).
+#[derive(Debug, Clone)]
+pub(crate) enum Segments {
+    Inline {
+        len: usize,
+        segments: [Segment; MAX_SEGMENTS],
+    },
+    Heap(Arc<[Segment]>),
+}
+
+impl Segments {
+    fn as_slice(&self) -> &[Segment] {
+        match self {
+            Segments::Inline { len, segments } => &segments[..*len],
+            Segments::Heap(segments) => segments,
         }
     }
 }
 
 /// A rest-to-rest motion λ(t) from λ = 0 at t = 0 to λ = D at t = T_f.
 ///
-/// Built once from the limits and the distance, in closed form (no heap allocation; the
-/// segments live in a fixed array). D < 0 is a move backwards: the profile of |D| mirrored,
-/// λ → −λ. Outside [0, T_f] the motion is at rest at 0 or D.
+/// The bounded-snap kinds are built once from the limits and the distance, in closed form (no
+/// heap allocation; the segments live in a fixed array). D < 0 is a move backwards: the profile
+/// of |D| mirrored, λ → −λ. A free-form law ([`Kind::Free`], [`crate::free`]) holds any number
+/// of segments on the heap. Outside [0, T_f] the motion is at rest at 0 or D.
 #[derive(Debug, Clone)]
 pub struct Profile {
-    kind: Kind,
-    order: usize,
-    distance: f64,
-    duration: f64,
-    reached: Reached,
-    peaks: [f64; MAX_ORDER],
-    len: usize,
-    segments: [Segment; MAX_SEGMENTS],
+    pub(crate) kind: Kind,
+    pub(crate) order: usize,
+    pub(crate) distance: f64,
+    pub(crate) duration: f64,
+    pub(crate) reached: Reached,
+    pub(crate) peaks: [f64; MAX_ORDER],
+    pub(crate) segments: Segments,
 }
 
 impl Profile {
@@ -83,6 +111,7 @@ impl Profile {
         match kind {
             Kind::Recursive => Profile::recursive(limits, distance),
             Kind::Optimal => Profile::optimal(limits, distance),
+            Kind::Free => Err(ProfileError::FreeFromLimits),
         }
     }
 
@@ -189,8 +218,10 @@ impl Profile {
             duration,
             reached,
             peaks,
-            len: phases.len(),
-            segments,
+            segments: Segments::Inline {
+                len: phases.len(),
+                segments,
+            },
         }
     }
 
@@ -229,7 +260,7 @@ impl Profile {
     /// those of zero duration, so that phase i always plays the same role. Each segment holds
     /// its start state; [`Segment::end`] gives the state just before the next switch.
     pub fn segments(&self) -> &[Segment] {
-        &self.segments[..self.len]
+        self.segments.as_slice()
     }
 
     /// [λ, λ̇, λ̈, λ⃛, λ⁗] at time `t` (s): units, units/s … units/s⁴.

@@ -1,0 +1,831 @@
+//! The minimum-time free-form time law: λ(t) driven by a piecewise-constant snap on M equal
+//! intervals ([`flextraj_profile::free`]), as short as every limit of [`Constraints`] allows.
+//!
+//! # Transcription
+//!
+//! In normalised time u = t/T ∈ [0, 1] with M intervals of h = 1/M, the variables are the node
+//! states z_k = [λ, λ', λ'', λ'''](u_k) (derivatives in u), the snaps w_k and p = 1/T. The chain
+//! of integrators is exact and linear, z_{k+1} = Φ(h) z_k + Γ(h) w_k, and rest to rest is
+//! z_0 = 0, z_M = [1, 0, 0, 0]: the whole shape is a polyhedron. Only the limits are nonlinear:
+//! the physical time-law jet is [λ, p λ', p² λ'', p³ λ''', p⁴ w], and every constrained
+//! quantity y (τ_m, q̇, f_b) is a smooth function of that jet ([`Feedforward::eval`]). They are
+//! imposed at three check points per interval: both sides of every node (the snap jumps there,
+//! and τ_m with it through I_m q̈_m) and the midpoint.
+//!
+//! # Method: sequential linear programming with an exact merit
+//!
+//! The one property that makes the problem easy is the time-scaling law of [`super::scaling`]:
+//! for a fixed shape (z, w), changing p runs the same motion faster or slower, so the largest
+//! feasible p of a shape, p*(z, w), is a one-dimensional root search ([`largest_scale`]) on the
+//! check points. p* is the merit: every iterate is feasible by construction, and a step is
+//! accepted only when it raises p*.
+//!
+//! Each iteration linearises every near-active channel at every check point (gradients of y in
+//! the physical jet by differences of [`Feedforward::eval`], chained to (z, w, p)), and solves
+//! the linear programme "maximise p subject to the linearised limits, the exact dynamics and a
+//! box trust region on the snaps and on p" with Clarabel (an interior-point conic solver, pure
+//! Rust). The shape of its solution is integrated again exactly, its terminal state projected
+//! back onto rest at λ = 1 (a 4 × 4 least-norm correction of the snaps), and its p* found. The
+//! trust region grows after a step that achieves most of its predicted gain and shrinks after
+//! a rejected one; the iteration stops when the gain per step falls below a relative tolerance
+//! or the trust region below its floor.
+//!
+//! The warm start is the bounded-snap optimum projected on the grid: its jerk at the nodes,
+//! differenced into the average snap of each interval, so that the jerk at every node is exact
+//! and the 70 µs snap phases, which no interval of ≥ 1 control period can represent, become
+//! ramps of one interval. Its p* is then found before the first linearisation.
+//!
+//! # Verification
+//!
+//! The result is built as a [`Profile`] of kind `free` (M segments), and scaled once more with
+//! the exact continuous-time peaks of [`crate::plan::peaks`] (every segment gridded and refined,
+//! both sides of every switch) to a worst ratio in [target (1 − 10⁻⁴), target], so that the
+//! limits hold in continuous time and not only at the check points; the plan is then sampled
+//! and checked with the paper's discrete motor model ([`super::verify::sampled_worst`]).
+//!
+//! # Limits of use
+//!
+//! No interval is shorter than one control period: p ≤ rate / M is a bound of the programme
+//! (the 400 Hz command then represents every snap piece). A path whose static terms already
+//! break a limit is infeasible at every speed and is an error
+//! ([`OptimizeError::Infeasible`]), as for the bounded-snap optimiser.
+
+use super::constraints::Constraints;
+use super::scaling::{largest_scale, ScaleSettings};
+use super::verify::{self, SampledWorst};
+use super::{infeasible, OptimizeError, Problem};
+use crate::feedforward::{Feedforward, Instant, Scratch};
+use crate::plan::{PeakScratch, Peaks, Plan};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
+};
+use flextraj_profile::Profile;
+use nalgebra::{Matrix4, Vector4};
+
+/// Settings of [`optimize_free`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FreeSettings {
+    /// Number of equal snap intervals M.
+    pub intervals: usize,
+    /// Control rate, Hz: no interval is shorter than 1/rate, and the sampled check runs at it.
+    pub rate: f64,
+    /// Most linear programmes solved.
+    pub max_iterations: usize,
+    /// Stop when an accepted step raises p* by less than this fraction.
+    pub tolerance: f64,
+    /// The exact worst ratio the result aims at: in [target (1 − 10⁻⁴), target].
+    pub target: f64,
+    /// Channels enter a linear programme when their ratio at a check point is at least this.
+    pub active_ratio: f64,
+}
+
+impl Default for FreeSettings {
+    fn default() -> Self {
+        Self {
+            intervals: 300,
+            rate: 400.0,
+            max_iterations: 60,
+            tolerance: 1e-5,
+            target: 1.0 - 1e-5,
+            active_ratio: 0.5,
+        }
+    }
+}
+
+impl FreeSettings {
+    /// Checks every setting; the error names the first one out of range.
+    pub fn validate(&self) -> Result<(), OptimizeError> {
+        let bad = |name, value: f64, expected| {
+            Err(OptimizeError::Setting {
+                name,
+                value,
+                expected,
+            })
+        };
+        if self.intervals == 0 {
+            return bad("intervals", 0.0, "at least 1 snap interval");
+        }
+        if !(self.rate.is_finite() && self.rate > 0.0) {
+            return bad("rate", self.rate, "a finite rate > 0 Hz");
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations", 0.0, "at least 1");
+        }
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
+            return bad("tolerance", self.tolerance, "a finite value > 0");
+        }
+        if !(self.target > 0.5 && self.target <= 1.0) {
+            return bad("target", self.target, "a ratio in (0.5, 1]");
+        }
+        if !(self.active_ratio >= 0.0 && self.active_ratio < 1.0) {
+            return bad("active_ratio", self.active_ratio, "a ratio in [0, 1)");
+        }
+        Ok(())
+    }
+}
+
+/// Counts of the work done by [`optimize_free`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct FreeEvaluations {
+    /// Ratio evaluations over all check points (one: every channel at 3 M points).
+    pub check_points: usize,
+    /// Linearisations (every near-active channel at every check point).
+    pub linearisations: usize,
+    /// Exact continuous-time peak searches ([`crate::plan::peaks`]).
+    pub exact: usize,
+    /// Sampled discrete-motor checks.
+    pub sampled: usize,
+}
+
+/// The result of [`optimize_free`].
+#[derive(Clone, Debug)]
+pub struct FreeSolution {
+    /// The time law (kind `free`, M segments).
+    pub profile: Profile,
+    /// Its plan sampled at the control rate.
+    pub plan: Plan,
+    /// T_f, s.
+    pub duration: f64,
+    /// Exact continuous-time peaks.
+    pub peaks: Peaks,
+    /// Exact worst ratio (≤ 1).
+    pub worst: super::constraints::Worst,
+    /// Worst discrete motor torque at the samples (≤ 1).
+    pub sampled: SampledWorst,
+    /// T_f of the warm start (the bounded-snap law it started from), s.
+    pub warm_duration: f64,
+    /// T_f of the projected warm start at its largest feasible speed on the check points, s.
+    pub projected_duration: f64,
+    /// T_f on the check points before the exact re-scaling, s.
+    pub checked_duration: f64,
+    /// Number of intervals M.
+    pub intervals: usize,
+    /// Linear programmes solved.
+    pub iterations: usize,
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Whether the relative-gain or trust-region test stopped the iteration (else the budget).
+    pub converged: bool,
+    /// Work counts.
+    pub evaluations: FreeEvaluations,
+}
+
+/// Exact transition of the chain of four integrators over `h`: z⁺ = Φ z + Γ w.
+fn transition(h: f64) -> ([[f64; 4]; 4], [f64; 4]) {
+    let (h2, h3) = (h * h, h * h * h);
+    (
+        [
+            [1.0, h, 0.5 * h2, h3 / 6.0],
+            [0.0, 1.0, h, 0.5 * h2],
+            [0.0, 0.0, 1.0, h],
+            [0.0, 0.0, 0.0, 1.0],
+        ],
+        [h2 * h2 / 24.0, h3 / 6.0, 0.5 * h2, h],
+    )
+}
+
+fn step(phi: &[[f64; 4]; 4], gamma: &[f64; 4], z: &[f64; 4], w: f64) -> [f64; 4] {
+    let mut out = [0.0; 4];
+    for i in 0..4 {
+        out[i] = (0..4).map(|j| phi[i][j] * z[j]).sum::<f64>() + gamma[i] * w;
+    }
+    out
+}
+
+/// The grid: M intervals of h = 1/M in normalised time.
+struct Grid {
+    m: usize,
+    phi: [[f64; 4]; 4],
+    gamma: [f64; 4],
+    phi_half: [[f64; 4]; 4],
+    gamma_half: [f64; 4],
+    /// Columns of the map from the snaps to the terminal state: z_M = Σ_k c_k w_k.
+    terminal: Vec<[f64; 4]>,
+    /// (C Cᵀ)⁻¹ for the least-norm terminal correction.
+    gram_inverse: Matrix4<f64>,
+}
+
+impl Grid {
+    fn new(m: usize) -> Grid {
+        let h = 1.0 / m as f64;
+        let (phi, gamma) = transition(h);
+        let (phi_half, gamma_half) = transition(0.5 * h);
+        // c_k = Φ^{M−1−k} Γ, from the last interval backwards.
+        let mut terminal = vec![[0.0; 4]; m];
+        let mut c = gamma;
+        for k in (0..m).rev() {
+            terminal[k] = c;
+            c = step(&phi, &[0.0; 4], &c, 0.0);
+        }
+        let mut gram = Matrix4::zeros();
+        for c in &terminal {
+            let v = Vector4::from(*c);
+            gram += v * v.transpose();
+        }
+        let gram_inverse = gram.try_inverse().unwrap_or_else(Matrix4::zeros);
+        Grid {
+            m,
+            phi,
+            gamma,
+            phi_half,
+            gamma_half,
+            terminal,
+            gram_inverse,
+        }
+    }
+
+    /// The least-norm change of the snaps that makes the chain end at [1, 0, 0, 0].
+    fn project(&self, w: &mut [f64]) {
+        let mut end = Vector4::zeros();
+        for (c, &wk) in self.terminal.iter().zip(w.iter()) {
+            end += Vector4::from(*c) * wk;
+        }
+        let residual = end - Vector4::new(1.0, 0.0, 0.0, 0.0);
+        let y = self.gram_inverse * residual;
+        for (c, wk) in self.terminal.iter().zip(w.iter_mut()) {
+            *wk -= Vector4::from(*c).dot(&y);
+        }
+    }
+
+    /// Node states from rest under snaps `w`.
+    fn integrate(&self, w: &[f64], z: &mut Vec<[f64; 4]>) {
+        z.clear();
+        let mut state = [0.0; 4];
+        z.push(state);
+        for &wk in w {
+            state = step(&self.phi, &self.gamma, &state, wk);
+            z.push(state);
+        }
+    }
+}
+
+/// Where a check point sits on interval k.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Side {
+    /// Just after node k.
+    Start,
+    /// The midpoint.
+    Mid,
+    /// Just before node k + 1.
+    End,
+}
+
+const SIDES: [Side; 3] = [Side::Start, Side::Mid, Side::End];
+
+/// The normalised jet [λ, λ', λ'', λ''', w] at a check point.
+fn jet_u(grid: &Grid, z: &[[f64; 4]], w: &[f64], k: usize, side: Side) -> [f64; 5] {
+    let s = match side {
+        Side::Start => z[k],
+        Side::Mid => step(&grid.phi_half, &grid.gamma_half, &z[k], w[k]),
+        Side::End => z[k + 1],
+    };
+    [s[0], s[1], s[2], s[3], w[k]]
+}
+
+fn physical(j: &[f64; 5], p: f64) -> [f64; 5] {
+    let mut out = *j;
+    let mut pi = 1.0;
+    for x in out.iter_mut().skip(1) {
+        pi *= p;
+        *x *= pi;
+    }
+    out
+}
+
+/// Evaluates the limited channels.
+struct Channels<'a> {
+    ff: &'a Feedforward,
+    constraints: &'a Constraints,
+    scratch: Scratch,
+    at: Instant,
+    values: Vec<f64>,
+    /// Limited channels and their 1 / y_max.
+    active: Vec<(usize, f64)>,
+}
+
+impl<'a> Channels<'a> {
+    fn new(ff: &'a Feedforward, constraints: &'a Constraints) -> Self {
+        let active = constraints
+            .inverse_limits()
+            .iter()
+            .enumerate()
+            .filter(|(_, inv)| **inv > 0.0)
+            .map(|(c, inv)| (c, *inv))
+            .collect();
+        Channels {
+            ff,
+            constraints,
+            scratch: ff.scratch(),
+            at: Instant::new(ff.dof()),
+            values: vec![0.0; constraints.channels().len()],
+            active,
+        }
+    }
+
+    /// Channel values at the physical jet `x` into `self.values`.
+    fn eval(&mut self, x: &[f64; 5]) {
+        self.ff.eval(x, &mut self.scratch, &mut self.at);
+        self.constraints.values(&self.at, &mut self.values);
+    }
+
+    /// Worst ratio over all check points of shape (z, w) at speed p.
+    fn worst(&mut self, grid: &Grid, z: &[[f64; 4]], w: &[f64], p: f64) -> f64 {
+        let mut worst = 0.0f64;
+        for k in 0..grid.m {
+            for side in SIDES {
+                let x = physical(&jet_u(grid, z, w, k, side), p);
+                self.eval(&x);
+                for &(c, inv) in &self.active {
+                    worst = worst.max(self.values[c].abs() * inv);
+                }
+            }
+        }
+        worst
+    }
+}
+
+/// The largest feasible p of a shape on the check points, at most `p_max`: (p*, evaluations).
+fn best_speed(
+    channels: &mut Channels,
+    grid: &Grid,
+    z: &[[f64; 4]],
+    w: &[f64],
+    p0: f64,
+    p_max: f64,
+    tolerance: f64,
+) -> (f64, usize) {
+    let mut evaluations = 1;
+    if channels.worst(grid, z, w, p_max) <= 1.0 {
+        return (p_max, evaluations);
+    }
+    let settings = ScaleSettings {
+        target: 1.0,
+        tolerance,
+        ..ScaleSettings::default()
+    };
+    let r = largest_scale(p0.min(p_max), 2.7, &settings, |p| {
+        if p > p_max {
+            f64::INFINITY
+        } else {
+            channels.worst(grid, z, w, p)
+        }
+    });
+    evaluations += r.evaluations;
+    (r.c, evaluations)
+}
+
+/// Projects a profile onto the grid (module doc): normalised node jerks, differenced into
+/// the snaps, corrected to end at rest at λ = 1.
+fn project_warm(grid: &Grid, warm: &Profile) -> Vec<f64> {
+    let t = warm.duration();
+    let d = warm.distance();
+    let m = grid.m;
+    let jerk = |k: usize| {
+        let tk = t * k as f64 / m as f64;
+        // Normalised: λ_u''' = T³ λ⃛ / D.
+        let x = if k == m { 0.0 } else { warm.eval(tk)[3] };
+        x * t * t * t / d
+    };
+    let mut w: Vec<f64> = (0..m).map(|k| (jerk(k + 1) - jerk(k)) * m as f64).collect();
+    grid.project(&mut w);
+    w
+}
+
+/// Central or one-sided difference steps and gradients of every limited channel with respect
+/// to the physical jet at one check point: `grad[c][i]` = ∂y_c/∂x_i (c over the active list).
+fn gradients(channels: &mut Channels, x: &[f64; 5], steps: &[f64; 5], grad: &mut [[f64; 5]]) {
+    let na = channels.active.len();
+    for i in 0..5 {
+        let h = steps[i];
+        let mut plus = *x;
+        let mut minus = *x;
+        if i == 0 {
+            plus[0] = (x[0] + h).min(1.0);
+            minus[0] = (x[0] - h).max(0.0);
+        } else if i >= 3 {
+            // τ_m, q̇ and f_b are affine in λ⃛ and λ⁗: a one-sided difference is exact.
+            plus[i] = x[i] + h;
+        } else {
+            plus[i] = x[i] + h;
+            minus[i] = x[i] - h;
+        }
+        let width = plus[i] - minus[i];
+        channels.eval(&plus);
+        for a in 0..na {
+            grad[a][i] = channels.values[channels.active[a].0];
+        }
+        channels.eval(&minus);
+        for a in 0..na {
+            grad[a][i] = (grad[a][i] - channels.values[channels.active[a].0]) / width;
+        }
+    }
+}
+
+/// Triplet builder for the constraint matrix.
+#[derive(Default)]
+struct Triplets {
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+    rhs: Vec<f64>,
+}
+
+impl Triplets {
+    fn clear(&mut self) {
+        self.rows.clear();
+        self.cols.clear();
+        self.vals.clear();
+        self.rhs.clear();
+    }
+
+    fn push(&mut self, col: usize, val: f64) {
+        if val != 0.0 {
+            self.rows.push(self.rhs.len());
+            self.cols.push(col);
+            self.vals.push(val);
+        }
+    }
+
+    fn end_row(&mut self, rhs: f64) {
+        self.rhs.push(rhs);
+    }
+}
+
+/// The result of one linear programme: new snaps and the predicted p.
+struct Step {
+    w: Vec<f64>,
+    p: f64,
+}
+
+/// Builds and solves the linear programme of the module doc at (z̄, w̄, p̄).
+#[allow(clippy::too_many_arguments)]
+fn solve_lp(
+    channels: &mut Channels,
+    grid: &Grid,
+    z: &[[f64; 4]],
+    w: &[f64],
+    p: f64,
+    p_max: f64,
+    radius: f64,
+    radius_p: f64,
+    active_ratio: f64,
+    t: &mut Triplets,
+) -> Option<Step> {
+    let m = grid.m;
+    // Variable scales: S_i per state order, W for the snaps.
+    let mut s = [0.0f64; 4];
+    for zk in z {
+        for i in 0..4 {
+            s[i] = s[i].max(zk[i].abs());
+        }
+    }
+    let s = s.map(|x| if x > 0.0 { x } else { 1.0 });
+    let big_w = w.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1e-12);
+    // Layout: ζ (4 (M + 1)), ω (M), δ, σ.
+    let zeta = |k: usize, i: usize| 4 * k + i;
+    let omega = |k: usize| 4 * (m + 1) + k;
+    let delta = 4 * (m + 1) + m;
+    let sigma = delta + 1;
+    let n = sigma + 1;
+    t.clear();
+    // Equalities: z_0 = 0, dynamics, z_M = [1, 0, 0, 0] (rows scaled by 1/S_i).
+    for i in 0..4 {
+        t.push(zeta(0, i), 1.0);
+        t.end_row(-z[0][i] / s[i]);
+    }
+    for k in 0..m {
+        let pred = step(&grid.phi, &grid.gamma, &z[k], w[k]);
+        for i in 0..4 {
+            t.push(zeta(k + 1, i), 1.0);
+            for j in 0..4 {
+                t.push(zeta(k, j), -grid.phi[i][j] * s[j] / s[i]);
+            }
+            t.push(omega(k), -grid.gamma[i] * big_w / s[i]);
+            t.end_row(-(z[k + 1][i] - pred[i]) / s[i]);
+        }
+    }
+    let target = [1.0, 0.0, 0.0, 0.0];
+    for i in 0..4 {
+        t.push(zeta(m, i), 1.0);
+        t.end_row((target[i] - z[m][i]) / s[i]);
+    }
+    let equalities = t.rhs.len();
+    // Linearised limits at the check points.
+    let na = channels.active.len();
+    let mut grad = vec![[0.0; 5]; na];
+    let mut base = vec![0.0; na];
+    // Physical scales for the difference steps.
+    let mut scale = [1.0f64; 5];
+    let mut pi = 1.0;
+    for i in 1..5 {
+        pi *= p;
+        let mx = if i < 4 { s[i] } else { big_w };
+        scale[i] = mx * pi;
+    }
+    let steps = [
+        1e-6,
+        1e-6 * scale[1],
+        1e-6 * scale[2],
+        1e-5 * scale[3],
+        1e-5 * scale[4],
+    ];
+    for k in 0..m {
+        for side in SIDES {
+            let ju = jet_u(grid, z, w, k, side);
+            let x = physical(&ju, p);
+            channels.eval(&x);
+            let mut any = false;
+            for a in 0..na {
+                let (c, inv) = channels.active[a];
+                base[a] = channels.values[c];
+                any |= base[a].abs() * inv >= active_ratio;
+            }
+            if !any {
+                continue;
+            }
+            gradients(channels, &x, &steps, &mut grad);
+            for a in 0..na {
+                let (_, inv) = channels.active[a];
+                let y = base[a];
+                if y.abs() * inv < active_ratio {
+                    continue;
+                }
+                let sign = y.signum();
+                let g = grad[a];
+                // a_i = g_i p̄^i: the gradient in the normalised jet.
+                let mut coef = [0.0; 5];
+                let mut pp = 1.0;
+                let mut dp = 0.0;
+                for i in 0..5 {
+                    coef[i] = g[i] * pp;
+                    dp += i as f64 * g[i] * pp * ju[i];
+                    pp *= p;
+                }
+                let f = sign * inv;
+                // ΔJ in terms of ζ, ω.
+                match side {
+                    Side::Start | Side::End => {
+                        let node = if side == Side::Start { k } else { k + 1 };
+                        for i in 0..4 {
+                            t.push(zeta(node, i), f * coef[i] * s[i]);
+                        }
+                        t.push(omega(k), f * coef[4] * big_w);
+                    }
+                    Side::Mid => {
+                        for j in 0..4 {
+                            let c: f64 = (0..4).map(|i| coef[i] * grid.phi_half[i][j]).sum();
+                            t.push(zeta(k, j), f * c * s[j]);
+                        }
+                        let c: f64 = (0..4).map(|i| coef[i] * grid.gamma_half[i]).sum();
+                        t.push(omega(k), f * (c + coef[4]) * big_w);
+                    }
+                }
+                t.push(delta, f * dp);
+                t.push(sigma, -1.0);
+                t.end_row(1.0 - f * y);
+            }
+        }
+    }
+    // Trust region and bounds.
+    for k in 0..m {
+        t.push(omega(k), 1.0);
+        t.end_row(radius);
+        t.push(omega(k), -1.0);
+        t.end_row(radius);
+    }
+    t.push(delta, 1.0);
+    t.end_row(radius_p.min(p_max / p - 1.0));
+    t.push(delta, -1.0);
+    t.end_row(radius_p);
+    t.push(sigma, -1.0);
+    t.end_row(0.0);
+    let rows = t.rhs.len();
+    let a = CscMatrix::new_from_triplets(rows, n, t.rows.clone(), t.cols.clone(), t.vals.clone());
+    let pmat = CscMatrix::zeros((n, n));
+    let mut q = vec![0.0; n];
+    q[delta] = -1.0;
+    q[sigma] = 100.0;
+    let cones = [ZeroConeT(equalities), NonnegativeConeT(rows - equalities)];
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(100)
+        .tol_gap_abs(1e-7)
+        .tol_gap_rel(1e-7)
+        .tol_feas(1e-8)
+        .build()
+        .ok()?;
+    let mut solver = DefaultSolver::new(&pmat, &q, &a, &t.rhs, &cones, settings).ok()?;
+    solver.solve();
+    if !matches!(
+        solver.solution.status,
+        SolverStatus::Solved | SolverStatus::AlmostSolved
+    ) {
+        return None;
+    }
+    let x = &solver.solution.x;
+    let w_new = (0..m).map(|k| w[k] + big_w * x[omega(k)]).collect();
+    Some(Step {
+        w: w_new,
+        p: p * (1.0 + x[delta]),
+    })
+}
+
+/// The shortest free-form time law on `settings.intervals` intervals (module doc), warm-started
+/// from `warm` (the bounded-snap optimum of the same problem: [`super::optimize`]).
+///
+/// Errors: invalid settings, channels that do not match the feedforward, a drive with b_l > 0,
+/// a path whose static terms break a limit at every speed, or a warm start that is not a motion
+/// over D = 1.
+pub fn optimize_free(
+    problem: &Problem,
+    settings: &FreeSettings,
+    warm: &Profile,
+) -> Result<FreeSolution, OptimizeError> {
+    settings.validate()?;
+    let (ff, constraints) = (problem.feedforward, problem.constraints);
+    constraints.check_feedforward(ff)?;
+    if let Some((joint, d)) = ff
+        .drives()
+        .iter()
+        .enumerate()
+        .find(|(_, d)| d.link_damping != 0.0)
+    {
+        return Err(OptimizeError::LinkDamping {
+            joint,
+            value: d.link_damping,
+        });
+    }
+    if (warm.distance() - 1.0).abs() > 1e-9 {
+        return Err(OptimizeError::Setting {
+            name: "warm start distance",
+            value: warm.distance(),
+            expected: "a time law over the path, λ from 0 to 1",
+        });
+    }
+    let (rest, lambda) = verify::rest_worst(ff, constraints);
+    if rest.ratio >= 1.0 {
+        return Err(infeasible(constraints, rest, lambda));
+    }
+    let m = settings.intervals;
+    let grid = Grid::new(m);
+    // No interval shorter than one control period: T/M ≥ 1/rate.
+    let p_max = settings.rate / m as f64;
+    let mut channels = Channels::new(ff, constraints);
+    let mut evaluations = FreeEvaluations::default();
+
+    let mut w = project_warm(&grid, warm);
+    let mut z = Vec::with_capacity(m + 1);
+    grid.integrate(&w, &mut z);
+    let (mut p, e) = best_speed(
+        &mut channels,
+        &grid,
+        &z,
+        &w,
+        1.0 / warm.duration(),
+        p_max,
+        1e-7,
+    );
+    evaluations.check_points += e;
+    if p <= 0.0 {
+        return Err(super::not_found(constraints, rest));
+    }
+    let projected_duration = 1.0 / p;
+
+    let mut radius = 0.3;
+    let mut radius_p = 0.2;
+    let mut triplets = Triplets::default();
+    let mut z_new = Vec::with_capacity(m + 1);
+    let mut iterations = 0;
+    let mut accepted = 0;
+    let mut converged = false;
+    while iterations < settings.max_iterations {
+        iterations += 1;
+        evaluations.linearisations += 1;
+        let Some(step) = solve_lp(
+            &mut channels,
+            &grid,
+            &z,
+            &w,
+            p,
+            p_max,
+            radius,
+            radius_p,
+            settings.active_ratio,
+            &mut triplets,
+        ) else {
+            radius *= 0.3;
+            radius_p *= 0.3;
+            if radius < 1e-6 {
+                converged = true;
+                break;
+            }
+            continue;
+        };
+        let mut w_step = step.w;
+        grid.project(&mut w_step);
+        grid.integrate(&w_step, &mut z_new);
+        let (p_new, e) = best_speed(
+            &mut channels,
+            &grid,
+            &z_new,
+            &w_step,
+            step.p.max(p),
+            p_max,
+            1e-7,
+        );
+        evaluations.check_points += e;
+        let predicted = step.p - p;
+        let gain = p_new - p;
+        if gain > 0.0 {
+            accepted += 1;
+            let quality = if predicted > 0.0 {
+                gain / predicted
+            } else {
+                1.0
+            };
+            w = w_step;
+            std::mem::swap(&mut z, &mut z_new);
+            p = p_new;
+            if quality > 0.5 {
+                radius = (radius * 1.5).min(1.0);
+                radius_p = (radius_p * 1.5).min(0.5);
+            } else if quality < 0.1 {
+                radius *= 0.5;
+                radius_p *= 0.5;
+            }
+            if gain < settings.tolerance * p {
+                converged = true;
+                break;
+            }
+        } else {
+            radius *= 0.3;
+            radius_p *= 0.3;
+            if radius < 1e-5 {
+                converged = true;
+                break;
+            }
+        }
+    }
+    let checked_duration = 1.0 / p;
+
+    // Exact verification: the profile, re-scaled with the exact continuous-time peaks.
+    let h = 1.0 / (m as f64 * p);
+    let p4 = p * p * p * p;
+    let snaps: Vec<f64> = w.iter().map(|x| x * p4).collect();
+    let base = Profile::from_snaps(h, &snaps)?;
+    let mut ps = PeakScratch::new(ff);
+    let mut target = settings.target;
+    // No re-scaling may make an interval shorter than one control period.
+    let c_max = base.duration() / (m as f64 / settings.rate);
+    let exact_scale = |target: f64, evaluations: &mut FreeEvaluations, ps: &mut PeakScratch| {
+        let s = ScaleSettings {
+            target,
+            tolerance: 1e-4,
+            ..ScaleSettings::default()
+        };
+        let r = largest_scale(1.0f64.min(c_max), 2.7, &s, |c| {
+            if c > c_max * (1.0 + 1e-12) {
+                return f64::INFINITY;
+            }
+            match base.time_scaled(c) {
+                Ok(pr) => verify::exact_worst(ff, constraints, &pr, ps).1.ratio,
+                Err(_) => f64::INFINITY,
+            }
+        });
+        evaluations.exact += r.evaluations;
+        r.c
+    };
+    let mut c = exact_scale(target, &mut evaluations, &mut ps);
+    let (plan, sampled, profile) = loop {
+        if c <= 0.0 {
+            return Err(super::not_found(constraints, rest));
+        }
+        let profile = base.time_scaled(c)?;
+        let (plan, sampled) = verify::sampled_worst(ff, constraints, &profile, settings.rate)?;
+        evaluations.sampled += 1;
+        if sampled.ratio <= 1.0 || target < 0.5 {
+            break (plan, sampled, profile);
+        }
+        target /= sampled.ratio * (1.0 + 1e-6);
+        c = exact_scale(target, &mut evaluations, &mut ps);
+    };
+    let (peaks, worst) = verify::exact_worst(ff, constraints, &profile, &mut ps);
+    evaluations.exact += 1;
+    Ok(FreeSolution {
+        duration: profile.duration(),
+        profile,
+        plan,
+        peaks,
+        worst,
+        sampled,
+        warm_duration: warm.duration(),
+        projected_duration,
+        checked_duration,
+        intervals: m,
+        iterations,
+        accepted,
+        converged,
+        evaluations,
+    })
+}
