@@ -33,6 +33,7 @@ fn make_plan(scenario_path: Option<&Path>, base: BaseMode, out: &Path) -> anyhow
         base: Some(base),
         rate: None,
         kind: None,
+        time_law: None,
         out: out.to_path_buf(),
     })
 }

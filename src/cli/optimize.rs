@@ -4,6 +4,7 @@
 use anyhow::{bail, Context};
 use flextraj::feedforward::Feedforward;
 use flextraj::optimize::constraints::Constraints;
+use flextraj::optimize::free::{optimize_free, FreeSettings, FreeSolution};
 use flextraj::optimize::{optimize, Problem, Progress, Settings, Solution, Stage};
 use flextraj::profile::Kind;
 use flextraj::scenario::{BaseMode, Scenario, ScenarioFile};
@@ -12,7 +13,17 @@ use serde_json::{json, Value};
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::plan::{peaks_json, write_outputs};
+use super::plan::{peaks_json, write_outputs, write_time_law};
+
+/// Which family of time laws to optimise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum TimeLawFamily {
+    /// The bounded-snap profile of η = [v, a, j, s] (paper eq. 19).
+    BoundedSnap,
+    /// A free-form law: piecewise-constant snap on M equal intervals, warm-started from the
+    /// bounded-snap optimum.
+    Free,
+}
 
 /// Arguments of `flextraj optimize`.
 #[derive(clap::Args)]
@@ -22,7 +33,10 @@ Writes into --out:
   summary.json    T_f and eta of the result and of the initial guess (the scenario's eta), the
                   gain (%), each binding constraint (joint or component, time, value, limit),
                   all continuous-time peaks, the discrete motor-model check at the samples, the
-                  solver status, iterations, constraint evaluations and wall time.")]
+                  solver status, iterations, constraint evaluations and wall time; with
+                  --time-law free also the bounded-snap optimum it started from.
+  timelaw.json    the exact time law: breakpoints and, per piece, [λ, λ̇, λ̈, λ⃛] at its start
+                  and its snap (read back by `flextraj plan --time-law`).")]
 pub struct Args {
     /// Scenario file (TOML); the built-in case study when omitted.
     pub scenario: Option<PathBuf>,
@@ -45,6 +59,16 @@ pub struct Args {
     /// Offset into the sequence of screened shapes.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Time-law family: the bounded-snap profile of η, or a free-form law.
+    #[arg(long, value_enum, default_value_t = TimeLawFamily::BoundedSnap)]
+    pub time_law: TimeLawFamily,
+    /// Snap intervals M of the free-form law (--time-law free); none may be shorter than one
+    /// control period.
+    #[arg(long, value_name = "M", default_value_t = 300)]
+    pub intervals: usize,
+    /// Shortest snap phase of the bounded-snap optimum, in control periods (0: no bound).
+    #[arg(long, value_name = "K", default_value_t = 0.0)]
+    pub min_snap_periods: f64,
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -82,10 +106,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     let ff = Feedforward::new(&scenario.model, &scenario.path, base)?;
+    if !(args.min_snap_periods.is_finite() && args.min_snap_periods >= 0.0) {
+        bail!(
+            "--min-snap-periods {}: expected a finite number of control periods ≥ 0",
+            args.min_snap_periods
+        );
+    }
+    if args.time_law == TimeLawFamily::Free && args.intervals == 0 {
+        bail!("--intervals 0: expected at least 1 snap interval");
+    }
     let mut settings = Settings {
         kind,
         rate,
         seed: args.seed,
+        min_snap_periods: args.min_snap_periods,
         ..Settings::default()
     };
     if let Some(s) = args.starts {
@@ -113,13 +147,53 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.set_message(format!("{stage}, best T_f {:.4} s", p.best_duration));
     };
     let solution = optimize(&problem, &settings, &mut on_progress)?;
+    if args.time_law == TimeLawFamily::Free {
+        bar.set_message(format!(
+            "free-form law on {} intervals from T_f {:.4} s",
+            args.intervals, solution.duration
+        ));
+        let free_settings = FreeSettings {
+            intervals: args.intervals,
+            rate,
+            ..FreeSettings::default()
+        };
+        let free_started = Instant::now();
+        let free = optimize_free(&problem, &free_settings, &solution.profile)?;
+        let free_seconds = free_started.elapsed().as_secs_f64();
+        bar.finish_and_clear();
+        let mut summary = free_summary(&scenario, base, &constraints, &free, free_seconds);
+        summary["bounded_snap"] =
+            self::summary(&scenario, base, &constraints, &settings, &solution, started);
+        summary["gain_over_bounded_snap_percent"] =
+            json!(100.0 * (solution.duration - free.duration) / solution.duration);
+        summary["wall_time_s"] = json!(started.elapsed().as_secs_f64());
+        write_outputs(&args.out, &free.plan, &summary)?;
+        write_time_law(&args.out, &free.profile)?;
+        let binding = &constraints.channels()[free.worst.channel];
+        eprintln!(
+            "optimize: free-form T_f = {:.4} s on {} intervals (bounded-snap {:.4} s, gain {:.1} %), \
+             {} base, binding {} of '{}', {} -> {}",
+            free.duration,
+            free.intervals,
+            solution.duration,
+            100.0 * (solution.duration - free.duration) / solution.duration,
+            base,
+            binding.quantity.key(),
+            binding.name,
+            if free.converged { "converged" } else { "iteration budget exhausted" },
+            args.out.display()
+        );
+        return Ok(());
+    }
     bar.finish_and_clear();
 
     let summary = summary(&scenario, base, &constraints, &settings, &solution, started);
     write_outputs(&args.out, &solution.plan, &summary)?;
+    write_time_law(&args.out, &solution.profile)?;
     let binding = &constraints.channels()[solution.worst.channel];
     eprintln!(
-        "optimize: T_f = {:.4} s (η₀: {:.4} s, gain {:.1} %), {} base, binding {} of '{}', {} -> {}",
+        "optimize: T_f = {:.4} s (η₀: {:.4} s, gain {:.1} %), \
+             {} base, binding {} of '{}', {} -> {}",
         solution.duration,
         solution.initial.duration,
         solution.gain_percent,
@@ -130,6 +204,59 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.out.display()
     );
     Ok(())
+}
+
+/// summary.json of a free-form solution (the bounded-snap one is added by the caller).
+fn free_summary(
+    scenario: &Scenario,
+    base: BaseMode,
+    constraints: &Constraints,
+    s: &FreeSolution,
+    seconds: f64,
+) -> Value {
+    let (peaks_v, binding) = peaks_json(scenario, &s.peaks, &scenario.limits);
+    let n = constraints.dof();
+    let sampled_limit = constraints.channels()[s.sampled.joint.min(n - 1)].limit;
+    json!({
+        "scenario": scenario.name,
+        "base_mode": base,
+        "joints": scenario.joint_names,
+        "time_law": "free",
+        "profile_kind": Kind::Free,
+        "rate": s.plan.rate,
+        "T_f": s.duration,
+        "intervals": s.intervals,
+        "interval_s": s.duration / s.intervals as f64,
+        "warm_start": {
+            "description": "the bounded-snap optimum projected on the grid (node jerks differenced into interval snaps), at its largest feasible speed on the check points",
+            "T_f_bounded_snap": s.warm_duration,
+            "T_f_projected": s.projected_duration,
+        },
+        "T_f_check_points": s.checked_duration,
+        "worst_ratio": s.worst.ratio,
+        "binding": binding,
+        "peaks": peaks_v,
+        "sampled_motor_model": {
+            "description": "discrete-time motor model (paper eqs. 12-18) at the control samples, as in trajectory.csv of plan",
+            "worst_ratio": s.sampled.ratio,
+            "joint": scenario.joint_names.get(s.sampled.joint),
+            "time": s.sampled.time,
+            "torque": s.sampled.torque,
+            "limit": sampled_limit,
+        },
+        "status": if s.converged { "converged" } else { "budget_exhausted" },
+        "iterations": s.iterations,
+        "accepted_steps": s.accepted,
+        "constraint_evaluations": {
+            "check_point_sweeps": s.evaluations.check_points,
+            "linearisations": s.evaluations.linearisations,
+            "exact": s.evaluations.exact,
+            "sampled": s.evaluations.sampled,
+        },
+        "lp_time_s": s.lp_seconds,
+        "free_time_s": seconds,
+        "limits": scenario.limits,
+    })
 }
 
 fn format_status(s: &Solution) -> &'static str {
@@ -203,6 +330,8 @@ fn summary(
             "sampled": s.evaluations.sampled,
         },
         "non_monotone_scale_searches": s.non_monotone,
+        "min_snap_periods": settings.min_snap_periods,
+        "shortest_snap_phase_s": flextraj::optimize::shortest_snap_phase(&s.profile),
         "runs": runs,
         "limits": scenario.limits,
         "wall_time_s": started.elapsed().as_secs_f64(),

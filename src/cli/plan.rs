@@ -22,7 +22,9 @@ Writes into --out:
                   over [t_k, t_k + 1/rate) (its value at the middle of the hold); f_b (controlled
                   base) is [n; f] on the base, in B, about the base COM.
   summary.json    scenario, base mode, eta, T_f, continuous-time peaks of |tau_m|, |qd|, |f_b|
-                  per joint or component (value, time, lambda, limit), the binding constraints.")]
+                  per joint or component (value, time, lambda, limit), the binding constraints.
+  timelaw.json    the exact time law: breakpoints and, per piece, [λ, λ̇, λ̈, λ⃛] at its start
+                  and its snap.")]
 pub struct Args {
     /// Scenario file (TOML); the built-in case study when omitted.
     pub scenario: Option<PathBuf>,
@@ -39,6 +41,10 @@ pub struct Args {
     /// Profile family; the scenario's when omitted.
     #[arg(long)]
     pub kind: Option<Kind>,
+    /// Plan from an exact time law (a `timelaw.json` of `flextraj plan` or `optimize`) instead
+    /// of η.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["eta", "kind"])]
+    pub time_law: Option<PathBuf>,
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -96,6 +102,19 @@ pub fn compute(
         bail!("--rate {rate}: expected a finite rate > 0 Hz");
     }
     let profile = Profile::new(kind, eta, 1.0).context("time law")?;
+    compute_profile(scenario, base, profile, rate)
+}
+
+/// Builds the feedforward and the plan for a scenario along a given time law.
+pub fn compute_profile(
+    scenario: &Scenario,
+    base: BaseMode,
+    profile: Profile,
+    rate: f64,
+) -> anyhow::Result<(Feedforward, Computed)> {
+    if !(rate.is_finite() && rate > 0.0) {
+        bail!("--rate {rate}: expected a finite rate > 0 Hz");
+    }
     let ff = Feedforward::new(&scenario.model, &scenario.path, base)?;
     let plan = sample(&ff, &profile, rate)?;
     let exact_peaks = ff.algebraic();
@@ -212,6 +231,22 @@ pub fn write_outputs(dir: &Path, plan: &Plan, summary: &Value) -> anyhow::Result
     Ok(())
 }
 
+/// Writes the exact time law of `profile` as `timelaw.json` into `dir`.
+pub fn write_time_law(dir: &Path, profile: &Profile) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(&profile.to_record())? + "\n";
+    write_atomic(&dir.join("timelaw.json"), text.as_bytes())?;
+    Ok(())
+}
+
+/// Reads a time law written by [`write_time_law`] (validated: [`Profile::from_record`]).
+pub fn read_time_law(file: &Path) -> anyhow::Result<Profile> {
+    let text = std::fs::read_to_string(file)
+        .with_context(|| format!("cannot read time law '{}'", file.display()))?;
+    let record: flextraj::profile::TimeLaw = serde_json::from_str(&text)
+        .with_context(|| format!("'{}': not a time-law record", file.display()))?;
+    Profile::from_record(&record).with_context(|| format!("'{}'", file.display()))
+}
+
 /// Runs `flextraj plan`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let started = Instant::now();
@@ -223,7 +258,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let base = args.base.unwrap_or(scenario.base_mode);
     let kind = args.kind.unwrap_or(scenario.profile_kind);
     let rate = args.rate.unwrap_or(scenario.rate);
-    let (_, c) = compute(&scenario, base, eta, kind, rate)?;
+    let (_, c) = match &args.time_law {
+        Some(file) => compute_profile(&scenario, base, read_time_law(file)?, rate)?,
+        None => compute(&scenario, base, eta, kind, rate)?,
+    };
+    let from_file = args.time_law.is_some();
     let (peaks_v, binding) = peaks_json(&scenario, &c.peaks, &scenario.limits);
     let within = binding
         .as_array()
@@ -232,8 +271,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "scenario": scenario.name,
         "base_mode": base,
         "joints": scenario.joint_names,
-        "eta": [eta.v, eta.a, eta.j, eta.s],
-        "profile_kind": kind,
+        "eta": if from_file { Value::Null } else { json!([eta.v, eta.a, eta.j, eta.s]) },
+        "profile_kind": c.profile.kind(),
+        "time_law_file": args.time_law.as_ref().map(|f| f.display().to_string()),
         "T_f": c.profile.duration(),
         "rate": rate,
         "samples": c.plan.t.len(),
@@ -247,6 +287,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "compute_time_s": started.elapsed().as_secs_f64(),
     });
     write_outputs(&args.out, &c.plan, &summary)?;
+    write_time_law(&args.out, &c.profile)?;
     eprintln!(
         "plan: T_f = {:.6} s, {} samples at {rate} Hz, {} base, {} -> {}",
         c.profile.duration(),

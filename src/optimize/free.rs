@@ -169,6 +169,8 @@ pub struct FreeSolution {
     pub converged: bool,
     /// Work counts.
     pub evaluations: FreeEvaluations,
+    /// Wall time spent building and solving the linear programmes, s.
+    pub lp_seconds: f64,
 }
 
 /// Exact transition of the chain of four integrators over `h`: z⁺ = Φ z + Γ w.
@@ -610,9 +612,9 @@ fn solve_lp(
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(100)
-        .tol_gap_abs(1e-7)
-        .tol_gap_rel(1e-7)
-        .tol_feas(1e-8)
+        .tol_gap_abs(1e-6)
+        .tol_gap_rel(1e-6)
+        .tol_feas(1e-7)
         .build()
         .ok()?;
     let mut solver = DefaultSolver::new(&pmat, &q, &a, &t.rhs, &cones, settings).ok()?;
@@ -692,17 +694,19 @@ pub fn optimize_free(
     }
     let projected_duration = 1.0 / p;
 
-    let mut radius = 0.3;
+    let mut radius = 0.1;
     let mut radius_p = 0.2;
     let mut triplets = Triplets::default();
     let mut z_new = Vec::with_capacity(m + 1);
     let mut iterations = 0;
     let mut accepted = 0;
     let mut converged = false;
+    let mut lp_seconds = 0.0;
     while iterations < settings.max_iterations {
         iterations += 1;
         evaluations.linearisations += 1;
-        let Some(step) = solve_lp(
+        let lp_started = std::time::Instant::now();
+        let solved = solve_lp(
             &mut channels,
             &grid,
             &z,
@@ -713,7 +717,9 @@ pub fn optimize_free(
             radius_p,
             settings.active_ratio,
             &mut triplets,
-        ) else {
+        );
+        lp_seconds += lp_started.elapsed().as_secs_f64();
+        let Some(step) = solved else {
             radius *= 0.3;
             radius_p *= 0.3;
             if radius < 1e-6 {
@@ -827,5 +833,6 @@ pub fn optimize_free(
         accepted,
         converged,
         evaluations,
+        lp_seconds,
     })
 }

@@ -184,6 +184,9 @@ pub struct Settings {
     pub density: GridDensity,
     /// The exact worst ratio the result aims at: in [target (1 − 10⁻⁴), target].
     pub target: f64,
+    /// Shortest snap phase of the result, in control periods (0: no bound). Along a shape the
+    /// snap phases last t_s / c at scale c, so the bound caps the scale at c ≤ t_s · rate / k.
+    pub min_snap_periods: f64,
 }
 
 impl Default for Settings {
@@ -197,6 +200,7 @@ impl Default for Settings {
             max_evaluations: 400,
             density: GridDensity::default(),
             target: 1.0 - 1e-5,
+            min_snap_periods: 0.0,
         }
     }
 }
@@ -232,6 +236,13 @@ impl Settings {
         }
         if !(self.target > 0.5 && self.target <= 1.0) {
             return bad("target", self.target, "a ratio in (0.5, 1]");
+        }
+        if !(self.min_snap_periods.is_finite() && self.min_snap_periods >= 0.0) {
+            return bad(
+                "min_snap_periods",
+                self.min_snap_periods,
+                "a finite number of control periods ≥ 0",
+            );
         }
         Ok(())
     }
@@ -374,6 +385,8 @@ struct Objective<'a> {
     slope: f64,
     /// Best candidate: (T_f, shape, scale).
     best: (f64, Shape, f64),
+    /// Shortest snap phase allowed, s (0: none).
+    min_snap: f64,
     evaluations: usize,
     non_monotone: usize,
 }
@@ -399,16 +412,41 @@ impl Objective<'_> {
         if r.outcome == ScaleOutcome::Infeasible || r.c <= 0.0 {
             return (f64::INFINITY, 0.0);
         }
-        let t = base_duration / r.c;
+        // A slower motion of the same shape stays feasible (r grows with c, module doc of
+        // `scaling`): the snap-phase bound only lowers the scale.
+        let c = r.c.min(snap_cap(kind, base, self.min_snap));
+        let t = base_duration / c;
         self.last_duration = t;
         if r.slope.is_finite() && r.slope > 0.5 {
             self.slope = r.slope;
         }
         if t < self.best.0 {
-            self.best = (t, shape, r.c);
+            self.best = (t, shape, c);
         }
-        (t, r.c)
+        (t, c)
     }
+}
+
+/// The largest scale c at which the shortest snap phase of the profile of `base` lasts at least
+/// `min_snap` s (∞ when `min_snap` is 0 or the profile has no snap phase).
+pub fn snap_cap(kind: Kind, base: Limits, min_snap: f64) -> f64 {
+    if min_snap <= 0.0 {
+        return f64::INFINITY;
+    }
+    let Ok(profile) = Profile::new(kind, base, 1.0) else {
+        return f64::INFINITY;
+    };
+    shortest_snap_phase(&profile) / min_snap
+}
+
+/// The shortest phase of nonzero snap and positive duration of `profile`, s (∞ if none).
+pub fn shortest_snap_phase(profile: &Profile) -> f64 {
+    profile
+        .segments()
+        .iter()
+        .filter(|s| s.snap != 0.0 && s.duration > 0.0)
+        .map(|s| s.duration)
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// T_f of η for D = 1, s.
@@ -489,6 +527,7 @@ pub fn optimize(
         last_duration: initial.duration / initial_worst.ratio.max(1e-300).powf(1.0 / 2.7),
         slope: 2.7,
         best: (f64::INFINITY, start, 0.0),
+        min_snap: settings.min_snap_periods / settings.rate,
         evaluations: 0,
         non_monotone: 0,
     };
@@ -599,7 +638,12 @@ pub fn optimize(
         evaluations.exact += r.evaluations;
         r
     };
-    let mut c = exact_scale(target, c_estimate, &mut evaluations).c;
+    let cap = snap_cap(
+        settings.kind,
+        base,
+        settings.min_snap_periods / settings.rate,
+    );
+    let mut c = exact_scale(target, c_estimate, &mut evaluations).c.min(cap);
     let (plan, sampled, profile) = loop {
         if c <= 0.0 {
             return Err(not_found(constraints, rest));
@@ -611,7 +655,7 @@ pub fn optimize(
             break (plan, sampled, profile);
         }
         target /= sampled.ratio * (1.0 + 1e-6);
-        c = exact_scale(target, c, &mut evaluations).c;
+        c = exact_scale(target, c, &mut evaluations).c.min(cap);
     };
     let eta = scaled(base, c);
     let (peaks, worst) = verify::exact_worst(ff, constraints, &profile, &mut ps);
