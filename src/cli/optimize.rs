@@ -192,8 +192,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     write_time_law(&args.out, &solution.profile)?;
     let binding = &constraints.channels()[solution.worst.channel];
     eprintln!(
-        "optimize: T_f = {:.4} s (η₀: {:.4} s, gain {:.1} %), \
-             {} base, binding {} of '{}', {} -> {}",
+        "optimize: T_f = {:.4} s (η₀: {:.4} s, gain {:.1} %), {} base, binding {} of '{}', {} -> {}",
         solution.duration,
         solution.initial.duration,
         solution.gain_percent,
