@@ -670,6 +670,16 @@ pub fn optimize_free(
         return Err(infeasible(constraints, rest, lambda));
     }
     let m = settings.intervals;
+    let period = 1.0 / settings.rate;
+    if warm.duration() / (m as f64) < period {
+        return Err(OptimizeError::IntervalTooShort {
+            intervals: m,
+            duration: warm.duration(),
+            interval: warm.duration() / m as f64,
+            period,
+            max: (warm.duration() * settings.rate).floor() as usize,
+        });
+    }
     let grid = Grid::new(m);
     // No interval shorter than one control period: T/M ≥ 1/rate.
     let p_max = settings.rate / m as f64;

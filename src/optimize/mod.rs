@@ -157,6 +157,25 @@ pub enum OptimizeError {
         /// Its static ratio, percent.
         percent: f64,
     },
+    /// The free-form law's intervals would be shorter than one control period even at the
+    /// speed of the bounded-snap optimum it starts from.
+    #[error(
+        "{intervals} snap intervals over T_f = {duration:.4} s (the bounded-snap optimum) last \
+         {interval:.6} s each, shorter than one control period ({period:.6} s at the control \
+         rate): expected at most {max} intervals"
+    )]
+    IntervalTooShort {
+        /// Number of intervals M asked for.
+        intervals: usize,
+        /// T_f of the warm start, s.
+        duration: f64,
+        /// T_f / M, s.
+        interval: f64,
+        /// 1 / rate, s.
+        period: f64,
+        /// The largest M with T_f / M ≥ 1 / rate.
+        max: usize,
+    },
     /// The initial guess or a profile could not be built.
     #[error("time law: {0}")]
     Profile(#[from] ProfileError),
