@@ -78,6 +78,9 @@ pub struct FreeSettings {
     pub target: f64,
     /// Channels enter a linear programme when their ratio at a check point is at least this.
     pub active_ratio: f64,
+    /// Solve first on a grid this many times coarser (1: no coarse stage); used when it
+    /// divides M and leaves at least 20 intervals.
+    pub coarse_factor: usize,
 }
 
 impl Default for FreeSettings {
@@ -89,6 +92,7 @@ impl Default for FreeSettings {
             tolerance: 1e-5,
             target: 1.0 - 1e-5,
             active_ratio: 0.5,
+            coarse_factor: 4,
         }
     }
 }
@@ -117,6 +121,9 @@ impl FreeSettings {
         }
         if !(self.target > 0.5 && self.target <= 1.0) {
             return bad("target", self.target, "a ratio in (0.5, 1]");
+        }
+        if self.coarse_factor == 0 {
+            return bad("coarse_factor", 0.0, "at least 1 (1: no coarse stage)");
         }
         if !(self.active_ratio >= 0.0 && self.active_ratio < 1.0) {
             return bad("active_ratio", self.active_ratio, "a ratio in [0, 1)");
@@ -612,8 +619,8 @@ fn solve_lp(
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(100)
-        .tol_gap_abs(1e-6)
-        .tol_gap_rel(1e-6)
+        .tol_gap_abs(1e-5)
+        .tol_gap_rel(1e-5)
         .tol_feas(1e-7)
         .build()
         .ok()?;
@@ -631,6 +638,126 @@ fn solve_lp(
         w: w_new,
         p: p * (1.0 + x[delta]),
     })
+}
+
+/// First trust radius on the fine grid after a coarse stage (the start is then close).
+const FINE_RADIUS: f64 = 0.1;
+
+/// Smallest coarse grid worth solving first.
+const MIN_COARSE: usize = 20;
+
+/// Work counts and outcome of the iterations.
+#[derive(Default)]
+struct Stats {
+    iterations: usize,
+    accepted: usize,
+    converged: bool,
+    lp_seconds: f64,
+    evaluations: FreeEvaluations,
+    /// T_f of the first shape at its largest feasible speed, s.
+    projected_duration: Option<f64>,
+}
+
+/// The iterations of the module doc on `grid` from snaps `w` (rest to rest) with a first guess
+/// `p0` of the speed: the best shape and its p*, or `None` when the start is infeasible at
+/// every speed tried.
+fn iterate(
+    channels: &mut Channels,
+    grid: &Grid,
+    mut w: Vec<f64>,
+    p0: f64,
+    radius: f64,
+    settings: &FreeSettings,
+    stats: &mut Stats,
+) -> Option<(Vec<f64>, f64)> {
+    let m = grid.m;
+    // No interval shorter than one control period: T/M ≥ 1/rate.
+    let p_max = settings.rate / m as f64;
+    let mut z = Vec::with_capacity(m + 1);
+    grid.integrate(&w, &mut z);
+    let (mut p, e) = best_speed(channels, grid, &z, &w, p0, p_max, 1e-7);
+    stats.evaluations.check_points += e;
+    if p <= 0.0 {
+        return None;
+    }
+    stats.projected_duration.get_or_insert(1.0 / p);
+    let mut radius = radius;
+    let mut radius_p = 0.2;
+    let mut triplets = Triplets::default();
+    let mut z_new = Vec::with_capacity(m + 1);
+    let mut iterations = 0;
+    stats.converged = false;
+    while iterations < settings.max_iterations {
+        iterations += 1;
+        stats.iterations += 1;
+        stats.evaluations.linearisations += 1;
+        let lp_started = std::time::Instant::now();
+        let solved = solve_lp(
+            channels,
+            grid,
+            &z,
+            &w,
+            p,
+            p_max,
+            radius,
+            radius_p,
+            settings.active_ratio,
+            &mut triplets,
+        );
+        stats.lp_seconds += lp_started.elapsed().as_secs_f64();
+        let Some(step) = solved else {
+            radius *= 0.3;
+            radius_p *= 0.3;
+            if radius < 1e-6 {
+                stats.converged = true;
+                break;
+            }
+            continue;
+        };
+        // The linearised problem sees no gain left within the trust region: a stationary point
+        // of the linearisation (the iterate is already at its largest feasible speed).
+        if step.p - p < settings.tolerance * p && radius >= 0.1 {
+            stats.converged = true;
+            break;
+        }
+        let mut w_step = step.w;
+        grid.project(&mut w_step);
+        grid.integrate(&w_step, &mut z_new);
+        let (p_new, e) = best_speed(channels, grid, &z_new, &w_step, step.p.max(p), p_max, 1e-7);
+        stats.evaluations.check_points += e;
+        let predicted = step.p - p;
+        let gain = p_new - p;
+        if gain > 0.0 {
+            stats.accepted += 1;
+            let quality = if predicted > 0.0 {
+                gain / predicted
+            } else {
+                1.0
+            };
+            w = w_step;
+            std::mem::swap(&mut z, &mut z_new);
+            p = p_new;
+            if quality > 0.5 {
+                radius = (radius * 1.5).min(1.0);
+                radius_p = (radius_p * 1.5).min(0.5);
+            } else if quality < 0.1 {
+                radius *= 0.5;
+                radius_p *= 0.5;
+            }
+            if gain < settings.tolerance * p {
+                stats.converged = true;
+                break;
+            }
+        } else {
+            radius *= 0.3;
+            radius_p *= 0.3;
+            if radius < 1e-5 {
+                stats.converged = true;
+                break;
+            }
+        }
+    }
+    Some((w, p))
 }
 
 /// The shortest free-form time law on `settings.intervals` intervals (module doc), warm-started
@@ -681,108 +808,44 @@ pub fn optimize_free(
         });
     }
     let grid = Grid::new(m);
-    // No interval shorter than one control period: T/M ≥ 1/rate.
-    let p_max = settings.rate / m as f64;
     let mut channels = Channels::new(ff, constraints);
-    let mut evaluations = FreeEvaluations::default();
-
-    let mut w = project_warm(&grid, warm);
-    let mut z = Vec::with_capacity(m + 1);
-    grid.integrate(&w, &mut z);
-    let (mut p, e) = best_speed(
-        &mut channels,
-        &grid,
-        &z,
-        &w,
-        1.0 / warm.duration(),
-        p_max,
-        1e-7,
-    );
-    evaluations.check_points += e;
-    if p <= 0.0 {
-        return Err(super::not_found(constraints, rest));
-    }
-    let projected_duration = 1.0 / p;
-
-    let mut radius = 0.1;
-    let mut radius_p = 0.2;
-    let mut triplets = Triplets::default();
-    let mut z_new = Vec::with_capacity(m + 1);
-    let mut iterations = 0;
-    let mut accepted = 0;
-    let mut converged = false;
-    let mut lp_seconds = 0.0;
-    while iterations < settings.max_iterations {
-        iterations += 1;
-        evaluations.linearisations += 1;
-        let lp_started = std::time::Instant::now();
-        let solved = solve_lp(
+    let mut stats = Stats::default();
+    // Coarse grid first (each of its intervals is `factor` fine ones), then the fine grid from
+    // the coarse optimum, which is the same law on it.
+    let factor = settings.coarse_factor;
+    let (mut w, mut p, radius) = if factor > 1 && m % factor == 0 && m / factor >= MIN_COARSE {
+        let coarse = Grid::new(m / factor);
+        let w = project_warm(&coarse, warm);
+        let (w, p) = iterate(
             &mut channels,
-            &grid,
-            &z,
-            &w,
-            p,
-            p_max,
-            radius,
-            radius_p,
-            settings.active_ratio,
-            &mut triplets,
-        );
-        lp_seconds += lp_started.elapsed().as_secs_f64();
-        let Some(step) = solved else {
-            radius *= 0.3;
-            radius_p *= 0.3;
-            if radius < 1e-6 {
-                converged = true;
-                break;
-            }
-            continue;
-        };
-        let mut w_step = step.w;
-        grid.project(&mut w_step);
-        grid.integrate(&w_step, &mut z_new);
-        let (p_new, e) = best_speed(
-            &mut channels,
-            &grid,
-            &z_new,
-            &w_step,
-            step.p.max(p),
-            p_max,
-            1e-7,
-        );
-        evaluations.check_points += e;
-        let predicted = step.p - p;
-        let gain = p_new - p;
-        if gain > 0.0 {
-            accepted += 1;
-            let quality = if predicted > 0.0 {
-                gain / predicted
-            } else {
-                1.0
-            };
-            w = w_step;
-            std::mem::swap(&mut z, &mut z_new);
-            p = p_new;
-            if quality > 0.5 {
-                radius = (radius * 1.5).min(1.0);
-                radius_p = (radius_p * 1.5).min(0.5);
-            } else if quality < 0.1 {
-                radius *= 0.5;
-                radius_p *= 0.5;
-            }
-            if gain < settings.tolerance * p {
-                converged = true;
-                break;
-            }
-        } else {
-            radius *= 0.3;
-            radius_p *= 0.3;
-            if radius < 1e-5 {
-                converged = true;
-                break;
-            }
-        }
-    }
+            &coarse,
+            w,
+            1.0 / warm.duration(),
+            0.1,
+            settings,
+            &mut stats,
+        )
+        .ok_or_else(|| super::not_found(constraints, rest))?;
+        let mut fine: Vec<f64> = w
+            .iter()
+            .flat_map(|x| std::iter::repeat_n(*x, factor))
+            .collect();
+        grid.project(&mut fine);
+        (fine, p, FINE_RADIUS)
+    } else {
+        (project_warm(&grid, warm), 1.0 / warm.duration(), 0.1)
+    };
+    (w, p) = iterate(&mut channels, &grid, w, p, radius, settings, &mut stats)
+        .ok_or_else(|| super::not_found(constraints, rest))?;
+    let Stats {
+        iterations,
+        accepted,
+        converged,
+        lp_seconds,
+        mut evaluations,
+        projected_duration,
+    } = stats;
+    let projected_duration = projected_duration.unwrap_or(f64::NAN);
     let checked_duration = 1.0 / p;
 
     // Exact verification: the profile, re-scaled with the exact continuous-time peaks.
