@@ -537,11 +537,19 @@ fn the_bounded_snap_search_respects_a_shortest_snap_phase() {
     };
     let s = optimize(&case.problem(), &settings, &mut |_| {}).expect("optimum");
     let shortest = flextraj::optimize::shortest_snap_phase(&s.profile);
-    assert!(shortest >= k / 400.0 * (1.0 - 1e-12), "shortest snap phase {shortest} s");
+    assert!(
+        shortest >= k / 400.0 * (1.0 - 1e-12),
+        "shortest snap phase {shortest} s"
+    );
     // The unbounded optimum's snap phases are shorter than one period; the bound costs time,
     // and the result still holds every limit.
     assert!(flextraj::optimize::shortest_snap_phase(&bs.profile) < 1.0 / 400.0);
-    assert!(s.duration >= bs.duration * (1.0 - 1e-6), "{} vs {}", s.duration, bs.duration);
+    assert!(
+        s.duration >= bs.duration * (1.0 - 1e-6),
+        "{} vs {}",
+        s.duration,
+        bs.duration
+    );
     assert!(case.dense_worst(&s.profile) <= 1.0);
     let bad = Settings {
         min_snap_periods: -1.0,

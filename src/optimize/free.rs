@@ -33,7 +33,37 @@
 //! The warm start is the bounded-snap optimum projected on the grid: its jerk at the nodes,
 //! differenced into the average snap of each interval, so that the jerk at every node is exact
 //! and the 70 µs snap phases, which no interval of ≥ 1 control period can represent, become
-//! ramps of one interval. Its p* is then found before the first linearisation.
+//! ramps of one interval. Its p* is then found before the first linearisation. The iteration
+//! runs first on a grid four times coarser (M/4 intervals, the warm start projected on it), and
+//! its optimum, which is the same law on the fine grid (each snap repeated four times), starts
+//! the iteration on the M intervals.
+//!
+//! # Measured (the three cases of section 6.1, M = 300, 400 Hz)
+//!
+//! | case | bounded-snap optimum | projected warm start | free-form result | independent NLP |
+//! |---|---|---|---|---|
+//! | 1: free base, τ_m | 11.327 s | 11.364 s | 9.3475 s | 9.35 s |
+//! | 2: + \|q̇\| ≤ 0.1 rad/s | 13.027 s | 13.164 s | 11.9587 s | 11.96 s |
+//! | 3: controlled base, τ_m, f_b | 14.943 s | 14.953 s | 11.2420 s | 11.24 s |
+//!
+//! The exact re-scaling after the iteration costs 0.003 % (case 1: 9.3472 s on the check points,
+//! 9.3475 s with the exact peaks): three check points per interval leave little between them.
+//! Variants measured on the way, as CPU time of the free-form stage per case (the machine
+//! shared with other builds, so wall times were 2–3 times longer):
+//!
+//! - fine grid only, first trust radius 0.3 of the largest snap: 18 / 13 / 16 programmes,
+//!   0.67 / 0.71 / 0.60 s (several first steps rejected);
+//! - fine grid only, first radius 0.1: 15 / 9 / 17 programmes, 0.56 / 0.47 / 0.61 s;
+//! - coarse stage on M/4 first, stop when the programme predicts no gain, LP duality gap 10⁻⁵
+//!   (this module): 16 / 16 / 18 programmes of which 8 / 8 / 8 on the fine grid,
+//!   0.35 / 0.48 / 0.36 s, the same durations to 10⁻⁵;
+//! - a first fine-grid radius of 0.3 after the coarse stage rejected steps again (0.44 / 0.69 /
+//!   0.34 s); keeping only the channels above half their limit in the programme (instead of
+//!   all) changed nothing measurable, as most check points are near a limit at the optimum.
+//!
+//! Most of the time is in the linear programmes (about 1 500 variables and 2 500–5 000 rows,
+//! 10–20 interior-point iterations each); the check-point sweeps (≈ 100 per case, 900 points
+//! each) and the linearisations (9 evaluations per check point) take the rest.
 //!
 //! # Verification
 //!
@@ -46,9 +76,12 @@
 //! # Limits of use
 //!
 //! No interval is shorter than one control period: p ≤ rate / M is a bound of the programme
-//! (the 400 Hz command then represents every snap piece). A path whose static terms already
-//! break a limit is infeasible at every speed and is an error
-//! ([`OptimizeError::Infeasible`]), as for the bounded-snap optimiser.
+//! and of the final re-scaling (the 400 Hz command then represents every snap piece), and M
+//! intervals that would already be shorter than a period over the duration of the warm start
+//! are an error ([`OptimizeError::IntervalTooShort`]), as is M = 0. A path whose static terms
+//! already break a limit is infeasible at every speed and is an error
+//! ([`OptimizeError::Infeasible`]), as for the bounded-snap optimiser. Link damping b_l > 0 is
+//! not supported (the motor torque is then not algebraic in the time-law jet).
 
 use super::constraints::Constraints;
 use super::scaling::{largest_scale, ScaleSettings};
@@ -404,7 +437,6 @@ fn project_warm(grid: &Grid, warm: &Profile) -> Vec<f64> {
 /// Central or one-sided difference steps and gradients of every limited channel with respect
 /// to the physical jet at one check point: `grad[c][i]` = ∂y_c/∂x_i (c over the active list).
 fn gradients(channels: &mut Channels, x: &[f64; 5], steps: &[f64; 5], grad: &mut [[f64; 5]]) {
-    let na = channels.active.len();
     for i in 0..5 {
         let h = steps[i];
         let mut plus = *x;
@@ -421,12 +453,12 @@ fn gradients(channels: &mut Channels, x: &[f64; 5], steps: &[f64; 5], grad: &mut
         }
         let width = plus[i] - minus[i];
         channels.eval(&plus);
-        for a in 0..na {
-            grad[a][i] = channels.values[channels.active[a].0];
+        for (g, &(c, _)) in grad.iter_mut().zip(&channels.active) {
+            g[i] = channels.values[c];
         }
         channels.eval(&minus);
-        for a in 0..na {
-            grad[a][i] = (grad[a][i] - channels.values[channels.active[a].0]) / width;
+        for (g, &(c, _)) in grad.iter_mut().zip(&channels.active) {
+            g[i] = (g[i] - channels.values[c]) / width;
         }
     }
 }
@@ -545,10 +577,9 @@ fn solve_lp(
             let x = physical(&ju, p);
             channels.eval(&x);
             let mut any = false;
-            for a in 0..na {
-                let (c, inv) = channels.active[a];
-                base[a] = channels.values[c];
-                any |= base[a].abs() * inv >= active_ratio;
+            for (b, &(c, inv)) in base.iter_mut().zip(&channels.active) {
+                *b = channels.values[c];
+                any |= b.abs() * inv >= active_ratio;
             }
             if !any {
                 continue;
@@ -582,9 +613,9 @@ fn solve_lp(
                         t.push(omega(k), f * coef[4] * big_w);
                     }
                     Side::Mid => {
-                        for j in 0..4 {
+                        for (j, sj) in s.iter().enumerate() {
                             let c: f64 = (0..4).map(|i| coef[i] * grid.phi_half[i][j]).sum();
-                            t.push(zeta(k, j), f * c * s[j]);
+                            t.push(zeta(k, j), f * c * sj);
                         }
                         let c: f64 = (0..4).map(|i| coef[i] * grid.gamma_half[i]).sum();
                         t.push(omega(k), f * (c + coef[4]) * big_w);

@@ -47,6 +47,20 @@
 //! (0.07–1.3 s) per start. This search returns 11.327 s, 13.027 s and 14.943 s from η₀ in
 //! 0.1–0.4 s, with about 1 000–3 000 fast estimates and four exact searches.
 //!
+//! # Shortest snap phase
+//!
+//! The unbounded optimum has snap phases of about 70 µs, far shorter than a control period.
+//! [`Settings::min_snap_periods`] = k bounds them from below: along a shape the snap phases
+//! last t_s / c at scale c, so the bound is the cap c ≤ t_s · rate / k on the scale (a slower
+//! motion of the same shape stays feasible). Case 1 at 400 Hz: 11.327 s unbounded, 11.330 s
+//! with k = 1 (2.5 ms phases), 11.337 s with k = 4 (10 ms).
+//!
+//! # Beyond the four numbers of η
+//!
+//! [`free`] optimises a free-form time law (piecewise-constant snap on M intervals) from the
+//! bounded-snap optimum: 9.35 s, 11.96 s and 11.24 s for the three cases of section 6.1, 17 %,
+//! 8 % and 25 % shorter than the bounded-snap optima.
+//!
 //! # Infeasible problems
 //!
 //! As c → 0 every rate-dependent term vanishes and only the static terms remain: the gravity

@@ -21,7 +21,9 @@
 //! derivatives with the Taylor polynomial of [`Segment`] and nothing else.
 //! [`Profile::to_record`] writes it, [`Profile::from_record`] reads it back (validated: finite,
 //! ordered breakpoints, continuous λ … λ⃛ across every breakpoint, rest to rest), and the round
-//! trip gives the same segments bit for bit.
+//! trip gives the same start times, start states and snaps bit for bit (a duration is then the
+//! difference of two breakpoints, equal to the original to rounding), so the same λ(t) at every
+//! t.
 
 use std::sync::Arc;
 
@@ -324,7 +326,8 @@ impl Profile {
     /// least one piece of positive duration; finite states and snaps; λ … λ⃛ continuous across
     /// every breakpoint and at rest at both ends (to [`CONTINUITY_TOLERANCE`]); `distance` the
     /// end of the last piece. The stored start states are kept as given, so
-    /// `Profile::from_record(&p.to_record())` has the segments of `p` bit for bit.
+    /// `Profile::from_record(&p.to_record())` has the start times, states and snaps of `p` bit
+    /// for bit, and evaluates to the same values everywhere.
     ///
     /// Only C³ laws (every profile of order 4) have a record that passes: the trapezoid and the
     /// S-curve jump in their highest derivative.
@@ -353,7 +356,8 @@ impl Profile {
                 ));
             }
         }
-        if !(b[m] > 0.0) {
+        // Finite by the loop above.
+        if b[m] <= 0.0 {
             return Err(law_error("last breakpoint", b[m], "a duration > 0 s"));
         }
         if (record.duration - b[m]).abs() > 1e-12 * b[m] {
@@ -390,7 +394,7 @@ impl Profile {
         }
         let end = check_chain(&segments)?;
         let tol = CONTINUITY_TOLERANCE * end[0].abs();
-        if !((record.distance - end[0]).abs() <= tol) {
+        if record.distance.is_nan() || (record.distance - end[0]).abs() > tol {
             return Err(law_error(
                 "distance",
                 record.distance,

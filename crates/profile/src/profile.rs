@@ -70,6 +70,9 @@ impl FromStr for Kind {
 /// Where the segments of a profile live: inline for the bounded-snap kinds (at most
 /// [`MAX_SEGMENTS`], built without heap allocation), shared on the heap for a free-form law
 /// (any number; a clone shares them).
+// The inline variant is the larger on purpose: a bounded-snap profile is built without a heap
+// allocation.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub(crate) enum Segments {
     Inline {
