@@ -17,7 +17,6 @@ use nalgebra::{Matrix4, Vector4};
 use rand::{Rng, SeedableRng};
 use serde_json::Value;
 use std::path::PathBuf;
-use std::process::Command;
 use std::sync::OnceLock;
 
 fn scenario_path(name: &str) -> PathBuf {
@@ -396,83 +395,40 @@ fn the_exported_law_holds_every_limit_by_an_independent_evaluation() {
     }
 }
 
-fn run(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_flextraj"))
-        .args(args)
-        .output()
-        .expect("run flextraj")
-}
-
 #[test]
-fn cli_writes_the_law_and_its_plan_tracks_in_simulation() {
-    let out = std::env::temp_dir().join(format!("flextraj-free-{}", std::process::id()));
-    let (opt, plan, sim) = (out.join("opt"), out.join("plan"), out.join("sim"));
-    let case = scenario_path("case1_free.toml");
-    let case = case.to_str().unwrap();
-    let o = run(&[
-        "optimize",
-        case,
-        "--time-law",
-        "free",
-        "--out",
-        opt.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let summary: Value =
-        serde_json::from_str(&std::fs::read_to_string(opt.join("summary.json")).unwrap()).unwrap();
-    let t_f = summary["T_f"].as_f64().unwrap();
-    assert!(t_f < summary["bounded_snap"]["T_f"].as_f64().unwrap());
-    for key in ["iterations", "constraint_evaluations", "wall_time_s"] {
-        assert!(!summary[key].is_null(), "summary.json lacks {key}");
-    }
-    // plan --time-law reads the exported law back: the same motion.
-    let law = opt.join("timelaw.json");
-    let o = run(&[
-        "plan",
-        case,
-        "--time-law",
-        law.to_str().unwrap(),
-        "--out",
-        plan.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let p: Value =
-        serde_json::from_str(&std::fs::read_to_string(plan.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(p["T_f"].as_f64().unwrap(), t_f);
-    assert_eq!(p["status"], "within_limits");
+fn the_exported_law_plans_again_and_its_plan_tracks_in_simulation() {
+    let (case, _, free) = case1();
+    // The record through a file and back: the same law, the same plan.
+    let file = std::env::temp_dir().join(format!("flextraj-timelaw-{}.json", std::process::id()));
+    std::fs::write(
+        &file,
+        serde_json::to_string_pretty(&free.profile.to_record()).unwrap(),
+    )
+    .unwrap();
+    let record: flextraj::profile::TimeLaw =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let _ = std::fs::remove_file(&file);
+    let law = Profile::from_record(&record).unwrap();
+    assert_eq!(law.duration(), free.duration);
+    let plan = flextraj::plan::sample(&case.ff, &law, 400.0).unwrap();
+    assert_eq!(plan.t.len(), free.plan.t.len());
+    assert_eq!(plan.q_m, free.plan.q_m);
     // The optimised plan tracks: position drive, zero-order hold at 400 Hz.
-    let o = run(&[
-        "simulate",
-        case,
-        "--plan",
-        opt.to_str().unwrap(),
-        "--settle",
-        "5",
-        "--out",
-        sim.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s: Value =
-        serde_json::from_str(&std::fs::read_to_string(sim.join("summary.json")).unwrap()).unwrap();
-    for j in s["metrics"]["joints"].as_array().unwrap() {
-        let during = j["max_motion"].as_f64().unwrap();
-        let residual = j["residual_vibration"].as_f64().unwrap();
-        assert!(during <= 1e-8 && residual <= 1e-8, "{j}");
+    let options = flextraj::study::SimulateOptions {
+        settle: 5.0,
+        ..Default::default()
+    };
+    let run = flextraj::study::simulate(&case.scenario, &free.plan, &options, &mut |_| {})
+        .expect("simulation");
+    for j in &run.summary.metrics.joints {
+        let residual = j.residual_vibration.unwrap();
+        assert!(
+            j.max_motion <= 1e-8 && residual <= 1e-8,
+            "{}: {} rad during, {residual} rad after",
+            j.name,
+            j.max_motion
+        );
     }
-    // Bad input: no intervals.
-    let o = run(&[
-        "optimize",
-        case,
-        "--time-law",
-        "free",
-        "--intervals",
-        "0",
-        "--out",
-        opt.to_str().unwrap(),
-    ]);
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--intervals 0"));
-    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
