@@ -3,11 +3,12 @@
 
 use super::{
     json_text, provenance, simulation, trajectory, FolderKind, IoError, OutputFolder, COMPARE_FILE,
-    SIMULATION_FILE, SUMMARY_FILE, TRAJECTORY_FILE,
+    SIMULATION_FILE, SUMMARY_FILE, TIMELAW_FILE, TRAJECTORY_FILE,
 };
 use crate::plan::Plan;
 use crate::scenario::Scenario;
 use crate::study::{Comparison, SimOutcome};
+use flextraj_profile::Profile;
 use std::path::{Path, PathBuf};
 
 /// Writes the files that describe `scenario` into `folder`.
@@ -18,13 +19,14 @@ fn describe(folder: &OutputFolder, scenario: &Scenario) -> Result<(), IoError> {
     Ok(())
 }
 
-/// A plan or optimize folder: `trajectory.csv`, `summary.json` (the record `summary`), the
-/// scenario copy and the manifest. `inputs` are the files the command read (refused as
-/// outputs).
+/// A plan or optimize folder: `trajectory.csv`, `summary.json` (the record `summary`),
+/// `timelaw.json` (the exact record of `law`, the plan's time law), the scenario copy and the
+/// manifest. `inputs` are the files the command read (refused as outputs).
 pub fn write_plan_folder(
     target: &Path,
     kind: FolderKind,
     plan: &Plan,
+    law: &Profile,
     summary: &impl serde::Serialize,
     scenario: &Scenario,
     inputs: &[&Path],
@@ -32,6 +34,7 @@ pub fn write_plan_folder(
     let folder = OutputFolder::begin(target, kind, inputs)?;
     folder.file(TRAJECTORY_FILE, trajectory::write(plan).as_bytes())?;
     folder.file(SUMMARY_FILE, json_text(summary).as_bytes())?;
+    folder.file(TIMELAW_FILE, json_text(&law.to_record()).as_bytes())?;
     describe(&folder, scenario)?;
     folder.commit()
 }
@@ -87,6 +90,10 @@ pub fn write_compare_folder(
         folder.file(
             &format!("{name}/{SUMMARY_FILE}"),
             json_text(&plan.summary).as_bytes(),
+        )?;
+        folder.file(
+            &format!("{name}/{TIMELAW_FILE}"),
+            json_text(&plan.profile.to_record()).as_bytes(),
         )?;
         for (file, bytes) in provenance::files(scenario)? {
             folder.file(&format!("{name}/{file}"), &bytes)?;

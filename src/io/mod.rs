@@ -40,6 +40,9 @@ use std::path::{Path, PathBuf};
 pub const TRAJECTORY_FILE: &str = "trajectory.csv";
 /// Name of the summary file in plan, optimize and simulate folders.
 pub const SUMMARY_FILE: &str = "summary.json";
+/// The exact time law of a plan ([`flextraj_profile::TimeLaw`]): breakpoints and, per piece,
+/// [λ, λ̇, λ̈, λ⃛] at its start and its snap.
+pub const TIMELAW_FILE: &str = "timelaw.json";
 /// Name of the simulated run in a simulate folder.
 pub const SIMULATION_FILE: &str = "simulation.csv";
 /// Name of the table of a compare folder.

@@ -5,6 +5,7 @@
 //! |---|---|---|
 //! | [`plan()`] | [`PlanOutcome`]: profile, samples, peaks, binding constraints, status | `trajectory.csv`, `summary.json` |
 //! | [`optimize()`] | [`OptimizeOutcome`]: the shortest η and its plan | `trajectory.csv`, `summary.json` |
+//! | [`optimize_free_law()`] | [`FreeOutcome`]: the shortest free-form time law and its plan | `trajectory.csv`, `summary.json` |
 //! | [`simulate()`] | [`SimOutcome`]: the run, its metrics and health checks | `simulation.csv`, `summary.json` |
 //! | [`compare()`] | [`Comparison`]: the paper's section 6.1 table | a plan and a simulate folder per row, `compare.json` |
 //!
@@ -26,12 +27,14 @@
 //! ```
 
 mod compare;
+mod free;
 mod optimize;
 mod plan;
 mod simulate;
 
 pub use compare::{compare, CompareOptions, CompareSummary, Comparison, ComparisonRow, RowSummary};
-pub use optimize::{optimize, OptimizeOptions, OptimizeOutcome, OptimizeSummary};
+pub use free::{optimize_free_law, FreeOutcome, FreeSummary, WarmStartSummary};
+pub use optimize::{optimize, OptimizeOptions, OptimizeOutcome, OptimizeSummary, SampledSummary};
 pub use plan::{
     binding, peak_tables, plan, plan_with, PeakEntry, PeakTables, PlanOptions, PlanOutcome,
     PlanRecord, PlanStatus, PlanSummary,

@@ -26,6 +26,8 @@ pub struct OptimizeOptions {
     pub starts: Option<usize>,
     /// Offset into the sequence of screened shapes.
     pub seed: u64,
+    /// Shortest snap phase of the result, in control periods (0: no bound).
+    pub min_snap_periods: f64,
 }
 
 /// The scenario with another safety margin (the limits rebuilt from its file).
@@ -201,6 +203,7 @@ pub fn optimize(
         kind,
         rate,
         seed: options.seed,
+        min_snap_periods: options.min_snap_periods,
         ..Settings::default()
     };
     if let Some(s) = options.starts {

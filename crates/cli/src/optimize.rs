@@ -17,7 +17,11 @@ Writes into --out:
   summary.json    T_f and eta of the result and of the initial guess (the scenario's eta), the
                   gain (%), each binding constraint (joint or component, time, value, limit),
                   all continuous-time peaks, the discrete motor-model check at the samples, the
-                  solver status, iterations, constraint evaluations and wall time.
+                  solver status, iterations, constraint evaluations and wall time; with
+                  --time-law free, the free-form law's figures and the bounded-snap optimum it
+                  started from under bounded_snap.
+  timelaw.json    the exact time law: breakpoints and, per piece, [λ, λ̇, λ̈, λ⃛] at its start
+                  and its snap.
   scenario.toml   the scenario as used, margin applied (and its model file when not built in)
   manifest.json   which command wrote the folder, and its files.")]
 pub struct Args {
@@ -42,9 +46,33 @@ pub struct Args {
     /// Offset into the sequence of screened shapes.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Time-law family: the bounded-snap profile of η, or a free-form law (piecewise-constant
+    /// snap on --intervals equal intervals) warm-started from the bounded-snap optimum.
+    #[arg(long, value_enum, default_value_t = TimeLawFamily::BoundedSnap)]
+    pub time_law: TimeLawFamily,
+    /// Snap intervals M of the free-form law; none may be shorter than one control period.
+    #[arg(long, value_name = "M", default_value_t = 300)]
+    pub intervals: usize,
+    /// Shortest snap phase of the bounded-snap optimum, in control periods (0: no bound).
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub min_snap_periods: f64,
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+}
+
+/// Which family of time laws to optimise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum TimeLawFamily {
+    /// The bounded-snap profile of η = [v, a, j, s] (paper eq. 19).
+    BoundedSnap,
+    /// A free-form law: piecewise-constant snap on M equal intervals.
+    Free,
 }
 
 /// Runs `flextraj optimize`.
@@ -57,6 +85,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         kind: args.kind,
         starts: args.starts,
         seed: args.seed,
+        min_snap_periods: args.min_snap_periods,
     };
     let bar = ProgressBar::new(1);
     bar.set_style(
@@ -73,6 +102,41 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         };
         bar.set_message(format!("{stage}, best T_f {:.4} s", p.best_duration));
     };
+    if args.time_law == TimeLawFamily::Free {
+        let outcome =
+            study::optimize_free_law(&scenario, &options, args.intervals, &mut on_progress);
+        bar.finish_and_clear();
+        let outcome = outcome?;
+        for w in &outcome.warnings {
+            eprintln!("note: {w}");
+        }
+        let inputs: Vec<&std::path::Path> = args.scenario.as_deref().into_iter().collect();
+        write_plan_folder(
+            &args.out,
+            FolderKind::Optimize,
+            &outcome.solution.plan,
+            &outcome.solution.profile,
+            &outcome.summary,
+            &outcome.scenario,
+            &inputs,
+        )?;
+        let (s, b) = (&outcome.solution, &outcome.bounded_snap);
+        let binding = &outcome.constraints.channels()[s.worst.channel];
+        eprintln!(
+            "optimize: free-form T_f = {:.4} s on {} intervals (bounded-snap {:.4} s, gain {:.1} %), \
+             {} base, binding {} of '{}', {} -> {}",
+            s.duration,
+            s.intervals,
+            b.duration,
+            outcome.summary.gain_over_bounded_snap_percent,
+            outcome.summary.base_mode,
+            binding.quantity.key(),
+            binding.name,
+            outcome.summary.status,
+            args.out.display()
+        );
+        return Ok(());
+    }
     let outcome = match study::optimize(&scenario, &options, &mut on_progress) {
         Ok(o) => o,
         Err(e) => {
@@ -89,6 +153,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &args.out,
         FolderKind::Optimize,
         &outcome.solution.plan,
+        &outcome.solution.profile,
         &outcome.summary,
         &outcome.scenario,
         &inputs,

@@ -18,6 +18,8 @@ Writes into --out:
                   base) is [n; f] on the base, in B, about the base COM.
   summary.json    scenario, base mode, eta, T_f, continuous-time peaks of |tau_m|, |qd|, |f_b|
                   per joint or component (value, time, lambda, limit), the binding constraints.
+  timelaw.json    the exact time law: breakpoints and, per piece, [λ, λ̇, λ̈, λ⃛] at its start
+                  and its snap.
   scenario.toml   the scenario as used (and model.toml or model.urdf when its model is a file)
   manifest.json   which command wrote the folder, and its files.
 The folder is replaced whole: a failed run leaves the previous outputs as they were.")]
@@ -73,6 +75,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &args.out,
         FolderKind::Plan,
         &outcome.plan,
+        &outcome.profile,
         &outcome.summary,
         &scenario,
         &inputs,
