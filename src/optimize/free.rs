@@ -4,7 +4,7 @@
 //! # Transcription
 //!
 //! In normalised time u = t/T ∈ [0, 1] with M intervals of h = 1/M, the variables are the node
-//! states z_k = [λ, λ', λ'', λ'''](u_k) (derivatives in u), the snaps w_k and p = 1/T. The chain
+//! states z_k = [λ, λ', λ'', λ'''] at u_k (derivatives in u), the snaps w_k and p = 1/T. The chain
 //! of integrators is exact and linear, z_{k+1} = Φ(h) z_k + Γ(h) w_k, and rest to rest is
 //! z_0 = 0, z_M = [1, 0, 0, 0]: the whole shape is a polyhedron. Only the limits are nonlinear:
 //! the physical time-law jet is [λ, p λ', p² λ'', p³ λ''', p⁴ w], and every constrained

@@ -159,8 +159,8 @@ pub struct PlanSummary {
     pub base_mode: BaseMode,
     /// Joint names, root to tip.
     pub joints: Vec<String>,
-    /// η = [v, a, j, s].
-    pub eta: [f64; 4],
+    /// η = [v, a, j, s]; `null` for a plan along a time law read from a record.
+    pub eta: Option<[f64; 4]>,
     /// Profile family.
     pub profile_kind: Kind,
     /// Duration of the motion, s.
@@ -197,8 +197,8 @@ pub struct PlanRecord {
     pub base_mode: BaseMode,
     /// Joint names, root to tip.
     pub joints: Vec<String>,
-    /// η = [v, a, j, s].
-    pub eta: [f64; 4],
+    /// η = [v, a, j, s]; `null` for a plan along a time law read from a record.
+    pub eta: Option<[f64; 4]>,
     /// Profile family.
     pub profile_kind: Kind,
     /// Duration of the motion, s.
@@ -276,6 +276,40 @@ pub fn plan_with(
     let rate = options.rate.unwrap_or(scenario.rate);
     check_rate(rate)?;
     let profile = Profile::new(kind, eta, 1.0).map_err(|e| Error::from(e).context("time law"))?;
+    plan_along(ff, scenario, profile, Some(eta), rate, started)
+}
+
+/// The plan of `scenario` along a given time law `law` (for instance one read back from a
+/// `timelaw.json` record: [`Profile::from_record`]), at `rate` Hz (the scenario's when `None`),
+/// with a feedforward built for the scenario's path and the wanted base mode.
+pub fn plan_law(
+    ff: &Feedforward,
+    scenario: &Scenario,
+    law: Profile,
+    rate: Option<f64>,
+    started: std::time::Instant,
+) -> Result<PlanOutcome, Error> {
+    let rate = rate.unwrap_or(scenario.rate);
+    check_rate(rate)?;
+    if (law.distance() - 1.0).abs() > 1e-9 {
+        return Err(Error::Invalid {
+            item: "time law distance".into(),
+            value: law.distance().to_string(),
+            expected: "1: a time law along the path, λ from 0 to 1".into(),
+        });
+    }
+    plan_along(ff, scenario, law, None, rate, started)
+}
+
+fn plan_along(
+    ff: &Feedforward,
+    scenario: &Scenario,
+    profile: Profile,
+    eta: Option<Limits>,
+    rate: f64,
+    started: std::time::Instant,
+) -> Result<PlanOutcome, Error> {
+    let kind = profile.kind();
     let plan = sample(ff, &profile, rate)?;
     let exact_peaks = ff.algebraic();
     let peaks = if exact_peaks {
@@ -297,7 +331,7 @@ pub fn plan_with(
         scenario: scenario.name.clone(),
         base_mode: ff.base_mode(),
         joints: scenario.joint_names.clone(),
-        eta: eta.to_array(),
+        eta: eta.map(|e| e.to_array()),
         profile_kind: kind,
         t_f: profile.duration(),
         rate,

@@ -39,6 +39,10 @@ pub struct Args {
     /// Profile family; the scenario's when omitted.
     #[arg(long)]
     pub kind: Option<Kind>,
+    /// Plan along an exact time law (a `timelaw.json` of `flextraj plan` or `optimize`)
+    /// instead of the profile of η.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["eta", "kind"])]
+    pub time_law: Option<PathBuf>,
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -69,8 +73,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         rate: args.rate,
         kind: args.kind,
     };
-    let outcome = study::plan(&scenario, &options)?;
-    let inputs: Vec<&std::path::Path> = args.scenario.as_deref().into_iter().collect();
+    let outcome = match &args.time_law {
+        None => study::plan(&scenario, &options)?,
+        Some(file) => {
+            let started = std::time::Instant::now();
+            let text = std::fs::read_to_string(file)
+                .with_context(|| format!("cannot read time law '{}'", file.display()))?;
+            let record: flextraj::profile::TimeLaw = serde_json::from_str(&text)
+                .with_context(|| format!("'{}': not a time-law record", file.display()))?;
+            let law = flextraj::profile::Profile::from_record(&record)
+                .with_context(|| format!("'{}'", file.display()))?;
+            let base = args.base.unwrap_or(scenario.base_mode);
+            let ff =
+                flextraj::feedforward::Feedforward::new(&scenario.model, &scenario.path, base)?;
+            study::plan_law(&ff, &scenario, law, args.rate, started)?
+        }
+    };
+    let mut inputs: Vec<&std::path::Path> = args.scenario.as_deref().into_iter().collect();
+    inputs.extend(args.time_law.as_deref());
     write_plan_folder(
         &args.out,
         FolderKind::Plan,

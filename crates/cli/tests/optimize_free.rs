@@ -58,6 +58,43 @@ fn free_form_folder_holds_the_law_and_tracks() {
     assert_eq!(record.pieces.len(), 300);
     let law = Profile::from_record(&record).unwrap();
     assert_eq!(law.duration(), t_f);
+    // plan --time-law plans along it again: the same command, sample for sample.
+    let again = out.join("again");
+    let o = run(&[
+        "plan".as_ref(),
+        case.as_os_str(),
+        "--time-law".as_ref(),
+        opt.join("timelaw.json").as_os_str(),
+        "--out".as_ref(),
+        again.as_os_str(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read(again.join("trajectory.csv")).unwrap(),
+        std::fs::read(opt.join("trajectory.csv")).unwrap()
+    );
+    assert_eq!(json(&again.join("summary.json"))["status"], "within_limits");
+    // A record that does not end at rest is refused, naming what is wrong.
+    let bad = out.join("bad.json");
+    std::fs::write(
+        &bad,
+        r#"{"kind":"free","distance":1,"duration":1,"breakpoints":[0,1],
+            "pieces":[{"start":[0,0,0,0],"snap":24}]}"#,
+    )
+    .unwrap();
+    let o = run(&[
+        "plan".as_ref(),
+        "--time-law".as_ref(),
+        bad.as_os_str(),
+        "--out".as_ref(),
+        out.join("bad-plan").as_os_str(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("piece 0 end λ̇") && err.contains("ends at rest"),
+        "{err}"
+    );
     // The folder simulates as any optimize folder, and tracks.
     let o = run(&[
         "simulate".as_ref(),
