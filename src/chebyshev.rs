@@ -20,7 +20,9 @@
 //! tail is already below 1e-9 of its scale and that one halving did not shrink by 16 (a smooth
 //! function's degree-8 tail shrinks by ≈ 2⁹ = 512) is taken as converged. Without that test
 //! the fit of the path dynamics along 80 random waypoints took 99,417 pieces and 14 s; with
-//! it, 6,143 pieces and 0.9 s.
+//! it, 6,143 pieces and 0.9 s. An interval is halved at most 12 times, and not at all once f
+//! is not finite (a base mounted 1e308 m away made NaN, which never converges, and took
+//! 2.4 GB before this bound).
 //!
 //! The derivative series follow from c'_{k−1} = c'_{k+1} + 2k c_k (k = n … 1), with c'_0 halved,
 //! scaled by 2/(hi − lo) per derivative.
@@ -121,6 +123,7 @@ impl Chebyshev {
                 &mut buf,
                 &mut pieces,
                 f64::INFINITY,
+                0,
             );
         }
         let max_len = pieces.iter().map(|p| p.len).max().unwrap_or(1);
@@ -190,6 +193,10 @@ const NOISE_CEILING: f64 = 1e-9;
 /// degree 8); rounding noise does not shrink at all.
 const HALVING_GAIN: f64 = 16.0;
 
+/// Most halvings of one interval between breaks (at most 2¹² = 4,096 pieces on it): a function
+/// that has not converged by then is not smooth at any useful scale.
+const MAX_DEPTH: u32 = 12;
+
 #[allow(clippy::too_many_arguments)]
 fn fit_interval<F>(
     lo: f64,
@@ -200,6 +207,7 @@ fn fit_interval<F>(
     buf: &mut [f64],
     out: &mut Vec<Piece>,
     parent_tail: f64,
+    depth: u32,
 ) where
     F: FnMut(f64, &mut [f64]),
 {
@@ -236,15 +244,22 @@ fn fit_interval<F>(
         let plateau = n * 2 > settings.max_degree
             && tail <= NOISE_CEILING
             && tail * HALVING_GAIN > parent_tail;
-        if converged || plateau || (n * 2 > settings.max_degree && hi - lo <= settings.min_width)
+        // A function that is not finite cannot be fitted by splitting (NaN never converges):
+        // the piece is kept as it is, and the caller's checks of the outputs name the cause.
+        let hopeless = coeffs.iter().any(|c| !c.is_finite())
+            || (n * 2 > settings.max_degree && depth >= MAX_DEPTH);
+        if converged
+            || plateau
+            || hopeless
+            || (n * 2 > settings.max_degree && hi - lo <= settings.min_width)
         {
             out.push(make_piece(lo, hi, len, dim, coeffs));
             return;
         }
         if n * 2 > settings.max_degree {
             let mid = 0.5 * (lo + hi);
-            fit_interval(lo, mid, dim, settings, f, buf, out, tail);
-            fit_interval(mid, hi, dim, settings, f, buf, out, tail);
+            fit_interval(lo, mid, dim, settings, f, buf, out, tail, depth + 1);
+            fit_interval(mid, hi, dim, settings, f, buf, out, tail, depth + 1);
             return;
         }
         n *= 2;

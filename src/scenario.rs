@@ -753,13 +753,34 @@ fn pose(field: &str, p: &PoseSpec) -> Result<flextraj_dynamics::Transform, Scena
 }
 
 /// Mass, COM (in the body frame) and rotational inertia about the COM of a body spec.
-fn body(
+fn body(field: &str, spec: &BodySpec) -> Result<MassProperties, ScenarioError> {
+    let err = |e: flextraj_dynamics::Error| invalid(field, e.to_string());
+    let (mass, com, inertia) = body_unchecked(field, spec, err)?;
+    if let Some(x) = inertia.iter().find(|x| !x.is_finite()) {
+        return Err(invalid(
+            field,
+            format!(
+                "its rotational inertia has an entry {x}: mass and sizes are outside the range \
+                 of f64 arithmetic, expected values whose products are finite"
+            ),
+        ));
+    }
+    positive(&format!("{field}.mass"), mass)?;
+    flextraj_dynamics::Inertia::from_com(mass, com, inertia)
+        .validate("the body")
+        .map_err(err)?;
+    Ok((mass, com, inertia))
+}
+
+type MassProperties = (f64, nalgebra::Vector3<f64>, nalgebra::Matrix3<f64>);
+
+fn body_unchecked(
     field: &str,
     spec: &BodySpec,
-) -> Result<(f64, nalgebra::Vector3<f64>, nalgebra::Matrix3<f64>), ScenarioError> {
+    err: impl Fn(flextraj_dynamics::Error) -> ScenarioError,
+) -> Result<MassProperties, ScenarioError> {
     use flextraj_dynamics::model::shapes;
     use nalgebra::{Matrix3, Vector3};
-    let err = |e: flextraj_dynamics::Error| invalid(field, e.to_string());
     match spec {
         BodySpec::Cylinder {
             mass,

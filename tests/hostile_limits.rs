@@ -222,3 +222,26 @@ fn the_binary_reports_sizes_and_negative_numbers_with_its_own_messages() {
     assert!(code == 1 && err.contains("-0.01"), "{code}: {err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A base mounted 1e308 m away makes the path dynamics NaN: the fit must not split forever
+/// (it took 2.4 GB), and the plan must refuse the NaN.
+#[test]
+fn a_path_whose_dynamics_are_not_finite_is_refused_quickly() {
+    let text = BUILTIN_SCENARIO.replace(
+        "mount = { xyz = [1.0, 0.0, 2.5]",
+        "mount = { xyz = [1.0, -1e308, 2.5]",
+    );
+    let file = ScenarioFile::parse(&text, &Origin::Builtin).unwrap();
+    let s = Scenario::build(file, Origin::Builtin).unwrap();
+    let started = Instant::now();
+    let planned = Feedforward::new(&s.model, &s.path, BaseMode::Free)
+        .map_err(|e| e.to_string())
+        .and_then(|ff| {
+            assert!(ff.pathdyn_size().0 <= 4096, "{:?}", ff.pathdyn_size());
+            let profile = Profile::recursive(s.eta, 1.0).unwrap();
+            sample(&ff, &profile, 400.0).map_err(|e| e.to_string())
+        });
+    let e = planned.map(|p| p.q_m[0]).unwrap_err();
+    assert!(e.contains("not finite"), "{e}");
+    assert!(started.elapsed() < Duration::from_secs(20));
+}
