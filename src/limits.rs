@@ -15,7 +15,7 @@
 //! | [`MAX_WAYPOINTS`] | waypoints of a path | fit linear, ≈ 17 ms and 0.2 MB a random waypoint: ≈ 35 s |
 //! | [`MAX_OUTPUT_BYTES`] | bytes of one output file estimated before it is formatted | 2 GiB |
 //! | [`MAX_SIM_STEPS`] | integration steps of a simulation, intervals × substeps | ≈ 10 min at 2 µs a step |
-//! | [`MAX_PROFILE_SAMPLES`] | samples of `profile --out` | 16 million × 40 bytes |
+//! | [`MAX_PROFILE_SAMPLES`] | samples of `profile --out` | 160 MB, ≈ 600 MB of CSV |
 //! | [`testbed::MAX_RECORD_SAMPLES`] | samples of a testbed move or multisine command | 100 million doubles |
 //! | [`testbed::MAX_TRIAL_SAMPLES`] | trials × samples of the testbed's noisy RMSE | ≈ 10 s |
 //! | [`testbed::MAX_HARMONICS`] | lines of a multisine | — |
@@ -145,7 +145,13 @@ pub fn at_most(
 /// Rows of a plan of a motion of `duration` s at `rate` Hz, ⌈duration·rate⌉ + 1, checked against
 /// [`MIN_PLAN_INTERVALS`] and [`MAX_PLAN_SAMPLES`] before anything is allocated.
 pub fn plan_samples(duration: f64, rate: f64) -> Result<usize, LimitError> {
-    let input = || format!("rate {} Hz over the motion's T_f = {} s", num(rate), num(duration));
+    let input = || {
+        format!(
+            "rate {} Hz over the motion's T_f = {} s",
+            num(rate),
+            num(duration)
+        )
+    };
     if !(rate.is_finite() && rate > 0.0) {
         return Err(LimitError::below(
             input(),

@@ -98,9 +98,7 @@ pub enum PathError {
         index: usize,
     },
     /// The two ends of a line coincide: the path does not move.
-    #[error(
-        "waypoints 0 and 1 coincide: the path does not move, expected two distinct waypoints"
-    )]
+    #[error("waypoints 0 and 1 coincide: the path does not move, expected two distinct waypoints")]
     NoMotion,
     /// Given knots do not match the waypoints.
     #[error("{got} knots given for {expected} waypoints, expected one knot per waypoint")]

@@ -879,11 +879,8 @@ fn chain(
                 .as_deref()
                 .ok_or_else(|| invalid("robot.tip", "missing: a URDF chain needs its tip link"))?;
             let path = resolve_relative(origin, u);
-            let frozen: Vec<(String, f64)> = robot
-                .frozen
-                .iter()
-                .map(|(k, v)| (k.clone(), *v))
-                .collect();
+            let frozen: Vec<(String, f64)> =
+                robot.frozen.iter().map(|(k, v)| (k.clone(), *v)).collect();
             let (chain, warnings) = Chain::from_urdf_file_frozen(&path, root, tip, &frozen)
                 .map_err(|e| ScenarioError::Model(format!("URDF '{}': {e}", path.display())))?;
             Ok((

@@ -28,16 +28,27 @@ fn runner() -> TestRunner {
         failure_persistence: None,
         ..Config::default()
     };
-    TestRunner::new_with_rng(
-        config,
-        TestRng::from_seed(RngAlgorithm::ChaCha, &[15; 32]),
-    )
+    TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[15; 32]))
 }
 
 /// Values a hostile user types where a number belongs.
 const HOSTILE_NUMBERS: &[&str] = &[
-    "-1", "0", "-0.0", "1e308", "-1e308", "1e-300", "nan", "inf", "-inf", "99999999999",
-    "\"843\"", "[1.0]", "[]", "true", "[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]", "{ a = 1 }",
+    "-1",
+    "0",
+    "-0.0",
+    "1e308",
+    "-1e308",
+    "1e-300",
+    "nan",
+    "inf",
+    "-inf",
+    "99999999999",
+    "\"843\"",
+    "[1.0]",
+    "[]",
+    "true",
+    "[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]",
+    "{ a = 1 }",
 ];
 
 /// Values a hostile user types where a name belongs.
@@ -57,11 +68,12 @@ fn numbers(text: &str) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     let mut i = 0;
     while i < b.len() {
-        let starts = b[i].is_ascii_digit()
-            || (b[i] == b'-' && i + 1 < b.len() && b[i + 1].is_ascii_digit());
+        let starts =
+            b[i].is_ascii_digit() || (b[i] == b'-' && i + 1 < b.len() && b[i + 1].is_ascii_digit());
         let inside_word = i > 0 && (b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_');
         if starts && !inside_word {
-            let j = i + 1
+            let j = i
+                + 1
                 + b[i + 1..]
                     .iter()
                     .take_while(|c| c.is_ascii_digit() || matches!(c, b'.' | b'e' | b'-' | b'+'))
@@ -203,8 +215,14 @@ fn scenario_parser_and_builder_survive_mutations() {
         })
         .unwrap();
     // Both outcomes occur: the mutations reach past the parser, and they do break things.
-    assert!(refused.get() > 0, "no mutation was refused: the mutations are too weak");
-    assert!(accepted.get() > 0, "every mutation was refused: none reached the builder");
+    assert!(
+        refused.get() > 0,
+        "no mutation was refused: the mutations are too weak"
+    );
+    assert!(
+        accepted.get() > 0,
+        "every mutation was refused: none reached the builder"
+    );
 }
 
 fn panda_like_urdf() -> String {
@@ -269,10 +287,19 @@ fn urdf_reader_survives_mutations() {
                     );
                 }
             }
-            let links = ["panda_link0", "panda_link1", "panda_link2", "panda_hand", "panda_leftfinger"];
+            let links = [
+                "panda_link0",
+                "panda_link1",
+                "panda_link2",
+                "panda_hand",
+                "panda_leftfinger",
+            ];
             let (root, tip) = match ends % 4 {
                 0 => ("panda_link0", "panda_hand"),
-                1 => (links[ends / 4 % links.len()], links[ends / 20 % links.len()]),
+                1 => (
+                    links[ends / 4 % links.len()],
+                    links[ends / 20 % links.len()],
+                ),
                 2 => ("panda_link0", "panda_link0"),
                 _ => ("panda_link1", "panda_link2"),
             };
@@ -319,7 +346,11 @@ fn plan_folder_reader_survives_mutations() {
     let strategy = (mutations(), mutations(), any::<bool>(), any::<bool>());
     runner()
         .run(&strategy, |(on_csv, on_json, mutate_csv, mutate_json)| {
-            let csv = if mutate_csv { mutate(&csv, &on_csv) } else { csv.clone() };
+            let csv = if mutate_csv {
+                mutate(&csv, &on_csv)
+            } else {
+                csv.clone()
+            };
             let json = if mutate_json || !mutate_csv {
                 mutate(&json, &on_json)
             } else {
@@ -328,10 +359,7 @@ fn plan_folder_reader_survives_mutations() {
             if let Err(e) = flextraj::sim::Plan::parse(dir, &csv, &json) {
                 let m = e.to_string();
                 // The reader names the file (and the line, column or field where it can).
-                prop_assert!(
-                    m.contains("fuzz-plan/"),
-                    "{m}\n--- from ---\n{csv}\n{json}"
-                );
+                prop_assert!(m.contains("fuzz-plan/"), "{m}\n--- from ---\n{csv}\n{json}");
             }
             Ok(())
         })
@@ -340,16 +368,7 @@ fn plan_folder_reader_survives_mutations() {
 
 #[test]
 fn testbed_record_survives_mutations() {
-    let hostile = [
-        f64::NAN,
-        f64::INFINITY,
-        -1.0,
-        0.0,
-        1e308,
-        1e-300,
-        0.05,
-        0.1,
-    ];
+    let hostile = [f64::NAN, f64::INFINITY, -1.0, 0.0, 1e308, 1e-300, 0.05, 0.1];
     let strategy = (
         1usize..40,
         proptest::collection::vec((0usize..3, any::<usize>(), any::<usize>()), 0..4),

@@ -91,19 +91,32 @@ fn inspect_refuses_non_finite_outputs_by_name() {
         matches!(e, flextraj::inspect::InspectError::NotFinite { .. }),
         "{text}"
     );
-    assert!(text.contains("1e200") && text.contains("not finite"), "{text}");
+    assert!(
+        text.contains("1e200") && text.contains("not finite"),
+        "{text}"
+    );
     // The same at a sane state is all finite.
     let r = flextraj::inspect::inspect(&s.model, &z, &z, &z, &z, &[0.0; 6]).unwrap();
     assert!(r.mass_matrix.iter().all(|x| x.is_finite()));
     let e = flextraj::inspect::inspect(&s.model, &z[..3], &z, &z, &z, &[0.0; 6]).unwrap_err();
-    assert!(e.to_string().contains("q: 3 values given, expected 7"), "{e}");
+    assert!(
+        e.to_string().contains("q: 3 values given, expected 7"),
+        "{e}"
+    );
 }
 
 #[test]
 fn profile_samples_are_bounded() {
-    let p = Profile::new(Kind::Recursive, Limits::new(0.04, 0.05, 0.02, 0.3).unwrap(), 1.0)
-        .unwrap();
-    assert_eq!(p.sample_count(400.0), Some((p.duration() * 400.0).ceil() as usize + 1));
+    let p = Profile::new(
+        Kind::Recursive,
+        Limits::new(0.04, 0.05, 0.02, 0.3).unwrap(),
+        1.0,
+    )
+    .unwrap();
+    assert_eq!(
+        p.sample_count(400.0),
+        Some((p.duration() * 400.0).ceil() as usize + 1)
+    );
     assert_eq!(p.sample_count(1e9), None);
     let mut out = Vec::new();
     p.sample_into(1e9, &mut out);
@@ -123,7 +136,10 @@ fn testbed_sizes_are_checked_before_allocation() {
     let mut s = testbed::Scenario::default();
     s.moves.durations = vec![10.0, 1e9];
     let e = too_large(testbed::run_testbed(&s));
-    assert!(e.contains("move duration 1000000000 s") && e.contains("MAX_RECORD_SAMPLES"), "{e}");
+    assert!(
+        e.contains("move duration 1000000000 s") && e.contains("MAX_RECORD_SAMPLES"),
+        "{e}"
+    );
     let mut s = testbed::Scenario::default();
     s.trials.count = 100_000_000;
     let e = too_large(testbed::run_testbed(&s));
@@ -145,13 +161,20 @@ fn testbed_sizes_are_checked_before_allocation() {
     }));
     assert!(e.contains("f0 = 1e-9 Hz"), "{e}");
     // A design at the paper's settings still works.
-    Multisine::design(MultisineDesign { periods: 4, ..design }).unwrap();
+    Multisine::design(MultisineDesign {
+        periods: 4,
+        ..design
+    })
+    .unwrap();
     assert!(started.elapsed() < Duration::from_secs(5));
 }
 
 #[test]
 fn simulation_work_is_bounded() {
-    assert_eq!(flextraj::limits::sim_steps(11_200, 40, "x").unwrap(), 448_000);
+    assert_eq!(
+        flextraj::limits::sim_steps(11_200, 40, "x").unwrap(),
+        448_000
+    );
     // --settle 24000 at 400 Hz with the default 40 substeps: 3.8e8 steps, 17 minutes.
     let e = flextraj::limits::sim_steps(9_611_200, 40, "--settle 24000 s").unwrap_err();
     assert!(e.to_string().contains("--settle 24000 s") && e.to_string().contains("MAX_SIM_STEPS"));
@@ -180,7 +203,10 @@ fn path_dynamics_grow_linearly_with_waypoints() {
     };
     let (p10, p40) = (pieces(10), pieces(40));
     assert!(p40 / 40.0 < 150.0, "{p40} pieces for 40 waypoints");
-    assert!(p40 < 6.0 * p10, "{p10} pieces for 10 waypoints, {p40} for 40");
+    assert!(
+        p40 < 6.0 * p10,
+        "{p10} pieces for 10 waypoints, {p40} for 40"
+    );
 }
 
 fn flextraj(args: &[&str]) -> (i32, String) {
@@ -200,24 +226,45 @@ fn the_binary_reports_sizes_and_negative_numbers_with_its_own_messages() {
     let out = dir.join("plan");
     let out = out.to_str().unwrap();
     let (code, err) = flextraj(&["plan", "--rate", "1e6", "--out", out]);
-    assert!(code == 1 && err.contains("MAX_PLAN_SAMPLES"), "{code}: {err}");
+    assert!(
+        code == 1 && err.contains("MAX_PLAN_SAMPLES"),
+        "{code}: {err}"
+    );
     let (code, err) = flextraj(&["plan", "--rate", "0.001", "--out", out]);
-    assert!(code == 1 && err.contains("cannot represent the motion"), "{code}: {err}");
+    assert!(
+        code == 1 && err.contains("cannot represent the motion"),
+        "{code}: {err}"
+    );
     // Negative numbers after a space reach the validation, not clap's tip about flags.
     let (code, err) = flextraj(&["plan", "--eta", "-0.04,0.05,0.02,0.3", "--out", out]);
-    assert!(code == 1 && err.contains("-0.04") && !err.contains("tip:"), "{code}: {err}");
+    assert!(
+        code == 1 && err.contains("-0.04") && !err.contains("tip:"),
+        "{code}: {err}"
+    );
     let (code, err) = flextraj(&["plan", "--rate", "-1", "--out", out]);
     assert!(code == 1 && err.contains("--rate -1"), "{code}: {err}");
     let (code, err) = flextraj(&["optimize", "--margin", "-5", "--out", out]);
-    assert!(code == 1 && err.contains("-5") && !err.contains("tip:"), "{code}: {err}");
+    assert!(
+        code == 1 && err.contains("-5") && !err.contains("tip:"),
+        "{code}: {err}"
+    );
     let (code, err) = flextraj(&["inspect", "--qd", "1e200,0,0,0,0,0,0"]);
-    assert!(code == 1 && err.contains("not finite") && !err.contains("null"), "{code}: {err}");
+    assert!(
+        code == 1 && err.contains("not finite") && !err.contains("null"),
+        "{code}: {err}"
+    );
     let csv = dir.join("m.csv");
     let csv = csv.to_str().unwrap();
     let (code, err) = flextraj(&["multisine", "--periods", "1000000000", "--out", csv]);
-    assert!(code == 1 && err.contains("MAX_RECORD_SAMPLES"), "{code}: {err}");
+    assert!(
+        code == 1 && err.contains("MAX_RECORD_SAMPLES"),
+        "{code}: {err}"
+    );
     let (code, err) = flextraj(&["multisine", "--f0", "1e-9", "--out", csv]);
-    assert!(code == 1 && err.contains("MAX_RECORD_SAMPLES"), "{code}: {err}");
+    assert!(
+        code == 1 && err.contains("MAX_RECORD_SAMPLES"),
+        "{code}: {err}"
+    );
     let (code, err) = flextraj(&["multisine", "--f0", "-0.01", "--out", csv]);
     assert!(code == 1 && err.contains("-0.01"), "{code}: {err}");
     let _ = std::fs::remove_dir_all(&dir);

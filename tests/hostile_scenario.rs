@@ -5,7 +5,10 @@ use flextraj::scenario::{Origin, Scenario, ScenarioFile, BUILTIN_SCENARIO};
 use std::path::PathBuf;
 
 fn edited(from: &str, to: &str) -> Result<Scenario, String> {
-    assert!(BUILTIN_SCENARIO.contains(from), "'{from}' not in the scenario");
+    assert!(
+        BUILTIN_SCENARIO.contains(from),
+        "'{from}' not in the scenario"
+    );
     let text = BUILTIN_SCENARIO.replacen(from, to, 1);
     let file = ScenarioFile::parse(&text, &Origin::Builtin).map_err(|e| e.to_string())?;
     Scenario::build(file, Origin::Builtin).map_err(|e| e.to_string())
@@ -72,7 +75,10 @@ fn wrong_types_are_explained_without_rust_type_names() {
     refused(
         "stiffness = [843.0, 843.0, 843.0, 843.0, 250.0, 250.0, 250.0]",
         "stiffness = \"843\"",
-        &["stiffness", "a number (for every joint) or a list of numbers"],
+        &[
+            "stiffness",
+            "a number (for every joint) or a list of numbers",
+        ],
     );
     refused(
         "stiffness = [843.0, 843.0, 843.0, 843.0, 250.0, 250.0, 250.0]",
@@ -82,7 +88,11 @@ fn wrong_types_are_explained_without_rust_type_names() {
     refused(
         "motor_torque = [75.0, 75.0, 75.0, 75.0, 50.0, 50.0, 50.0]",
         "motor_torque = [75.0, 75.0, 75.0, 75.0, 50.0, 50.0, 50.0]\nbase_force = [200.0, 200.0]",
-        &["base_force", "invalid length 2", "a list of 3 numbers [x, y, z]"],
+        &[
+            "base_force",
+            "invalid length 2",
+            "a list of 3 numbers [x, y, z]",
+        ],
     );
     refused(
         "motor_torque = [75.0, 75.0, 75.0, 75.0, 50.0, 50.0, 50.0]",
@@ -126,7 +136,10 @@ fn too_many_waypoints_are_refused_before_the_path_is_built() {
     let e = edited("  [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0],\n", &many)
         .map(|_| ())
         .unwrap_err();
-    assert!(e.contains("MAX_WAYPOINTS") && e.contains("waypoints"), "{e}");
+    assert!(
+        e.contains("MAX_WAYPOINTS") && e.contains("waypoints"),
+        "{e}"
+    );
 }
 
 /// A fresh folder under the system's temporary directory.
@@ -148,7 +161,9 @@ fn a_missing_model_file_is_called_a_model_file() {
     .unwrap();
     let e = Scenario::load(Some(&path)).unwrap_err().to_string();
     assert!(
-        e.contains("model file") && e.contains("no_such_model.toml") && !e.contains("scenario file"),
+        e.contains("model file")
+            && e.contains("no_such_model.toml")
+            && !e.contains("scenario file"),
         "{e}"
     );
 }
@@ -187,9 +202,27 @@ fn panda_like() -> String {
             r#"<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/><origin xyz="{xyz}"/><axis xyz="{axis}"/><limit lower="-2.8" upper="2.8" effort="87" velocity="2.1"/></joint>"#
         )
     };
-    x += &revolute("panda_joint1", "panda_link0", "panda_link1", "0 0 0.333", "0 0 1");
-    x += &revolute("panda_joint2", "panda_link1", "panda_link2", "0 0 0", "0 1 0");
-    x += &revolute("panda_joint3", "panda_link2", "panda_link3", "0 0 0.316", "0 0 1");
+    x += &revolute(
+        "panda_joint1",
+        "panda_link0",
+        "panda_link1",
+        "0 0 0.333",
+        "0 0 1",
+    );
+    x += &revolute(
+        "panda_joint2",
+        "panda_link1",
+        "panda_link2",
+        "0 0 0",
+        "0 1 0",
+    );
+    x += &revolute(
+        "panda_joint3",
+        "panda_link2",
+        "panda_link3",
+        "0 0 0.316",
+        "0 0 1",
+    );
     x += &revolute("camera_pan", "panda_link1", "camera", "0.1 0 0", "0 0 1");
     x += r#"<joint name="panda_joint8" type="fixed"><parent link="panda_link3"/><child link="panda_link8"/><origin xyz="0 0 0.107"/></joint>
 <joint name="panda_hand_joint" type="fixed"><parent link="panda_link8"/><child link="panda_hand"/><origin xyz="0 0 0" rpy="0 0 -0.785398163397"/></joint>
@@ -255,7 +288,10 @@ fn fingers_below_the_tip_are_frozen_and_branches_left_out() {
             s.warnings
         );
     }
-    assert!(s.warnings.iter().any(|w| w.contains("frozen at 0 m (default)")));
+    assert!(s
+        .warnings
+        .iter()
+        .any(|w| w.contains("frozen at 0 m (default)")));
     // At zero both fingers sit 0.0584 m above the hand.
     let (b, pose) = chain.link_pose("panda_leftfinger").unwrap();
     assert_eq!(b, 2);
@@ -286,7 +322,10 @@ fn fingers_below_the_tip_are_frozen_and_branches_left_out() {
     // A frozen position for a joint that is not below the tip is refused by name.
     let path = panda_scenario(&dir, "frozen = { panda_joint2 = 0.1 }", &panda_like());
     let e = Scenario::load(Some(&path)).unwrap_err().to_string();
-    assert!(e.contains("'panda_joint2'") && e.contains("below the tip"), "{e}");
+    assert!(
+        e.contains("'panda_joint2'") && e.contains("below the tip"),
+        "{e}"
+    );
     // The model plans: its feedforward is built from the frozen chain.
     let s = Scenario::load(Some(&panda_scenario(&dir, "", &panda_like()))).unwrap();
     let ff = flextraj::feedforward::Feedforward::new(&s.model, &s.path, s.base_mode).unwrap();
@@ -304,7 +343,10 @@ fn urdf_root_equal_to_tip_and_duplicated_names_have_their_own_messages() {
         .replace("tip = \"panda_hand\"", "tip = \"panda_link0\"");
     std::fs::write(&path, text).unwrap();
     let e = Scenario::load(Some(&path)).unwrap_err().to_string();
-    assert!(e.contains("same link") && !e.contains("values given"), "{e}");
+    assert!(
+        e.contains("same link") && !e.contains("values given"),
+        "{e}"
+    );
 
     let twice = panda_like().replace(
         "</robot>",

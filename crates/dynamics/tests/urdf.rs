@@ -293,7 +293,10 @@ fn urdf_errors_name_the_item() {
     // With the finger as tip, the other moving branch (j2) is left out instead.
     let (chain, warnings) = Chain::from_urdf_str_frozen(&branch, "base", "finger", &[]).unwrap();
     assert_eq!(chain.joints()[1].name, "finger_joint");
-    assert!(warnings.len() == 1 && warnings[0].joint == "j2", "{warnings:?}");
+    assert!(
+        warnings.len() == 1 && warnings[0].joint == "j2",
+        "{warnings:?}"
+    );
 
     // Root = tip, and a tip joined to the root by fixed joints only, have their own message.
     let (e, text) = error(&xml, "l1", "l1");

@@ -298,9 +298,9 @@ impl Profile {
     }
 }
 
-/// Most samples [`Profile::sample_into`] writes (40 bytes each: 640 MB): above it the rate asks
+/// Most samples [`Profile::sample_into`] writes (40 bytes each: 160 MB; ≈ 600 MB as CSV): above it the rate asks
 /// for more than any use of a profile needs, and [`Profile::sample_count`] is `None`.
-pub const MAX_SAMPLES: usize = 16_000_000;
+pub const MAX_SAMPLES: usize = 4_000_000;
 
 /// T_f of the recursive bounded-snap profile without building it (s): the paper's T_f(η), for
 /// optimisers that need it many times.

@@ -32,10 +32,10 @@ use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{non_negative, positive, Result, TestbedError};
-use crate::limits::{check, MAX_RECORD_SAMPLES, MAX_TRIAL_SAMPLES};
 use crate::inversion::{
     inverse_command_into, naive_command_into, CommandGrid, HoldSample, Reference,
 };
+use crate::limits::{check, MAX_RECORD_SAMPLES, MAX_TRIAL_SAMPLES};
 use crate::moves::BoundedSnapMove;
 use crate::plant::{Coefficients, SecondOrder};
 use crate::record::Record;

@@ -69,7 +69,12 @@ impl Multisine {
         let ratio = rate / f0;
         let samples_per_period = ratio.round();
         check(
-            || format!("command rate {rate} Hz over base frequency f0 = {} Hz", num(f0)),
+            || {
+                format!(
+                    "command rate {rate} Hz over base frequency f0 = {} Hz",
+                    num(f0)
+                )
+            },
             "samples per multisine period",
             samples_per_period,
             MAX_RECORD_SAMPLES as u64,
