@@ -15,7 +15,7 @@
 //! | [`MAX_WAYPOINTS`] | waypoints of a path | fit linear, ≈ 17 ms and 0.2 MB a random waypoint: ≈ 35 s |
 //! | [`MAX_OUTPUT_BYTES`] | bytes of one output file estimated before it is formatted | 2 GiB |
 //! | [`MAX_SIM_STEPS`] | integration steps of a simulation, intervals × substeps | ≈ 10 min at 2 µs a step |
-//! | [`MAX_PROFILE_SAMPLES`] | samples of `profile --out` | 16 million × 40 bytes |
+//! | [`MAX_PROFILE_SAMPLES`] | samples of `profile --out` | 160 MB, ≈ 600 MB of CSV |
 //! | [`testbed::MAX_RECORD_SAMPLES`] | samples of a testbed move or multisine command | 100 million doubles |
 //! | [`testbed::MAX_TRIAL_SAMPLES`] | trials × samples of the testbed's noisy RMSE | ≈ 10 s |
 //! | [`testbed::MAX_HARMONICS`] | lines of a multisine | — |
