@@ -142,7 +142,7 @@
 //! damper (an impulse b_l Δq_m / N): the link ripples by about (b_l/J) |q̇_d| h²/16 within each
 //! interval, O(h²) whatever the sample instant.
 //!
-//! Measured (test `hold_instants_on_a_single_elastic_joint`: a rigid link J = 50 kg·m² on a
+//! Measured (`tests/motor_hold_instants.rs`: a rigid link J = 50 kg·m² on a
 //! case-study spring, a 0.5 rad smoothstep in 4 s, peak speed 0.31 rad/s, 400 Hz, simulated
 //! exactly under the held command), max link error during the motion:
 //!

@@ -1,5 +1,8 @@
 //! The feedforward against closed forms and against the rigid-body dynamics evaluated directly.
 
+mod common;
+
+use common::scratch_dir;
 use flextraj::dynamics::algorithms as alg;
 use flextraj::dynamics::Workspace;
 use flextraj::feedforward::{Feedforward, Instant};
@@ -16,8 +19,7 @@ const ONE_LINK_URDF: &str = r#"<robot name="one">
 </robot>"#;
 
 fn one_link_scenario(mode: &str) -> Scenario {
-    let dir = std::env::temp_dir().join(format!("flextraj-ff-test-{}-{mode}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch_dir(&format!("ff-test-{mode}"));
     std::fs::write(dir.join("one.urdf"), ONE_LINK_URDF).unwrap();
     let toml = format!(
         r#"name = "one-link"

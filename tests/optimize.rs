@@ -6,22 +6,18 @@
 //! Random cases: `FLEXTRAJ_STRESS_CASES` (default 6) sets how many random η each case is
 //! compared with; `FLEXTRAJ_STRESS_CASES=200 cargo test --release --test optimize` runs many.
 
+mod common;
+
+use common::{edited, stress_cases};
 use flextraj::feedforward::{Feedforward, Instant};
 use flextraj::optimize::constraints::{Constraints, Quantity};
 use flextraj::optimize::scaling::scaled;
 use flextraj::optimize::{optimize, OptimizeError, Problem, Settings, Solution};
 use flextraj::plan::{peaks, PeakScratch};
 use flextraj::profile::{Kind, Limits, Profile};
-use flextraj::scenario::{BaseMode, Origin, Scenario, ScenarioFile, BUILTIN_SCENARIO};
+use flextraj::scenario::{BaseMode, Scenario};
 use rand::{Rng, SeedableRng};
 use std::path::PathBuf;
-
-fn stress_cases() -> usize {
-    std::env::var("FLEXTRAJ_STRESS_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(6)
-}
 
 fn scenario_path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -182,7 +178,7 @@ fn check_case(file: &str, binding: Quantity) {
     }
     // No random η (log-uniform, up to e² from the result in each limit) is shorter by 0.5 %.
     let mut rng = rand::rngs::StdRng::seed_from_u64(20220);
-    for _ in 0..stress_cases() {
+    for _ in 0..stress_cases(6) {
         let eta = s
             .eta
             .to_array()
@@ -209,19 +205,6 @@ fn case2_free_base_joint_speed() {
 #[test]
 fn case3_controlled_base() {
     check_case("case3_controlled.toml", Quantity::MotorTorque);
-}
-
-fn edited(edits: &[(&str, &str)]) -> Result<Scenario, String> {
-    let mut text = BUILTIN_SCENARIO.to_string();
-    for (from, to) in edits {
-        assert!(
-            text.contains(from),
-            "test edit target '{from}' not in the scenario"
-        );
-        text = text.replacen(from, to, 1);
-    }
-    let file = ScenarioFile::parse(&text, &Origin::Builtin).map_err(|e| e.to_string())?;
-    Scenario::build(file, Origin::Builtin).map_err(|e| e.to_string())
 }
 
 const TORQUE_LIMITS: &str = "motor_torque = [75.0, 75.0, 75.0, 75.0, 50.0, 50.0, 50.0]";

@@ -3,7 +3,10 @@
 //!
 //! Random cases: `FLEXTRAJ_STRESS_CASES=10000 cargo test --test path` runs many more.
 
+mod common;
+
 use approx::assert_relative_eq;
+use common::{stress_cases, Q_A, Q_B};
 use flextraj::path::{
     check_limits, Jet, JointLine, Knots, LimitExit, Path, PathError, QuinticSpline,
 };
@@ -11,13 +14,6 @@ use flextraj::trajectory::{chain_rule, desired};
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-
-fn stress_cases(default: usize) -> usize {
-    std::env::var("FLEXTRAJ_STRESS_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
-}
 
 fn eval<P: Path + ?Sized>(path: &P, lambda: f64) -> Jet {
     let mut jet = Jet::new(path.dof());
@@ -39,9 +35,6 @@ fn random_waypoints(rng: &mut StdRng, count: usize, dof: usize) -> Vec<Vec<f64>>
     }
     points
 }
-
-const Q_A: [f64; 7] = [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0];
-const Q_B: [f64; 7] = [0.7, -0.85, 0.5, 1.45, -0.6, 0.85, 0.9];
 
 #[test]
 fn line_is_exact() {

@@ -1,16 +1,9 @@
 //! Scenario loading: the built-in case study, and clear errors for bad input.
 
-use flextraj::scenario::{BaseMode, Origin, Scenario, ScenarioFile, BUILTIN_SCENARIO};
+mod common;
 
-fn edited(from: &str, to: &str) -> Result<Scenario, String> {
-    assert!(
-        BUILTIN_SCENARIO.contains(from),
-        "test edit target '{from}' not in the scenario"
-    );
-    let text = BUILTIN_SCENARIO.replacen(from, to, 1);
-    let file = ScenarioFile::parse(&text, &Origin::Builtin).map_err(|e| e.to_string())?;
-    Scenario::build(file, Origin::Builtin).map_err(|e| e.to_string())
-}
+use common::edited;
+use flextraj::scenario::{BaseMode, Origin, Scenario, ScenarioFile, BUILTIN_SCENARIO};
 
 #[test]
 fn builtin_case_study_has_the_papers_figures() {
@@ -47,7 +40,7 @@ fn builtin_case_study_has_the_papers_figures() {
 
 #[test]
 fn margin_scales_every_limit() {
-    let s = edited("[limits]\n", "[limits]\nmargin = 20.0\njoint_speed = 0.1\n").unwrap();
+    let s = edited(&[("[limits]\n", "[limits]\nmargin = 20.0\njoint_speed = 0.1\n")]).unwrap();
     assert_eq!(s.limits.motor_torque.as_ref().unwrap()[0], 60.0);
     assert!((s.limits.joint_speed.as_ref().unwrap()[3] - 0.08).abs() < 1e-15);
 }
@@ -93,7 +86,7 @@ fn bad_values_are_named() {
         ("[limits]\n", "[limits]\nmargin = 100.0\n", "limits.margin"),
     ];
     for (from, to, needle) in cases {
-        let err = edited(from, to).expect_err(&format!("'{to}' must be rejected"));
+        let err = edited(&[(from, to)]).expect_err(&format!("'{to}' must be rejected"));
         assert!(
             err.contains(needle),
             "error for '{to}' should name '{needle}': {err}"
@@ -103,7 +96,7 @@ fn bad_values_are_named() {
 
 #[test]
 fn unknown_fields_are_rejected() {
-    let err = edited("[control]\n", "[control]\nrat = 3\n").unwrap_err();
+    let err = edited(&[("[control]\n", "[control]\nrat = 3\n")]).unwrap_err();
     assert!(err.contains("rat"), "{err}");
 }
 

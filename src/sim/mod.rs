@@ -73,9 +73,10 @@
 //!   propagator over 2.5·10⁵ steps, slowly forgotten through the motor's slow pole
 //!   (−0.26 s⁻¹), sets the floor.
 //!
-//! `tests/sim.rs` checks these properties on every run: closed-form single joints, fourth
-//! order, momentum and energy, torque drive against position drive, controlled base against the
-//! momentum rate, a heavy free base against a fixed one.
+//! `tests/sim_*.rs` check these properties on every run: closed-form single joints
+//! (`sim_closed_forms`), fourth order (`sim_accuracy`), momentum and energy
+//! (`sim_conservation`), torque drive against position drive, controlled base against the
+//! momentum rate, a heavy free base against a fixed one (`sim_drives`).
 //!
 //! Cost: 3.8 s per 57.9 s simulated on a free base (real-time factor ≈ 15; fixed base ≈ 23),
 //! four-fifths of it in the articulated-body algorithm (`benches/sim.rs`).

@@ -1,88 +1,16 @@
 //! `flextraj simulate` end to end: the documented files, and errors that name what is wrong.
 
+#[path = "../../../tests/common/mod.rs"]
+mod common;
+
+use common::signals::{smoothstep, Smooth};
+use common::{case_study, scratch_dir};
 use flextraj::dynamics::Model;
-use flextraj::scenario::Scenario;
-use flextraj::sim::{Signal, SignalPoint};
+use flextraj::sim::SignalPoint;
 use nalgebra::DVector;
-
-const Q_A: [f64; 7] = [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0];
-const Q_B: [f64; 7] = [0.7, -0.85, 0.5, 1.45, -0.6, 0.85, 0.9];
-
-fn case_study() -> Model {
-    Scenario::load(None).expect("built-in scenario").model
-}
-
-/// The septic smoothstep s(x) = 35x⁴ − 84x⁵ + 70x⁶ − 20x⁷ on [0, 1] and its first two
-/// derivatives (zero velocity, acceleration and jerk at both ends).
-fn smoothstep(x: f64) -> [f64; 3] {
-    if x <= 0.0 {
-        return [0.0; 3];
-    }
-    if x >= 1.0 {
-        return [1.0, 0.0, 0.0];
-    }
-    let x3 = x * x * x;
-    [
-        x3 * x * (35.0 - 84.0 * x + 70.0 * x * x - 20.0 * x3),
-        x3 * (140.0 - 420.0 * x + 420.0 * x * x - 140.0 * x3),
-        x * x * (420.0 - 1680.0 * x + 2100.0 * x * x - 840.0 * x3),
-    ]
-}
-
-/// q_d(t) = q_a + s(t/T)(q_b − q_a) as an analytic signal (control period `period`).
-struct Smooth {
-    q_a: DVector<f64>,
-    q_b: DVector<f64>,
-    duration: f64,
-    period: f64,
-    /// Each channel multiplied by this (e.g. gear ratios for the naive command).
-    scale: DVector<f64>,
-}
-
-impl Smooth {
-    fn case_study(duration: f64, period: f64, scale: DVector<f64>) -> Self {
-        Self {
-            q_a: DVector::from_row_slice(&Q_A),
-            q_b: DVector::from_row_slice(&Q_B),
-            duration,
-            period,
-            scale,
-        }
-    }
-
-    fn at(&self, t: f64, out: &mut SignalPoint) {
-        let [s, ds, dds] = smoothstep(t / self.duration);
-        for i in 0..self.q_a.len() {
-            let d = (self.q_b[i] - self.q_a[i]) * self.scale[i];
-            out.value[i] = self.q_a[i] * self.scale[i] + d * s;
-            out.rate[i] = d * ds / self.duration;
-            out.accel[i] = d * dds / (self.duration * self.duration);
-        }
-    }
-}
-
-impl Signal for Smooth {
-    fn channels(&self) -> usize {
-        self.q_a.len()
-    }
-    fn period(&self) -> f64 {
-        self.period
-    }
-    fn eval(&self, interval: usize, local: f64, out: &mut SignalPoint) {
-        self.at(interval as f64 * self.period + local, out);
-    }
-}
 
 fn ones(n: usize) -> DVector<f64> {
     DVector::from_element(n, 1.0)
-}
-
-/// A fresh empty folder under the system's temporary directory.
-fn scratch_dir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("flextraj-sim-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// Writes trajectory.csv and summary.json of a 2 s smooth motion at 100 Hz.
@@ -137,7 +65,7 @@ fn flextraj(args: &[&str]) -> std::process::Output {
 #[test]
 fn simulate_command_writes_the_documented_files() {
     let model = case_study();
-    let dir = scratch_dir("cli");
+    let dir = scratch_dir("sim-cli");
     let plan = dir.join("plan");
     std::fs::create_dir_all(&plan).unwrap();
     write_plan(&plan, &model, "free");
@@ -227,7 +155,7 @@ fn simulate_command_writes_the_documented_files() {
 #[test]
 fn simulate_command_names_what_is_wrong() {
     let model = case_study();
-    let dir = scratch_dir("cli-errors");
+    let dir = scratch_dir("sim-cli-errors");
     let plan = dir.join("plan");
     std::fs::create_dir_all(&plan).unwrap();
     write_plan(&plan, &model, "fixed");
