@@ -559,11 +559,15 @@ fn default_scan_finds_crossing_and_extremum() {
 }
 
 #[test]
-fn invalid_input_is_an_error() {
+fn a_spline_needs_two_waypoints() {
     assert_eq!(
         QuinticSpline::new(&[[0.0]], Knots::Uniform),
         Err(PathError::TooFewWaypoints { got: 1 })
     );
+}
+
+#[test]
+fn waypoints_of_different_lengths_are_an_error() {
     assert_eq!(
         QuinticSpline::new(&[vec![0.0, 1.0], vec![1.0]], Knots::Uniform),
         Err(PathError::DofMismatch {
@@ -572,6 +576,10 @@ fn invalid_input_is_an_error() {
             expected: 2
         })
     );
+}
+
+#[test]
+fn a_non_finite_waypoint_is_an_error() {
     assert!(matches!(
         QuinticSpline::new(&[[0.0], [f64::NAN]], Knots::Uniform),
         Err(PathError::NonFinite {
@@ -580,10 +588,18 @@ fn invalid_input_is_an_error() {
             ..
         })
     ));
+}
+
+#[test]
+fn a_repeated_waypoint_is_an_error() {
     assert_eq!(
         QuinticSpline::new(&[[0.0], [1.0], [1.0]], Knots::ChordLength),
         Err(PathError::RepeatedWaypoint { index: 1 })
     );
+}
+
+#[test]
+fn given_knots_must_match_the_waypoints() {
     assert_eq!(
         QuinticSpline::new(&[[0.0], [1.0]], Knots::Given(vec![0.0, 0.5, 1.0])),
         Err(PathError::KnotCount {
@@ -591,11 +607,23 @@ fn invalid_input_is_an_error() {
             expected: 2
         })
     );
+}
+
+#[test]
+fn given_knots_must_increase() {
     assert!(matches!(
         QuinticSpline::new(&[[0.0], [1.0], [2.0]], Knots::Given(vec![0.0, 1.0, 1.0])),
         Err(PathError::KnotOrder { index: 2, .. })
     ));
+}
+
+#[test]
+fn a_line_needs_joints() {
     assert_eq!(JointLine::new(&[], &[]), Err(PathError::NoJoints));
+}
+
+#[test]
+fn limits_of_the_wrong_length_are_an_error() {
     let line = JointLine::new(&[0.0, 0.0], &[1.0, 1.0]).unwrap();
     assert!(matches!(
         check_limits(&line, &[0.0], &[1.0, 1.0], &["a", "b"]),
@@ -605,11 +633,20 @@ fn invalid_input_is_an_error() {
             expected: 2
         })
     ));
+}
+
+#[test]
+fn a_lower_limit_above_the_upper_names_the_joint() {
+    let line = JointLine::new(&[0.0, 0.0], &[1.0, 1.0]).unwrap();
     assert!(matches!(
         check_limits(&line, &[0.0, 2.0], &[1.0, 1.0], &["a", "b"]),
         Err(PathError::LimitsOrder { ref joint, .. }) if joint == "b"
     ));
-    // Infinite limits are "no limit".
+}
+
+#[test]
+fn infinite_limits_are_no_limit() {
+    let line = JointLine::new(&[0.0, 0.0], &[1.0, 1.0]).unwrap();
     assert!(check_limits(
         &line,
         &[f64::NEG_INFINITY; 2],
