@@ -1,15 +1,20 @@
 //! Benchmark of the forward simulator on the case study: the 28 s motion at η0 on a free base
-//! plus 30 s of settling, 400 Hz command, default step.
+//! plus 30 s of settling, 400 Hz command.
 //!
 //! The command is the naive one, q_m = N q_d(t), with q_d on the case-study line at the η0
-//! bounded-snap time law (so no feedforward code is involved). Run with
-//! `cargo bench --bench sim -- --warm-up-time 1 --measurement-time 3`; the real-time factor is
-//! simulated time / mean time per run, also printed once before the measurements.
+//! bounded-snap time law (so no feedforward code is involved). Two step choices are measured
+//! in the same run: the default ([`Substeps::default`]: 3 RK4 steps per control period while
+//! the command changes, 1 while it is constant) and the former default (ω_max h ≤ 0.02, 11
+//! steps per period everywhere), so that their ratio does not depend on the machine's load.
+//! Run with `cargo bench --bench sim -- --warm-up-time 1 --measurement-time 3`; the real-time
+//! factor is simulated time / mean time per run, also printed once before the measurements.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use flextraj::profile::{Limits, Profile};
 use flextraj::scenario::{BaseMode, Scenario};
-use flextraj::sim::{Command, Hold, Sampled, Settings, Simulator, State, Substeps};
+use flextraj::sim::{
+    Command, Hold, Sampled, Settings, Simulator, State, Substeps, DEFAULT_MAX_PHASE,
+};
 use nalgebra::{DMatrix, DVector};
 
 const Q_A: [f64; 7] = [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0];
@@ -44,36 +49,54 @@ fn bench(c: &mut Criterion) {
     let mut sim = Simulator::new(model);
     let mut group = c.benchmark_group("case study, 28 s motion + 30 s settling");
     group.sample_size(10);
+    let steps = [
+        ("default step", Substeps::default()),
+        (
+            "former step (ω_max h ≤ 0.02)",
+            Substeps::Auto {
+                max_phase: DEFAULT_MAX_PHASE,
+            },
+        ),
+    ];
     for base in [BaseMode::Free, BaseMode::Fixed] {
-        let settings = Settings {
-            base,
-            motion_end: duration,
-            settle: SETTLE,
-            substeps: Substeps::default(),
-        };
-        let mut once = || {
-            sim.run(
-                Command::MotorPosition(&command),
-                &initial,
-                &settings,
-                &mut |_| {},
-            )
-            .expect("valid input")
-        };
-        let started = std::time::Instant::now();
-        let run = once();
-        let wall = started.elapsed().as_secs_f64();
-        let simulated = run.record.t.last().copied().unwrap_or(0.0);
+        let mut factors = Vec::new();
+        for (name, substeps) in steps {
+            let settings = Settings {
+                base,
+                motion_end: duration,
+                settle: SETTLE,
+                substeps,
+            };
+            let mut once = || {
+                sim.run(
+                    Command::MotorPosition(&command),
+                    &initial,
+                    &settings,
+                    &mut |_| {},
+                )
+                .expect("valid input")
+            };
+            let started = std::time::Instant::now();
+            let run = once();
+            let wall = started.elapsed().as_secs_f64();
+            let simulated = run.record.t.last().copied().unwrap_or(0.0);
+            factors.push(simulated / wall);
+            println!(
+                "{base} base, {name}: {simulated:.1} s simulated in {wall:.2} s, real-time factor \
+                 {:.1} ({} / {} steps per control period moving / quiet)",
+                simulated / wall,
+                run.substeps,
+                run.quiet_substeps
+            );
+            group.bench_function(
+                format!("{base} base, naive position command, {name}"),
+                |b| b.iter(&mut once),
+            );
+        }
         println!(
-            "{base} base: {simulated:.1} s simulated in {wall:.2} s, real-time factor {:.1} \
-             ({} steps of {:.3e} s per control period)",
-            simulated / wall,
-            run.substeps,
-            run.step()
+            "{base} base: default / former real-time factor = {:.2}",
+            factors[0] / factors[1]
         );
-        group.bench_function(format!("{base} base, naive position command"), |b| {
-            b.iter(&mut once)
-        });
     }
     group.finish();
 }

@@ -213,7 +213,9 @@ fn settings(base: BaseMode, motion_end: f64, settle: f64) -> Settings {
         base,
         motion_end,
         settle,
-        substeps: Substeps::default(),
+        substeps: Substeps::Auto {
+            max_phase: DEFAULT_MAX_PHASE,
+        },
     }
 }
 
@@ -259,9 +261,12 @@ fn single_joint_against_closed_form(hold: Hold, b_l: f64) {
     let samples = DMatrix::from_fn(1, 60, |_, _| rng.random_range(-2.0..2.0));
     let command = Sampled::new("command", period, samples.clone(), hold).unwrap();
     let initial = State::at_rest(DVector::from_element(1, 0.1), DVector::from_element(1, 0.3));
-    // at the default step (ω h ≤ 0.02) the error is the RK4 phase error, ~1e-8 rad after 23
-    // periods of a 0.2 rad swing; with 100 steps per interval it falls below 1e-11
-    for (substeps, tolerance) in [(Substeps::default(), 3e-8), (Substeps::Fixed(100), 1e-11)] {
+    // at the step ω h ≤ 0.02 the error is the RK4 phase error, ~1e-8 rad after 23 periods of
+    // a 0.2 rad swing; with 100 steps per interval it falls below 1e-11
+    let fine = Substeps::Auto {
+        max_phase: DEFAULT_MAX_PHASE,
+    };
+    for (substeps, tolerance) in [(fine, 3e-8), (Substeps::Fixed(100), 1e-11)] {
         let s = Settings {
             substeps,
             ..settings(BaseMode::Fixed, 59.0 * period, 0.4)
@@ -1072,11 +1077,12 @@ fn simulate_command_writes_the_documented_files() {
         "{max_motion} vs {largest}"
     );
     assert!(summary["real_time_factor"].as_f64().unwrap() > 0.0);
-    // (a violent 2 s naive motion: a loose bound; the conservation tests are above)
+    // (a violent 2 s naive motion at the default step: a loose bound; the conservation tests
+    // are above)
     let drift = summary["health"]["momentum_drift_relative"]
         .as_f64()
         .unwrap();
-    assert!(drift < 1e-7, "{drift:e}");
+    assert!(drift < 1e-6, "{drift:e}");
     // no temporary file is left behind
     let names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()

@@ -77,8 +77,9 @@ pub struct Args {
     /// Base mode; the plan's when omitted (free for --command fixed-base).
     #[arg(long, value_enum)]
     pub base: Option<BaseMode>,
-    /// Integration steps per control period; by default the fewest with ω_max h ≤ 0.02 rad
-    /// for the fastest locked-motor mode.
+    /// Integration steps per control period; by default 3 while the command changes and 1
+    /// while it is constant (link angles within 1e-8 rad of the converged solution on the
+    /// case study).
     #[arg(long, value_name = "N")]
     pub substeps: Option<usize>,
     /// Output folder (created if needed).
@@ -218,6 +219,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "settle": args.settle,
             "t_end": simulated,
             "substeps": run.substeps,
+            "quiet_substeps": run.quiet_substeps,
             "step": run.step(),
         },
         "status": status_json(&run.status),

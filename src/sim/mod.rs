@@ -25,19 +25,54 @@
 //!
 //! # Integrator, and why
 //!
-//! A fixed step h = T_c / m (T_c the control period), so that every discontinuity of a held
-//! command lies on a step boundary and the method keeps its order across it, and every
-//! control instant is a step boundary (the record needs no interpolation).
+//! Steps of fixed length within a control interval, h = T_c / m (T_c the control period), so
+//! that every discontinuity of a held command lies on a step boundary and the method keeps its
+//! order across it, and every control instant is a step boundary (the record needs no
+//! interpolation). m may differ between intervals: [`Substeps::Phases`] (the default) takes
+//! the fewest steps with ω_max h ≤ 0.07 rad while the command changes and ω_max h ≤ 0.25 rad
+//! over intervals where it is constant (no jump, no rate: the settling after T_f), ω_max the
+//! fastest locked-motor mode at the initial configuration ([`modes`]). On the case study
+//! (400 Hz, 13.3 Hz) that is m = 3 during the motion and m = 1 after it.
 //!
-//! - Links (and base twist): classical RK4. The stiffest link dynamics are the locked-motor
-//!   modes (K x = ω² M x, [`modes`]); by default m is the smallest with ω_max h ≤ 0.02 rad at
-//!   the initial configuration ([`Substeps::Auto`]).
+//! - Links (and base twist): classical RK4 ([`Integrator::Rk4`], the default), or ETDRK4 with
+//!   the locked-motor springs as its exactly integrated linear part ([`Integrator::Modal`],
+//!   modes frozen at a reference configuration refreshed every 0.01 rad of link motion).
 //! - Motors (torque drive): eq. 6 is linear in (q_m, q̇_m) with a pole near −b_m/I_m ≈
 //!   −5·10⁴ s⁻¹ in the case study, which would force an explicit step below 5·10⁻⁵ s. The
 //!   exponential-time-differencing RK4 of [`etd`] integrates that linear part exactly and
 //!   reduces to RK4 on the link rows, so one step size serves both.
 //! - Base pose: the commutator-free Lie-group RK4 (CF4) of [`se3`] on the same stages: the
 //!   rotation stays orthonormal.
+//!
+//! The step is chosen for an accuracy of 1e-8 rad in the link angles against the converged
+//! solution on the case study. Measured there (naive command, zero-order hold, 28 s motion +
+//! 30 s settling, largest link-angle difference from RK4 at m = 24 over all control instants;
+//! time per run on the shared, loaded build machine, free base):
+//!
+//! | steps per period (moving / quiet) | RK4 error (rad) | modal error (rad) | RK4 time |
+//! |---|---|---|---|
+//! | 11 / 11 (ω_max h ≤ 0.02, the former default) | 2.2e-11 | – | 4.97 s |
+//! | 1 / 1 | 3.3e-7 | 1.2e-7 | 0.50 s |
+//! | 2 / 1 | 2.1e-8 | 7.5e-9 | 0.72 s |
+//! | **3 / 1 (default)** | **4.2e-9** | 1.6e-9 | **0.75 s** |
+//! | 3 / 3 | 4.1e-9 | 1.5e-9 | 1.27 s |
+//! | 4 / 1 | 1.3e-9 | 6.2e-10 | 0.89 s |
+//!
+//! (fixed base alike: 4.2e-9 rad at 3 / 1.) The error is fourth order (a factor 16 per halving)
+//! and made while the command moves: the 30 s of settling at one step per period add 5e-11 rad
+//! with RK4. Most of it comes from the jumps of the zero-order hold: with a linear hold RK4 at
+//! m = 1 is within 1.1e-10 rad. The modal integrator is exact on linear joints (a link on its
+//! axis: 5e-14 rad at m = 1 against 8.7e-7 for RK4) and 2700 times more accurate on free
+//! vibration (0.01 rad on seven joints for 10 s: 8.2e-9 against 2.2e-5 rad at m = 1), but on
+//! the moving case study its error is only half RK4's (the inertia's dependence on q, outside
+//! its linear part, dominates there) while its modal transforms cost about 20 %, so RK4 is the
+//! default. A phase bound sets the default rather than an absolute tolerance: the error scales
+//! with how hard the command excites the springs, so a command much more violent than the case
+//! study's (e.g. the ±0.2 rad random zero-order-hold steps of the single-joint tests, 4.6e-6
+//! rad at the default) needs `Substeps::Auto` with ω_max h ≤ 0.02 or a fixed count; check with
+//! twice the steps when in doubt. An adaptive method was not chosen: the command's jumps at
+//! every sample (400 Hz) would make it restart at each, and the record is wanted at exactly
+//! those instants.
 //!
 //! # Energy balance
 //!
@@ -59,26 +94,27 @@
 //! it restart at each, the record is wanted at exactly those instants, and the fixed step's
 //! error is measured below.
 //!
-//! # Accuracy (measured)
+//! # Accuracy at the fine step (measured)
 //!
-//! On the case study (400 Hz command, fastest locked-motor mode 13.3 Hz):
+//! With ω_max h ≤ 0.02 ([`Substeps::Auto`], [`DEFAULT_MAX_PHASE`]; m = 11 on the case study):
 //!
-//! - Order: naive command (zero-order hold), fixed base, 28 s + 10 s; the largest link-angle
-//!   difference between m and 2m steps per period is 3.0e-7, 1.9e-8, 1.2e-9, 7.3e-11 rad for
-//!   m = 1, 2, 4, 8 — a factor 16 per halving, fourth order across the command's jumps.
-//! - Default step (m = 11, h = 0.23 ms): the free-base feedforward plan, 28 s + 30 s, differs
-//!   from m = 18 by 1.7e-11 rad; the system momentum drifts by 4.1e-10 of its scale (9.2e-10 at
-//!   m = 9, 5.8e-11 at m = 18) and the energy balance closes to 9e-12 of the stored energy.
-//! - Torque drive: converged to 3e-10 rad for m = 3 … 22; there the rounding of the motor
+//! - the free-base feedforward plan, 28 s + 30 s, differs from m = 18 by 1.7e-11 rad; the
+//!   system momentum drifts by 4.1e-10 of its scale (9.2e-10 at m = 9, 5.8e-11 at m = 18) and
+//!   the energy balance closes to 9e-12 of the stored energy;
+//! - torque drive: converged to 3e-10 rad for m = 3 … 22; there the rounding of the motor
 //!   propagator over 2.5·10⁵ steps, slowly forgotten through the motor's slow pole
 //!   (−0.26 s⁻¹), sets the floor.
 //!
-//! `tests/sim.rs` checks these properties on every run: closed-form single joints, fourth
-//! order, momentum and energy, torque drive against position drive, controlled base against the
-//! momentum rate, a heavy free base against a fixed one.
+//! `tests/sim.rs` checks these properties on every run at that step: closed-form single joints,
+//! fourth order, momentum and energy, torque drive against position drive, controlled base
+//! against the momentum rate, a heavy free base against a fixed one; `tests/sim_accuracy.rs`
+//! checks the default step against the converged solution on the case study and the modal
+//! integrator's exactness (`cargo test --release --test sim_accuracy -- --ignored
+//! --nocapture` prints the table above).
 //!
-//! Cost: 3.8 s per 57.9 s simulated on a free base (real-time factor ≈ 15; fixed base ≈ 23),
-//! four-fifths of it in the articulated-body algorithm (`benches/sim.rs`).
+//! Cost (`benches/sim.rs`, the same run measures both steps): the default step is 5–7 times
+//! faster than the former one; see the benchmark for the real-time factors. Four-fifths of the
+//! time is in the articulated-body algorithm.
 //!
 //! # Use
 //!
@@ -88,10 +124,12 @@
 //! desired trajectory ([`Metrics`]); [`Plan`] reads a plan folder and builds the commands;
 //! [`locked_motor_frequencies`] gives the "brakes-on" modes.
 
+pub mod control;
 mod error;
 pub mod etd;
 pub mod kinematics;
 pub mod metrics;
+mod modal;
 pub mod modes;
 pub mod plan;
 pub mod se3;
@@ -99,16 +137,18 @@ pub mod signal;
 mod simulator;
 mod system;
 
+pub use control::{Encoder, Gains, LoopSummary, MotorLoop, DEFAULT_BANDWIDTH};
 pub use error::SimError;
 pub use kinematics::{end_point_in_base, end_point_inertial};
 pub use metrics::{
     evaluate, BaseMotion, EndPointMetrics, Evaluation, JointMetrics, Metrics, Overall,
 };
+pub use modal::REFRESH_ANGLE;
 pub use modes::{frequencies_along, joint_space_inertia, locked_motor_frequencies};
 pub use plan::{Plan, SUMMARY_FILE, TRAJECTORY_FILE};
 pub use se3::BasePose;
 pub use signal::{Hold, Sampled, Signal, SignalPoint};
 pub use simulator::{
-    Command, Health, Progress, Record, Run, Settings, Simulator, State, Status, Substeps,
-    DEFAULT_MAX_PHASE, MAX_INTERVALS,
+    Command, Health, Integrator, Progress, Record, Run, Settings, Simulator, State, Status,
+    Substeps, DEFAULT_MAX_PHASE, DEFAULT_MOVING_PHASE, DEFAULT_QUIET_PHASE, MAX_INTERVALS,
 };

@@ -1,10 +1,12 @@
 //! The simulation loop: settings, initial state, the fixed-step ETDRK4/RK4 + CF4 step, the
 //! record at the control instants, health checks.
 
+use super::control::{Controller, LoopSummary, MotorLoop};
 use super::etd::EtdCoefficients;
+use super::modal::ModalLinks;
 use super::modes::locked_motor_frequencies;
 use super::se3::BasePose;
-use super::signal::Signal;
+use super::signal::{Signal, SignalPoint};
 use super::system::{Aux, DriveKind, Energy, Layout, System};
 use super::SimError;
 use crate::scenario::BaseMode;
@@ -21,19 +23,23 @@ pub enum Command<'a> {
     /// Motor torques τ_m(t) prescribed, motor side, N·m, acting through the motor dynamics
     /// (eq. 6).
     MotorTorque(&'a dyn Signal),
+    /// A digital motor control loop per joint ([`MotorLoop`]): the torque it computes at each
+    /// control instant is held over the interval and acts through eq. 6.
+    MotorLoop(&'a MotorLoop<'a>),
 }
 
 impl<'a> Command<'a> {
     fn signal(&self) -> &'a dyn Signal {
         match *self {
             Command::MotorPosition(s) | Command::MotorTorque(s) => s,
+            Command::MotorLoop(l) => l.feedforward,
         }
     }
 
     fn kind(&self) -> DriveKind {
         match self {
             Command::MotorPosition(_) => DriveKind::Position,
-            Command::MotorTorque(_) => DriveKind::Torque,
+            Command::MotorTorque(_) | Command::MotorLoop(_) => DriveKind::Torque,
         }
     }
 }
@@ -49,9 +55,37 @@ pub enum Substeps {
     },
     /// Exactly this many steps per control period.
     Fixed(usize),
+    /// As [`Auto`](Self::Auto), with the phase bound `moving` while the command changes and
+    /// `quiet` over intervals where it is constant (see [`Split`](Self::Split)).
+    Phases {
+        /// Largest phase per step while the command changes, rad.
+        moving: f64,
+        /// Largest phase per step while it is constant, rad.
+        quiet: f64,
+    },
+    /// `moving` steps per control period while the command changes, `quiet` over intervals
+    /// where it is constant (no jump at the interval's start, the same value at its end, zero
+    /// rate), as in the settling time after T_f.
+    Split {
+        /// Steps per control period while the command changes.
+        moving: usize,
+        /// Steps per control period while it is constant.
+        quiet: usize,
+    },
 }
 
-/// Default phase bound of [`Substeps::Auto`], rad: 11 steps per 400 Hz period for the case
+/// Default phase bound of [`Substeps::Phases`] while the command changes, rad: 3 steps per
+/// 400 Hz period on the case study (fastest locked-motor mode 13.3 Hz), the fewest for which its
+/// link angles stay within the default accuracy, 1e-8 rad of the converged solution, under the
+/// naive command (4.2e-9 rad measured; 2.1e-8 at 2 steps; module docs of [`super`]).
+pub const DEFAULT_MOVING_PHASE: f64 = 0.07;
+
+/// Default phase bound of [`Substeps::Phases`] while the command is constant, rad: one step per
+/// control period on the case study (ω_max T_c = 0.21), which adds 5e-11 rad to the error of the
+/// 30 s of settling after the naive command.
+pub const DEFAULT_QUIET_PHASE: f64 = 0.25;
+
+/// Phase bound of the fine step (the former default), rad: 11 steps per 400 Hz period for the case
 /// study (fastest locked-motor mode 13.3 Hz), where the link angles are converged to about
 /// 2e-11 rad and the free-base momentum drifts by about 4e-10 of its scale (module docs of
 /// [`super`]).
@@ -59,8 +93,9 @@ pub const DEFAULT_MAX_PHASE: f64 = 0.02;
 
 impl Default for Substeps {
     fn default() -> Self {
-        Substeps::Auto {
-            max_phase: DEFAULT_MAX_PHASE,
+        Substeps::Phases {
+            moving: DEFAULT_MOVING_PHASE,
+            quiet: DEFAULT_QUIET_PHASE,
         }
     }
 }
@@ -110,10 +145,37 @@ impl Settings {
                 value: 0.0,
                 expected: "≥ 1".into(),
             }),
+            Substeps::Split { moving, quiet } if moving == 0 || quiet == 0 => {
+                Err(SimError::Invalid {
+                    item: format!(
+                        "substeps per control period while the command {}",
+                        if moving == 0 {
+                            "changes"
+                        } else {
+                            "is constant"
+                        }
+                    ),
+                    value: 0.0,
+                    expected: "≥ 1".into(),
+                })
+            }
             Substeps::Auto { max_phase } if !(max_phase.is_finite() && max_phase > 0.0) => {
                 Err(SimError::Invalid {
                     item: "largest phase per step (rad)".into(),
                     value: max_phase,
+                    expected: "finite and > 0".into(),
+                })
+            }
+            Substeps::Phases { moving, quiet }
+                if !(moving.is_finite() && moving > 0.0 && quiet.is_finite() && quiet > 0.0) =>
+            {
+                Err(SimError::Invalid {
+                    item: "largest phase per step (rad)".into(),
+                    value: if moving.is_finite() && moving > 0.0 {
+                        quiet
+                    } else {
+                        moving
+                    },
                     expected: "finite and > 0".into(),
                 })
             }
@@ -301,14 +363,20 @@ pub struct Run {
     pub status: Status,
     /// Control period T_c, s.
     pub period: f64,
-    /// Integration steps per control period.
+    /// Integration steps per control period (while the command changes, for
+    /// [`Substeps::Split`]).
     pub substeps: usize,
+    /// Integration steps per control period while the command is constant (equal to
+    /// `substeps` unless [`Substeps::Split`]).
+    pub quiet_substeps: usize,
     /// Peak |τ_m| per joint over the run, N·m, motor side: the prescribed torque (torque drive)
     /// or the torque eq. 6 needs for the command, I_m q̈_m + b_m q̇_m + τ/N, sampled at every
     /// step (position drive; the impulses at the jumps of a zero-order hold left out).
     pub peak_motor_torque: DVector<f64>,
     /// Health checks.
     pub health: Health,
+    /// What the control loop did ([`Command::MotorLoop`] only).
+    pub control: Option<LoopSummary>,
 }
 
 impl Run {
@@ -331,6 +399,21 @@ pub struct Progress {
 pub struct Simulator<'m> {
     model: &'m Model,
     ws: Workspace,
+    integrator: Integrator,
+}
+
+/// How the link rows are integrated (the motor rows of the torque drive always by ETDRK4, the
+/// base twist by RK4 on the same stages); see the [module docs](super).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Integrator {
+    /// Classical RK4 on the whole link right-hand side (the default: on the case study it is as
+    /// accurate per step as `Modal` within a factor 2 and 20 % cheaper).
+    #[default]
+    Rk4,
+    /// ETDRK4 with the locked-motor springs as the exactly integrated linear part
+    /// (modes frozen at a reference configuration refreshed along the motion): exact for
+    /// linear joints, orders of magnitude better on free vibration.
+    Modal,
 }
 
 /// The per-run buffers of the integrator.
@@ -345,6 +428,7 @@ struct Stages {
     n4: Vec<f64>,
     aux: Aux,
     scratch: Aux,
+    probe: [SignalPoint; 2],
 }
 
 impl Stages {
@@ -361,25 +445,55 @@ impl Stages {
             n4: v(),
             aux: Aux::new(n),
             scratch: Aux::new(n),
+            probe: [SignalPoint::zeros(n), SignalPoint::zeros(n)],
         }
     }
 }
 
-/// The step's linear propagators: identity on the link part, ETD on each motor pair.
+/// The step's linear propagators: on the link rows the modal springs ([`ModalLinks`]) or the
+/// identity (classical RK4), the identity on the base twist and work rows, ETD on each motor
+/// pair.
 struct Propagator {
+    /// The step in use, s.
     h: f64,
+    /// First row after the link rows handled by `links` (0 without them).
+    link_end: usize,
     motor_start: usize,
-    motor: Vec<EtdCoefficients>,
+    /// Motor coefficients for the moving and the quiet step.
+    motor: [Vec<EtdCoefficients>; 2],
+    /// Which of the two steps is in use.
+    current: usize,
+    links: Option<ModalLinks>,
 }
 
 impl Propagator {
+    /// Uses step `which` (0: moving, 1: quiet) of `steps` from now on.
+    fn select(&mut self, which: usize, steps: &[f64; 2]) {
+        self.current = which;
+        self.h = steps[which];
+        if let Some(links) = &mut self.links {
+            links.select(which);
+        }
+    }
+
+    /// Turns an evaluated right-hand side f(z) into the nonlinear part N(z) = f(z) − L z (the
+    /// link rows; the motor rows are evaluated as N already).
+    fn remove_linear(&self, z: &[f64], dz: &mut [f64]) {
+        if let Some(links) = &self.links {
+            links.remove_linear(z, dz);
+        }
+    }
+
     /// out = e^{Lh/2} x + (h/2) φ₁(Lh/2) f.
-    fn half(&self, out: &mut [f64], x: &[f64], f: &[f64]) {
+    fn half(&mut self, out: &mut [f64], x: &[f64], f: &[f64]) {
         let h2 = 0.5 * self.h;
-        for i in 0..self.motor_start {
+        if let Some(links) = &mut self.links {
+            links.half(out, x, f);
+        }
+        for i in self.link_end..self.motor_start {
             out[i] = x[i] + h2 * f[i];
         }
-        for (j, c) in self.motor.iter().enumerate() {
+        for (j, c) in self.motor[self.current].iter().enumerate() {
             let k = self.motor_start + 2 * j;
             let xv = nalgebra::Vector2::new(x[k], x[k + 1]);
             let fv = nalgebra::Vector2::new(f[k], f[k + 1]);
@@ -390,12 +504,15 @@ impl Propagator {
     }
 
     /// out = e^{Lh/2} a + (h/2) φ₁(Lh/2) (2 f3 − f1).
-    fn third(&self, out: &mut [f64], a: &[f64], f3: &[f64], f1: &[f64]) {
+    fn third(&mut self, out: &mut [f64], a: &[f64], f3: &[f64], f1: &[f64]) {
         let h2 = 0.5 * self.h;
-        for i in 0..self.motor_start {
+        if let Some(links) = &mut self.links {
+            links.third(out, a, f3, f1);
+        }
+        for i in self.link_end..self.motor_start {
             out[i] = a[i] + h2 * (2.0 * f3[i] - f1[i]);
         }
-        for (j, c) in self.motor.iter().enumerate() {
+        for (j, c) in self.motor[self.current].iter().enumerate() {
             let k = self.motor_start + 2 * j;
             let av = nalgebra::Vector2::new(a[k], a[k + 1]);
             let fv = nalgebra::Vector2::new(2.0 * f3[k] - f1[k], 2.0 * f3[k + 1] - f1[k + 1]);
@@ -406,12 +523,15 @@ impl Propagator {
     }
 
     /// z ← e^{Lh} z + w₁ f1 + 2 w₂₃ (f2 + f3) + w₄ f4.
-    fn finish(&self, z: &mut [f64], f: [&[f64]; 4]) {
+    fn finish(&mut self, z: &mut [f64], f: [&[f64]; 4]) {
         let h6 = self.h / 6.0;
-        for i in 0..self.motor_start {
+        if let Some(links) = &mut self.links {
+            links.finish(z, f);
+        }
+        for i in self.link_end..self.motor_start {
             z[i] += h6 * (f[0][i] + 2.0 * (f[1][i] + f[2][i]) + f[3][i]);
         }
-        for (j, c) in self.motor.iter().enumerate() {
+        for (j, c) in self.motor[self.current].iter().enumerate() {
             let k = self.motor_start + 2 * j;
             let v = |s: &[f64]| nalgebra::Vector2::new(s[k], s[k + 1]);
             let r =
@@ -428,7 +548,14 @@ impl<'m> Simulator<'m> {
         Self {
             model,
             ws: Workspace::new(model),
+            integrator: Integrator::default(),
         }
+    }
+
+    /// The same simulator integrating the link rows with `integrator`.
+    pub fn with_integrator(mut self, integrator: Integrator) -> Self {
+        self.integrator = integrator;
+        self
     }
 
     /// The model simulated.
@@ -439,6 +566,20 @@ impl<'m> Simulator<'m> {
     /// The dynamics workspace (for follow-up computations on the same model).
     pub fn workspace(&mut self) -> &mut Workspace {
         &mut self.ws
+    }
+
+    /// The fewest steps per control period `period` with ω_max h ≤ `max_phase`, ω_max the
+    /// fastest locked-motor mode at the initial configuration.
+    fn steps_for_phase(
+        &mut self,
+        initial: &State,
+        base: BaseMode,
+        period: f64,
+        max_phase: f64,
+    ) -> Result<usize, SimError> {
+        let f = locked_motor_frequencies(self.model, &mut self.ws, initial.q.as_slice(), base)?;
+        let omega_max = 2.0 * std::f64::consts::PI * f.iter().cloned().fold(0.0, f64::max);
+        Ok(((period * omega_max / max_phase).ceil() as usize).max(1))
     }
 
     /// Simulates the elastic system driven by `command` from `initial` for T_f + settle
@@ -484,6 +625,9 @@ impl<'m> Simulator<'m> {
                 expected: format!("≤ {MAX_INTERVALS} (the record holds every control instant)"),
             });
         }
+        if let Command::MotorLoop(lp) = command {
+            lp.validate(n)?;
+        }
         if command.kind() == DriveKind::Torque {
             for (d, j) in model.drives().iter().zip(model.chain().joints()) {
                 if d.motor_inertia <= 0.0 {
@@ -494,31 +638,44 @@ impl<'m> Simulator<'m> {
                 }
             }
         }
-        let substeps = match settings.substeps {
-            Substeps::Fixed(m) => m,
+        let (substeps, quiet_substeps) = match settings.substeps {
+            Substeps::Fixed(m) => (m, m),
+            Substeps::Split { moving, quiet } => (moving, quiet),
             Substeps::Auto { max_phase } => {
-                let f = locked_motor_frequencies(
-                    model,
-                    &mut self.ws,
-                    initial.q.as_slice(),
-                    settings.base,
-                )?;
-                let omega_max = 2.0 * std::f64::consts::PI * f.iter().cloned().fold(0.0, f64::max);
-                ((period * omega_max / max_phase).ceil() as usize).max(1)
+                let m = self.steps_for_phase(initial, settings.base, period, max_phase)?;
+                (m, m)
             }
+            Substeps::Phases { moving, quiet } => (
+                self.steps_for_phase(initial, settings.base, period, moving)?,
+                self.steps_for_phase(initial, settings.base, period, quiet)?,
+            ),
         };
-        let h = period / substeps as f64;
-        let system = System::new(model, settings.base, command.kind(), signal);
+        let steps = [period / substeps as f64, period / quiet_substeps as f64];
+        let mut system = System::new(model, settings.base, command.kind(), signal);
+        let mut controller = match command {
+            Command::MotorLoop(lp) => {
+                system.held_torque = Some(DVector::zeros(n));
+                Some((lp, Controller::new(model, lp)))
+            }
+            _ => None,
+        };
         let layout = system.layout;
-        let propagator = Propagator {
-            h,
+        let links = match self.integrator {
+            Integrator::Modal => Some(ModalLinks::new(model, settings.base)),
+            Integrator::Rk4 => None,
+        };
+        let mut propagator = Propagator {
+            h: steps[0],
+            link_end: if links.is_some() { 2 * n } else { 0 },
+            links,
             motor_start: layout.motor,
-            motor: match command.kind() {
+            motor: steps.map(|h| match command.kind() {
                 DriveKind::Position => Vec::new(),
                 DriveKind::Torque => (0..n)
                     .map(|i| EtdCoefficients::new(&system.motor_matrix(i), h))
                     .collect(),
-            },
+            }),
+            current: 0,
         };
         let mut st = Stages::new(layout.len, n);
         load_state(&layout, initial, &mut st.z);
@@ -541,9 +698,32 @@ impl<'m> Simulator<'m> {
                 let after = system.spring_energy(&st.z[..n], st.scratch.command.value.as_slice());
                 st.z[layout.work] += after - before;
             }
-            for s in 0..substeps {
+            if let (Some((lp, c)), Some(held)) = (&mut controller, &mut system.held_torque) {
+                if j < intervals {
+                    let motor = &st.z[layout.motor..];
+                    for i in 0..n {
+                        st.scratch.q_m[i] = motor[2 * i];
+                    }
+                    c.command(lp, j, st.scratch.q_m.as_slice(), held);
+                }
+            }
+            let which = usize::from(
+                quiet_substeps != substeps && command_is_constant(signal, j, &mut st.probe),
+            );
+            propagator.select(which, &steps);
+            let (m_j, h) = ([substeps, quiet_substeps][which], steps[which]);
+            for s in 0..m_j {
                 let local = s as f64 * h;
                 let t = t_j + local;
+                if let Some(links) = &mut propagator.links {
+                    if let Err(e) = links.update(model, ws, &st.z[..n], steps) {
+                        status = Status::Diverged {
+                            t,
+                            reason: e.to_string(),
+                        };
+                        break 'intervals;
+                    }
+                }
                 if let Err(e) = system.eval(ws, j, local, &st.z, &mut st.n1, &mut st.aux) {
                     status = Status::Diverged {
                         t,
@@ -551,6 +731,7 @@ impl<'m> Simulator<'m> {
                     };
                     break 'intervals;
                 }
+                propagator.remove_linear(&st.z, &mut st.n1);
                 for (p, v) in peak.iter_mut().zip(st.aux.tau_m.iter()) {
                     *p = f64::max(*p, v.abs());
                 }
@@ -578,7 +759,7 @@ impl<'m> Simulator<'m> {
                         break 'intervals;
                     }
                 }
-                if let Err(e) = step(&system, ws, &propagator, j, local, &mut st, &mut pose) {
+                if let Err(e) = step(&system, ws, &mut propagator, j, local, &mut st, &mut pose) {
                     status = Status::Diverged {
                         t,
                         reason: e.to_string(),
@@ -600,10 +781,33 @@ impl<'m> Simulator<'m> {
             status,
             period,
             substeps,
+            quiet_substeps,
             peak_motor_torque: peak,
             health,
+            control: controller.map(|(_, c)| c.summary),
         })
     }
+}
+
+/// True when the command is constant over control interval `j`: the same value at its start,
+/// at its end and (for j > 0) at the end of the previous interval, with zero rate and
+/// acceleration at both ends.
+fn command_is_constant(signal: &dyn Signal, j: usize, probe: &mut [SignalPoint; 2]) -> bool {
+    let period = signal.period();
+    let [a, b] = probe;
+    let still = |p: &SignalPoint| p.rate.iter().chain(p.accel.iter()).all(|&x| x == 0.0);
+    signal.eval(j, 0.0, a);
+    signal.eval(j, period, b);
+    if a.value != b.value || !still(a) || !still(b) {
+        return false;
+    }
+    if j > 0 {
+        signal.eval(j - 1, period, b);
+        if a.value != b.value {
+            return false;
+        }
+    }
+    true
 }
 
 fn load_state(layout: &Layout, s: &State, z: &mut [f64]) {
@@ -625,7 +829,7 @@ fn load_state(layout: &Layout, s: &State, z: &mut [f64]) {
 fn step(
     system: &System<'_>,
     ws: &mut Workspace,
-    prop: &Propagator,
+    prop: &mut Propagator,
     interval: usize,
     local: f64,
     st: &mut Stages,
@@ -635,10 +839,13 @@ fn step(
     let mid = local + 0.5 * h;
     prop.half(&mut st.a, &st.z, &st.n1);
     system.eval(ws, interval, mid, &st.a, &mut st.n2, &mut st.scratch)?;
+    prop.remove_linear(&st.a, &mut st.n2);
     prop.half(&mut st.b, &st.z, &st.n2);
     system.eval(ws, interval, mid, &st.b, &mut st.n3, &mut st.scratch)?;
+    prop.remove_linear(&st.b, &mut st.n3);
     prop.third(&mut st.c, &st.a, &st.n3, &st.n1);
     system.eval(ws, interval, local + h, &st.c, &mut st.n4, &mut st.scratch)?;
+    prop.remove_linear(&st.c, &mut st.n4);
     if system.base == BaseMode::Free {
         let l = &system.layout;
         let xi = [

@@ -130,6 +130,9 @@ pub(crate) struct System<'a> {
     pub drive: DriveKind,
     pub command: &'a dyn Signal,
     pub layout: Layout,
+    /// Torque drive: motor torques held over the current interval in place of the command's
+    /// (the control loop's output), N·m.
+    pub held_torque: Option<DVector<f64>>,
     joints: Vec<JointDrive>,
 }
 
@@ -157,6 +160,7 @@ impl<'a> System<'a> {
             drive,
             command,
             layout: Layout::new(model.dof(), drive),
+            held_torque: None,
             joints,
         }
     }
@@ -217,7 +221,10 @@ impl<'a> System<'a> {
                     power += tau * c.rate[i] / j.n;
                 }
                 DriveKind::Torque => {
-                    let tau_m = aux.command.value[i];
+                    let tau_m = match &self.held_torque {
+                        Some(held) => held[i],
+                        None => aux.command.value[i],
+                    };
                     let w = aux.qd_m[i];
                     aux.tau_m[i] = tau_m;
                     power += tau_m * w - j.b_m * w * w;

@@ -1,0 +1,302 @@
+//! A digital motor control loop per joint: position PID on the motor angle with the plan's
+//! motor torque as feedforward, at the control rate.
+//!
+//! At each control instant t_j the encoder reads the motor angle, y_j = Q(q_m(t_j) + ν_j), with
+//! ν_j Gaussian noise (seeded) and Q the rounding to the encoder's resolution 2π/2^B (motor
+//! side). With the reference r_j (the plan's q_m at t_j) and e_j = r_j − y_j the feedback is
+//!
+//! ```text
+//! u_fb,j = k_p e_j + k_d (e_j − e_{j−1}) / T_c + k_i T_c Σ_{i ≤ j} e_i
+//! ```
+//!
+//! (the derivative from the same sampled differences for the reference and the measurement, so
+//! that exact tracking at the samples gives zero feedback). The torque held over interval j is
+//! τ_m = sat(τ_ff,j + u_fb,j−d), d ∈ {0, 1} samples of computation delay (1 by default: the
+//! command computed from a sample goes out at the next instant), saturated at the motor torque
+//! limit of the model. The feedforward τ_ff,j is the plan's torque command for interval j (known
+//! in advance, so not delayed).
+//!
+//! # Gains from a bandwidth
+//!
+//! [`Gains::from_bandwidth`] tunes a PD for each joint from its locked-link motor model
+//! (eq. 6 with q held): I_m q̈_m + b q̇_m + k q_m = τ_m, b = b_m + b_l/N², k = K/N². With a PD
+//! the closed loop is I_m s² + (b + k_d) s + (k + k_p); the gains put its slow root at −ω_b
+//! (ω_b = 2π f_b) and make the pair critically damped when the motor's own damping allows it:
+//!
+//! ```text
+//! k_d = max(0, 2 I_m ω_b − b),   k_p = (b + k_d) ω_b − I_m ω_b² − k.
+//! ```
+//!
+//! For the case study's heavily damped motors (b/I_m ≈ 5·10⁴ s⁻¹) that is a pure P loop, k_p ≈
+//! b ω_b: 10 Hz gives k_p ≈ 500 N·m/rad. The sampled loop with one sample of delay is stable
+//! for k_p T_c / b < 1 (the motor is a first-order lag much faster than T_c), about 50 Hz there;
+//! [`DEFAULT_BANDWIDTH`] keeps a wide margin.
+
+use super::Signal;
+use super::SimError;
+use flextraj_dynamics::Model;
+use nalgebra::DVector;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+
+/// Default closed-loop bandwidth of [`Gains::from_bandwidth`], Hz.
+pub const DEFAULT_BANDWIDTH: f64 = 10.0;
+
+/// PID gains of one joint, motor side.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Gains {
+    /// Proportional gain k_p, N·m/rad.
+    pub kp: f64,
+    /// Derivative gain k_d, N·m·s/rad.
+    pub kd: f64,
+    /// Integral gain k_i, N·m/(rad·s).
+    pub ki: f64,
+}
+
+impl Gains {
+    /// PD gains per joint for the closed-loop bandwidth `hz` (see the [module docs](self)).
+    ///
+    /// Errors: a bandwidth that is not finite and > 0, or one so low that the motor's own
+    /// damping and spring exceed it (k_p would be negative), naming the joint.
+    pub fn from_bandwidth(model: &Model, hz: f64) -> Result<Vec<Gains>, SimError> {
+        if !(hz.is_finite() && hz > 0.0) {
+            return Err(SimError::Invalid {
+                item: "control bandwidth (Hz)".into(),
+                value: hz,
+                expected: "finite and > 0".into(),
+            });
+        }
+        let w = 2.0 * std::f64::consts::PI * hz;
+        model
+            .drives()
+            .iter()
+            .zip(model.chain().joints())
+            .map(|(d, j)| {
+                let n2 = d.gear_ratio * d.gear_ratio;
+                let b = d.motor_damping + d.link_damping / n2;
+                let k = d.stiffness / n2;
+                let kd = (2.0 * d.motor_inertia * w - b).max(0.0);
+                let kp = (b + kd) * w - d.motor_inertia * w * w - k;
+                if kp < 0.0 {
+                    return Err(SimError::Invalid {
+                        item: format!("control bandwidth (Hz) for joint '{}'", j.name),
+                        value: hz,
+                        expected: format!(
+                            "high enough for a positive k_p (the locked-link motor alone has \
+                             k = {k:.3} N·m/rad, b = {b:.3} N·m·s/rad)"
+                        ),
+                    });
+                }
+                Ok(Gains { kp, kd, ki: 0.0 })
+            })
+            .collect()
+    }
+}
+
+/// The encoder: resolution and noise of the measured motor angle.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Encoder {
+    /// Counts per motor revolution are 2^bits; None: no quantisation.
+    pub bits: Option<u32>,
+    /// Standard deviation of the Gaussian measurement noise, rad (motor side).
+    pub noise: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+}
+
+impl Default for Encoder {
+    fn default() -> Self {
+        Self {
+            bits: None,
+            noise: 0.0,
+            seed: 0,
+        }
+    }
+}
+
+impl Encoder {
+    /// The resolution 2π/2^bits, rad, or 0 without quantisation.
+    pub fn resolution(&self) -> f64 {
+        self.bits
+            .map_or(0.0, |b| 2.0 * std::f64::consts::PI / 2f64.powi(b as i32))
+    }
+}
+
+/// A motor control loop per joint; see the [module docs](self).
+#[derive(Clone, Copy)]
+pub struct MotorLoop<'a> {
+    /// Motor-angle reference r(t), motor side, rad: the value at each control instant is used.
+    pub reference: &'a dyn Signal,
+    /// Feedforward motor torque, N·m: its value at the start of each interval is held over it.
+    pub feedforward: &'a dyn Signal,
+    /// Gains per joint.
+    pub gains: &'a [Gains],
+    /// The encoder.
+    pub encoder: Encoder,
+    /// Computation delay, control samples (0 or 1).
+    pub delay: usize,
+}
+
+impl MotorLoop<'_> {
+    pub(crate) fn validate(&self, n: usize) -> Result<(), SimError> {
+        if self.gains.len() != n {
+            return Err(SimError::Length {
+                what: "loop gains".into(),
+                len: self.gains.len(),
+                expected: n,
+            });
+        }
+        for (i, g) in self.gains.iter().enumerate() {
+            for (name, v) in [("k_p", g.kp), ("k_d", g.kd), ("k_i", g.ki)] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(SimError::Invalid {
+                        item: format!("{name} of joint {}", i + 1),
+                        value: v,
+                        expected: "finite and ≥ 0".into(),
+                    });
+                }
+            }
+        }
+        if self.reference.channels() != n || self.feedforward.channels() != n {
+            return Err(SimError::Length {
+                what: "loop reference or feedforward channels".into(),
+                len: self.reference.channels().min(self.feedforward.channels()),
+                expected: n,
+            });
+        }
+        if (self.reference.period() - self.feedforward.period()).abs()
+            > 1e-12 * self.reference.period()
+        {
+            return Err(SimError::Invalid {
+                item: "feedforward period (s)".into(),
+                value: self.feedforward.period(),
+                expected: format!("the reference's, {} s", self.reference.period()),
+            });
+        }
+        if self.delay > 1 {
+            return Err(SimError::Invalid {
+                item: "computation delay (samples)".into(),
+                value: self.delay as f64,
+                expected: "0 or 1".into(),
+            });
+        }
+        if !(self.encoder.noise.is_finite() && self.encoder.noise >= 0.0) {
+            return Err(SimError::Invalid {
+                item: "encoder noise (rad)".into(),
+                value: self.encoder.noise,
+                expected: "finite and ≥ 0".into(),
+            });
+        }
+        if let Some(b) = self.encoder.bits {
+            if !(1..=52).contains(&b) {
+                return Err(SimError::Invalid {
+                    item: "encoder bits".into(),
+                    value: b as f64,
+                    expected: "1 … 52".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What the loop did over a run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LoopSummary {
+    /// Peak |τ_m| commanded (before saturation) per joint, N·m.
+    pub peak_command: Vec<f64>,
+    /// Time the command was saturated, per joint, s.
+    pub saturated_time: Vec<f64>,
+    /// Largest |feedback torque| per joint, N·m.
+    pub peak_feedback: Vec<f64>,
+}
+
+/// The running controller: its memory and buffers.
+pub(crate) struct Controller {
+    n: usize,
+    period: f64,
+    limit: Vec<f64>,
+    resolution: f64,
+    noise: f64,
+    rng: StdRng,
+    prev_error: Vec<f64>,
+    integral: Vec<f64>,
+    pending: Vec<f64>,
+    point: super::SignalPoint,
+    pub summary: LoopSummary,
+}
+
+impl Controller {
+    pub fn new(model: &Model, lp: &MotorLoop<'_>) -> Self {
+        let n = model.dof();
+        Self {
+            n,
+            period: lp.reference.period(),
+            limit: model.motor_torque_limit().to_vec(),
+            resolution: lp.encoder.resolution(),
+            noise: lp.encoder.noise,
+            rng: StdRng::seed_from_u64(lp.encoder.seed),
+            prev_error: vec![0.0; n],
+            integral: vec![0.0; n],
+            pending: vec![0.0; n],
+            point: super::SignalPoint::zeros(n),
+            summary: LoopSummary {
+                peak_command: vec![0.0; n],
+                saturated_time: vec![0.0; n],
+                peak_feedback: vec![0.0; n],
+            },
+        }
+    }
+
+    /// A standard normal sample (Box–Muller).
+    fn gaussian(&mut self) -> f64 {
+        let u1: f64 = 1.0 - self.rng.random::<f64>();
+        let u2: f64 = self.rng.random::<f64>();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+
+    /// The torque to hold over interval `j` from the motor angles `q_m` at t_j, into `out`.
+    pub fn command(&mut self, lp: &MotorLoop<'_>, j: usize, q_m: &[f64], out: &mut DVector<f64>) {
+        lp.reference.eval(j, 0.0, &mut self.point);
+        for i in 0..self.n {
+            let mut y = q_m[i];
+            if self.noise > 0.0 {
+                y += self.noise * self.gaussian();
+            }
+            if self.resolution > 0.0 {
+                y = (y / self.resolution).round() * self.resolution;
+            }
+            let e = self.point.value[i] - y;
+            let de = if j == 0 {
+                0.0
+            } else {
+                (e - self.prev_error[i]) / self.period
+            };
+            self.prev_error[i] = e;
+            self.integral[i] += e * self.period;
+            let g = lp.gains[i];
+            let fb = g.kp * e + g.kd * de + g.ki * self.integral[i];
+            let s = &mut self.summary;
+            s.peak_feedback[i] = s.peak_feedback[i].max(fb.abs());
+            let applied_fb = if lp.delay == 0 {
+                fb
+            } else {
+                std::mem::replace(&mut self.pending[i], fb)
+            };
+            out[i] = applied_fb;
+        }
+        lp.feedforward.eval(j, 0.0, &mut self.point);
+        for i in 0..self.n {
+            let u = self.point.value[i] + out[i];
+            let s = &mut self.summary;
+            s.peak_command[i] = s.peak_command[i].max(u.abs());
+            let lim = self.limit[i];
+            out[i] = if u.abs() > lim {
+                s.saturated_time[i] += self.period;
+                u.signum() * lim
+            } else {
+                u
+            };
+        }
+    }
+}
