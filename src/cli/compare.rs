@@ -54,6 +54,7 @@ fn simulate_row(
         settle,
         base: Some(base),
         substeps: None,
+        control: Default::default(),
         out: out.to_path_buf(),
     })?;
     let path = out.join(SUMMARY_FILE);

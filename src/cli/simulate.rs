@@ -5,8 +5,9 @@ use anyhow::{bail, Context};
 use flextraj::output::{columns, csv_text, ensure_dir, write_atomic};
 use flextraj::scenario::{BaseMode, Scenario};
 use flextraj::sim::{
-    evaluate, frequencies_along, locked_motor_frequencies, Command, Evaluation, Hold, Plan, Run,
-    Sampled, Settings, Signal, SignalPoint, SimError, Simulator, State, Status, Substeps,
+    evaluate, frequencies_along, locked_motor_frequencies, Command, Encoder, Evaluation, Hold,
+    LoopSettings, MotorLoop, Plan, Run, Sampled, Settings, Signal, SignalPoint, SimError,
+    Simulator, State, Status, Substeps,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{json, Value};
@@ -33,6 +34,57 @@ pub enum Drive {
     Position,
     /// Motor torque prescribed, through the motor dynamics (eq. 6).
     Torque,
+    /// Motor torque from a digital position loop per joint on q_m at the control rate, with
+    /// the plan's τ_m as feedforward (see --bandwidth, --kp, --encoder-bits, --noise).
+    Loop,
+}
+
+/// The motor control loop of `--drive loop`.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct LoopArgs {
+    /// Closed-loop bandwidth of the motor loop, Hz (gains tuned from the locked-link motor
+    /// model); 10 Hz by default.
+    #[arg(long, value_name = "HZ")]
+    pub bandwidth: Option<f64>,
+    /// Proportional gain for every joint, N·m/rad (replaces the bandwidth's).
+    #[arg(long, value_name = "N_M_PER_RAD")]
+    pub kp: Option<f64>,
+    /// Derivative gain for every joint, N·m·s/rad (replaces the bandwidth's).
+    #[arg(long, value_name = "N_M_S_PER_RAD")]
+    pub kd: Option<f64>,
+    /// Integral gain for every joint, N·m/(rad·s); 0 by default.
+    #[arg(long, value_name = "N_M_PER_RAD_S")]
+    pub ki: Option<f64>,
+    /// Encoder resolution, bits per motor revolution; exact readings by default.
+    #[arg(long, value_name = "B")]
+    pub encoder_bits: Option<u32>,
+    /// Standard deviation of the encoder noise, rad (motor side); 0 by default.
+    #[arg(long, value_name = "RAD")]
+    pub noise: Option<f64>,
+    /// Seed of the encoder noise; 0 by default.
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// Computation delay of the loop, samples (0 or 1); 1 by default.
+    #[arg(long, value_name = "SAMPLES")]
+    pub delay: Option<usize>,
+}
+
+impl LoopArgs {
+    /// The library's loop settings.
+    pub fn settings(&self) -> LoopSettings {
+        LoopSettings {
+            bandwidth: self.bandwidth,
+            kp: self.kp,
+            kd: self.kd,
+            ki: self.ki,
+            encoder: Encoder {
+                bits: self.encoder_bits,
+                noise: self.noise.unwrap_or(0.0),
+                seed: self.seed.unwrap_or(0),
+            },
+            delay: self.delay,
+        }
+    }
 }
 
 /// Arguments of `flextraj simulate`.
@@ -82,6 +134,9 @@ pub struct Args {
     /// case study).
     #[arg(long, value_name = "N")]
     pub substeps: Option<usize>,
+    /// The motor loop of --drive loop.
+    #[command(flatten)]
+    pub control: LoopArgs,
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -124,13 +179,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let hold = args.hold;
     let gear: Vec<f64> = model.drives().iter().map(|d| d.gear_ratio).collect();
     let signal: Sampled = match (args.command, args.drive) {
-        (CommandKind::Naive, Drive::Torque) => bail!(
-            "--command naive is a motor position (q_m = N q_d); --drive torque needs the plan's τ_m \
-             (--command feedforward or fixed-base)"
+        (CommandKind::Naive, Drive::Torque | Drive::Loop) => bail!(
+            "--command naive is a motor position (q_m = N q_d); --drive {} needs the plan's τ_m \
+             (--command feedforward or fixed-base)",
+            value_name(args.drive)
         ),
         (CommandKind::Naive, Drive::Position) => plan.naive_command(&gear, hold)?,
         (_, Drive::Position) => plan.motor_position_command(hold)?,
         (_, Drive::Torque) => plan.motor_torque_command(hold)?,
+        // the loop holds its feedforward per interval: the interval means of the plan's τ_m
+        (_, Drive::Loop) => plan.motor_torque_command(Hold::Zoh)?,
+    };
+    let loop_settings = args.control.settings();
+    let reference = plan.motor_angle_reference()?;
+    let gains = match args.drive {
+        Drive::Loop => loop_settings.gains(model)?,
+        _ => Vec::new(),
+    };
+    let motor_loop = MotorLoop {
+        reference: &reference,
+        feedforward: &signal,
+        gains: &gains,
+        encoder: loop_settings.encoder,
+        delay: loop_settings.delay(),
     };
     let q0 = plan.q.column(0).clone_owned();
     let q_m0 = match args.drive {
@@ -139,7 +210,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             signal.eval(0, 0.0, &mut p);
             p.value
         }
-        Drive::Torque => plan.q_m.column(0).clone_owned(),
+        Drive::Torque | Drive::Loop => plan.q_m.column(0).clone_owned(),
     };
     let initial = State::at_rest(q0, q_m0);
     let settings = Settings {
@@ -151,6 +222,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let command = match args.drive {
         Drive::Position => Command::MotorPosition(&signal),
         Drive::Torque => Command::MotorTorque(&signal),
+        Drive::Loop => Command::MotorLoop(&motor_loop),
     };
 
     let intervals = if args.settle.is_finite() && args.settle >= 0.0 {
@@ -225,6 +297,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "status": status_json(&run.status),
         "metrics": evaluation.metrics,
         "health": health_json(&run),
+        "control": run.control.as_ref().map(|c| json!({
+            "settings": loop_settings,
+            "gains": gains,
+            "peak_command_n_m": c.peak_command,
+            "saturated_time_s": c.saturated_time,
+            "peak_feedback_n_m": c.peak_feedback,
+        })),
         "locked_motor_frequencies_hz": {
             "start": f_start.as_slice(),
             "end": f_end.as_slice(),

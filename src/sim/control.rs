@@ -300,3 +300,52 @@ impl Controller {
         }
     }
 }
+
+/// How the loop is set up, as a user gives it: gains from a bandwidth unless given, the encoder
+/// and the delay.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct LoopSettings {
+    /// Closed-loop bandwidth, Hz ([`DEFAULT_BANDWIDTH`] when None and no gain is given).
+    pub bandwidth: Option<f64>,
+    /// k_p for every joint, N·m/rad (overrides the bandwidth's).
+    pub kp: Option<f64>,
+    /// k_d for every joint, N·m·s/rad (overrides the bandwidth's).
+    pub kd: Option<f64>,
+    /// k_i for every joint, N·m/(rad·s) (0 when None).
+    pub ki: Option<f64>,
+    /// The encoder.
+    pub encoder: Encoder,
+    /// Computation delay, samples (1 when None).
+    pub delay: Option<usize>,
+}
+
+impl LoopSettings {
+    /// The gains per joint: from the bandwidth, with the given gains replacing its values.
+    ///
+    /// Errors: those of [`Gains::from_bandwidth`]; a given gain that is not finite and ≥ 0.
+    pub fn gains(&self, model: &Model) -> Result<Vec<Gains>, SimError> {
+        let mut gains = Gains::from_bandwidth(model, self.bandwidth.unwrap_or(DEFAULT_BANDWIDTH))?;
+        for (name, v) in [("k_p", self.kp), ("k_d", self.kd), ("k_i", self.ki)] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(SimError::Invalid {
+                        item: format!("loop gain {name}"),
+                        value: v,
+                        expected: "finite and ≥ 0".into(),
+                    });
+                }
+            }
+        }
+        for g in &mut gains {
+            g.kp = self.kp.unwrap_or(g.kp);
+            g.kd = self.kd.unwrap_or(g.kd);
+            g.ki = self.ki.unwrap_or(0.0);
+        }
+        Ok(gains)
+    }
+
+    /// The computation delay, samples.
+    pub fn delay(&self) -> usize {
+        self.delay.unwrap_or(1)
+    }
+}

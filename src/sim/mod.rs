@@ -137,7 +137,7 @@ pub mod signal;
 mod simulator;
 mod system;
 
-pub use control::{Encoder, Gains, LoopSummary, MotorLoop, DEFAULT_BANDWIDTH};
+pub use control::{Encoder, Gains, LoopSettings, LoopSummary, MotorLoop, DEFAULT_BANDWIDTH};
 pub use error::SimError;
 pub use kinematics::{end_point_in_base, end_point_inertial};
 pub use metrics::{

@@ -115,6 +115,34 @@ impl Plan {
         Sampled::new("motor command q_m", self.period(), self.q_m.clone(), hold)
     }
 
+    /// The motor angle at the control instants, q_m(t_k) (motor side, rad), as the reference of
+    /// a motor loop, held per interval.
+    ///
+    /// `flextraj plan` writes in row k the value q_m(t_k + T_c/2) that a zero-order hold of the
+    /// position should hold (its summary's `command_instant`). The angle at t_k lies between
+    /// rows k − 1 and k: the cubic through the four nearest rows gives
+    /// q_m(t_k) = (−q_{k−2} + 9 q_{k−1} + 9 q_k − q_{k+1}) / 16 (error O(T_c⁴)), the mean of two
+    /// rows next to the ends, and row 0 at t_0 (the plan starts at rest).
+    pub fn motor_angle_reference(&self) -> Result<Sampled, SimError> {
+        let m = &self.q_m;
+        let last = m.ncols() - 1;
+        let samples = DMatrix::from_fn(m.nrows(), m.ncols(), |i, k| {
+            if k == 0 {
+                m[(i, 0)]
+            } else if k >= 2 && k < last {
+                (-m[(i, k - 2)] + 9.0 * m[(i, k - 1)] + 9.0 * m[(i, k)] - m[(i, k + 1)]) / 16.0
+            } else {
+                0.5 * (m[(i, k - 1)] + m[(i, k)])
+            }
+        });
+        Sampled::new(
+            "motor angle reference q_m(t_k)",
+            self.period(),
+            samples,
+            Hold::Zoh,
+        )
+    }
+
     /// The naive command q_m = N q_d (motor side, rad), reconstructed by `hold`;
     /// `gear_ratios` holds N per joint.
     pub fn naive_command(&self, gear_ratios: &[f64], hold: Hold) -> Result<Sampled, SimError> {
