@@ -22,6 +22,7 @@ pub mod output;
 pub mod path;
 pub mod pathdyn;
 pub mod plan;
+pub mod robustness;
 pub mod scenario;
 pub mod sim;
 pub mod trajectory;

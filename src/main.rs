@@ -30,6 +30,8 @@ enum Command {
     Simulate(cli::simulate::Args),
     /// The paper's section 6.1 comparisons: naive vs feedforward, base-unaware vs base-aware.
     Compare(cli::compare::Args),
+    /// Seeded Monte Carlo of a plan's commands on plants that differ from the planning model.
+    Robustness(cli::robustness::Args),
     /// Figures (PNG, SVG) and a self-contained HTML report of a plan, simulate or compare folder.
     Report(cli::report::Args),
     #[command(flatten)]
@@ -52,6 +54,7 @@ fn main() {
         Command::Optimize(args) => cli::optimize::run(args),
         Command::Simulate(args) => cli::simulate::run(args),
         Command::Compare(args) => cli::compare::run(args),
+        Command::Robustness(args) => cli::robustness::run(args),
         Command::Report(args) => cli::report::run(args),
         Command::Testbed(cmd) => cli::testbed::run(cmd),
     };

@@ -6,5 +6,6 @@ pub mod optimize;
 pub mod plan;
 pub mod profile;
 pub mod report;
+pub mod robustness;
 pub mod simulate;
 pub mod testbed;

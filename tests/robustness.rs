@@ -1,0 +1,212 @@
+//! Tests of `flextraj::robustness`: a known parameter error against a closed form, determinism
+//! for a seed whatever the threads, and the errors of bad input.
+
+use flextraj::dynamics::{Base, Body, Chain, Drive, Inertia, Joint, Model, ModelSpec, Transform};
+use flextraj::robustness::*;
+use flextraj::scenario::BaseMode;
+use flextraj::sim::{Hold, LoopSettings, Sampled};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+/// One link of inertia J = 0.5 kg·m² about its joint axis (COM on the axis: no velocity
+/// products), spring K = 100 N·m/rad, gear N = 10, undamped.
+fn one_joint() -> Model {
+    let link = Inertia::from_com(
+        2.0,
+        Vector3::new(0.0, 0.0, 0.3),
+        Matrix3::from_diagonal(&Vector3::new(0.5, 0.5, 0.5)),
+    );
+    let chain = Chain::new(
+        "root",
+        vec![Body {
+            name: "link".into(),
+            inertia: link,
+            merged: vec![],
+        }],
+        vec![Joint {
+            name: "joint".into(),
+            parent: None,
+            origin: Transform::identity(),
+            axis: Vector3::z(),
+            lower: -10.0,
+            upper: 10.0,
+            velocity_limit: 100.0,
+        }],
+    )
+    .unwrap();
+    Model::new(ModelSpec {
+        chain,
+        drives: vec![Drive {
+            stiffness: 100.0,
+            link_damping: 0.0,
+            gear_ratio: 10.0,
+            motor_inertia: 1e-4,
+            motor_damping: 0.5,
+        }],
+        motor_torque_limit: vec![f64::INFINITY],
+        base: Base {
+            inertia: Inertia::from_com(50.0, Vector3::zeros(), Matrix3::identity()),
+            root_pose: Transform::identity(),
+        },
+        payload: None,
+        gravity: Vector3::zeros(),
+    })
+    .unwrap()
+}
+
+const PERIOD: f64 = 0.01;
+const C: f64 = 0.05;
+
+/// A step of the link target to C at t = 0 (motor angle N C held), from rest at q = 0, the
+/// desired motion q_d = 0: the link swings as C (1 − cos ωt), ω = √(K/J).
+fn step_case(model: Model, motion_end: f64, settle: f64) -> Case {
+    let q_m = Sampled::new(
+        "step",
+        PERIOD,
+        DMatrix::from_element(1, 1, 10.0 * C),
+        Hold::Zoh,
+    )
+    .unwrap();
+    let zero = Sampled::new("zero", PERIOD, DMatrix::zeros(1, 1), Hold::Zoh).unwrap();
+    Case {
+        model,
+        base: BaseMode::Fixed,
+        commands: vec![CaseCommand {
+            name: "step".into(),
+            q_m: q_m.clone(),
+            reference: q_m,
+            feedforward: zero,
+            q_m0: DVector::from_element(1, 10.0 * C),
+        }],
+        desired: DMatrix::zeros(1, 1),
+        q0: DVector::zeros(1),
+        motion_end,
+        settle,
+        execution: Execution::Position,
+    }
+}
+
+fn uncertainty(text: &str) -> Uncertainty {
+    Uncertainty::parse("test.toml", text).unwrap()
+}
+
+#[test]
+fn a_stiffness_off_by_a_factor_gives_the_closed_form_swing() {
+    // K' = f K changes ω to √f ω: until T_f = 0.2 s (< π/ω') the largest error is at T_f,
+    // C (1 − cos(ω' T_f)); after it the link swings between 0 and 2C, half swing C
+    for f in [0.5, 1.0, 1.2] {
+        let u = uncertainty(&format!("[stiffness]\nspread = 0\nbias = {}\n", f - 1.0));
+        let draw = u.draw(&mut trial_rng(1, 0), 1);
+        let plant = perturb(&one_joint(), &draw).unwrap();
+        assert!((plant.drives()[0].stiffness - 100.0 * f).abs() < 1e-12);
+        let out = robustness(&step_case(one_joint(), 0.2, 1.0), &u, 3, 7, &|| {}).unwrap();
+        let omega = (100.0 * f / 0.5_f64).sqrt();
+        let expected = C * (1.0 - (omega * 0.2).cos());
+        let c = &out.commands[0];
+        assert_eq!(
+            c.tracking.p5, c.tracking.max,
+            "every trial is the same plant"
+        );
+        assert!(
+            (c.tracking.p50 - expected).abs() < 1e-5 * C,
+            "f = {f}: {} vs {expected}",
+            c.tracking.p50
+        );
+        // the half swing sampled at 100 Hz: within C (ω' T_c)² / 8 of C
+        let tol = C * (omega * PERIOD).powi(2) / 8.0 + 1e-6;
+        assert!(
+            (c.residual.p50 - C).abs() < tol,
+            "f = {f}: {}",
+            c.residual.p50
+        );
+        // the nominal figures are the unperturbed plant's
+        let nominal = C * (1.0 - (200.0_f64.sqrt() * 0.2).cos());
+        assert!((c.nominal.tracking - nominal).abs() < 1e-5 * C);
+    }
+}
+
+#[test]
+fn outcomes_are_deterministic_for_a_seed_whatever_the_threads() {
+    let u = uncertainty(
+        "[stiffness]\ndistribution = \"normal\"\nspread = 0.2\n\
+         [link_damping]\ndistribution = \"uniform\"\nspread = 0.5\n",
+    );
+    let case = step_case(one_joint(), 0.2, 0.5);
+    let go = |threads: usize, seed: u64| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut o = pool.install(|| robustness(&case, &u, 16, seed, &|| {}).unwrap());
+        o.wall_time_s = 0.0;
+        o
+    };
+    let (a, b, c) = (go(1, 5), go(3, 5), go(2, 6));
+    assert_eq!(a, b);
+    assert_ne!(a.per_trial, c.per_trial);
+    // the draws spread the results, and the sensitivity table has ± rows per parameter
+    let t = &a.commands[0].tracking;
+    assert!(t.p95 > t.p5);
+    assert_eq!(a.sensitivity.len(), 2);
+    assert!(a.per_trial.iter().all(|r| r.len() == 1));
+}
+
+#[test]
+fn the_loop_execution_runs_on_a_perturbed_motor() {
+    let u = uncertainty("[motor_damping]\nspread = 0\nbias = 0.5\n");
+    let mut case = step_case(one_joint(), 0.2, 0.3);
+    case.execution = Execution::Loop(LoopSettings {
+        bandwidth: Some(2.0),
+        ..LoopSettings::default()
+    });
+    let out = robustness(&case, &u, 2, 0, &|| {}).unwrap();
+    // the loop needs torque to hold the motor against the spring; a stiffer damper changes the
+    // motor's response, so the perturbed figures differ from the nominal ones
+    let c = &out.commands[0];
+    assert!(c.peak_torque.p50 > 0.0);
+    assert_ne!(c.tracking.p50, c.nominal.tracking);
+}
+
+#[test]
+fn bad_input_is_named() {
+    let err = |t: &str| Uncertainty::parse("u.toml", t).unwrap_err().to_string();
+    let msg = err("[stifness]\nspread = 0.1\n");
+    assert!(
+        msg.starts_with(
+            "u.toml: unknown parameter 'stifness', expected one of stiffness, motor_damping"
+        ),
+        "{msg}"
+    );
+    assert_eq!(
+        err("[stiffness]\nspread = -0.1\n"),
+        "u.toml: [stiffness].spread = -0.1, expected ≥ 0"
+    );
+    assert_eq!(
+        err("[stiffness]\ndistribution = \"cauchy\"\nspread = 0.1\n"),
+        "u.toml: [stiffness].distribution = \"cauchy\", expected \"normal\" or \"uniform\""
+    );
+    assert_eq!(
+        err("[stiffness]\n"),
+        "u.toml: [stiffness]: missing 'spread'"
+    );
+    assert_eq!(
+        err("[stiffness]\nspread = 0.1\nsigma = 2\n"),
+        "u.toml: [stiffness]: unknown key 'sigma', expected distribution, spread, bias"
+    );
+    let u = uncertainty("[stiffness]\nspread = 0.1\n");
+    let case = step_case(one_joint(), 0.2, 0.1);
+    assert_eq!(
+        robustness(&case, &u, 0, 0, &|| {}).unwrap_err().to_string(),
+        "trials = 0, expected ≥ 1"
+    );
+    let u = uncertainty("[payload_mass]\nspread = 0.1\n");
+    assert_eq!(
+        robustness(&case, &u, 2, 0, &|| {}).unwrap_err().to_string(),
+        "trial 0: the perturbed model is invalid (payload_mass: the model has no payload)"
+    );
+    let u = uncertainty("[stiffness]\nspread = 0\nbias = -1.5\n");
+    let msg = robustness(&case, &u, 1, 0, &|| {}).unwrap_err().to_string();
+    assert!(
+        msg.starts_with("trial 0: the perturbed model is invalid ("),
+        "{msg}"
+    );
+}
