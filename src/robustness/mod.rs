@@ -667,6 +667,28 @@ pub fn robustness(
     seed: u64,
     progress: &(dyn Fn() + Sync),
 ) -> Result<RobustnessOutcome, RobustnessError> {
+    analyse(case, uncertainty, trials, seed, progress, true)
+}
+
+/// [`robustness`] without the sensitivity table (left empty): the Monte Carlo alone.
+pub fn monte_carlo(
+    case: &Case,
+    uncertainty: &Uncertainty,
+    trials: usize,
+    seed: u64,
+    progress: &(dyn Fn() + Sync),
+) -> Result<RobustnessOutcome, RobustnessError> {
+    analyse(case, uncertainty, trials, seed, progress, false)
+}
+
+fn analyse(
+    case: &Case,
+    uncertainty: &Uncertainty,
+    trials: usize,
+    seed: u64,
+    progress: &(dyn Fn() + Sync),
+    with_sensitivity: bool,
+) -> Result<RobustnessOutcome, RobustnessError> {
     let started = std::time::Instant::now();
     if trials == 0 {
         return Err(RobustnessError::Invalid {
@@ -779,7 +801,7 @@ pub fn robustness(
     let rows: Vec<(Spread, f64)> = uncertainty
         .parameters
         .iter()
-        .filter(|s| s.spread > 0.0 || s.bias != 0.0)
+        .filter(|s| with_sensitivity && (s.spread > 0.0 || s.bias != 0.0))
         .flat_map(|s| {
             let spread = if s.spread > 0.0 { s.spread } else { 0.0 };
             [(*s, s.bias - spread), (*s, s.bias + spread)]

@@ -16,12 +16,21 @@
 //! V_B = [ω_B; v_B] (B components) a state and the base pose g = (R_IB, p_IB) integrated on
 //! SE(3) from it ([`se3`]). The inertial frame I is B at t = 0.
 //!
-//! Two drives ([`Command`]):
+//! Three drives ([`Command`]):
 //!
 //! - **position**: q_m(t) prescribed (the paper's perfect motor control), from control samples
 //!   held by a zero-order hold (the default: q̇_m = 0 inside an interval), or interpolated
 //!   linearly or by a C¹ cubic ([`Hold`]);
-//! - **torque**: τ_m(t) prescribed (held per control interval), the motor following eq. 6.
+//! - **torque**: τ_m(t) prescribed (held per control interval), the motor following eq. 6;
+//! - **loop**: a digital position loop per joint on q_m at the control rate, with the plan's
+//!   τ_m as feedforward, torque saturation, encoder quantisation and noise and a computation
+//!   delay ([`control`]); its torque acts as in the torque drive. With zero gains it is the
+//!   torque drive exactly; with a 10 % short feedforward its links come within 4.4e-4, 1.1e-4
+//!   and 2.8e-5 rad of the position drive at 2, 8 and 32 Hz (no delay; `tests/sim_loop.rs`);
+//!   the default loop (10 Hz, one sample of delay) tracks the case study's free-base
+//!   feedforward plan to 2.4e-8 rad during the motion with 4.3e-8 rad of residual vibration
+//!   (open-loop torque drive: 1.2e-6 and 2e-7 rad). Whether an interval is quiet (one step) is
+//!   judged on its feedforward.
 //!
 //! # Integrator, and why
 //!
