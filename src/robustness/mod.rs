@@ -864,7 +864,8 @@ fn analyse(
 pub fn figures(outcome: &RobustnessOutcome) -> Vec<(&'static str, flextraj_plot::Figure)> {
     use flextraj_plot::{Figure, Panel, Series};
     let mut hist = Figure::new("Monte Carlo: distributions over the trials", 1200, 800).columns(2);
-    let picks: [(&str, &str, fn(&TrialMetrics) -> f64); 4] = [
+    type Pick = (&'static str, &'static str, fn(&TrialMetrics) -> f64);
+    let picks: [Pick; 4] = [
         (
             "tracking error during the motion",
             "max |q − q_d| [rad]",

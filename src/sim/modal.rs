@@ -145,7 +145,7 @@ impl ModalLinks {
             .q_ref
             .iter()
             .zip(q)
-            .any(|(r, x)| !((x - r).abs() <= REFRESH_ANGLE));
+            .any(|(r, x)| (x - r).abs().is_nan() || (x - r).abs() > REFRESH_ANGLE);
         if far || steps != self.steps {
             self.refresh(model, ws, q, steps)?;
         }
@@ -278,8 +278,8 @@ impl ModalLinks {
         let n = self.n;
         for i in 0..n {
             let mut sum = 0.0;
-            for j in 0..n {
-                sum += self.a_q[(i, j)] * z[j];
+            for (j, zj) in z[..n].iter().enumerate() {
+                sum += self.a_q[(i, j)] * zj;
             }
             if self.damped {
                 for j in 0..n {
@@ -292,7 +292,7 @@ impl ModalLinks {
     }
 
     /// Modal image of the link rows x[..2n] into y[slot]: [P x_q; P x_q̇].
-    fn to_modal(&mut self, slot: usize, x: &[f64]) {
+    fn modal_image(&mut self, slot: usize, x: &[f64]) {
         let n = self.n;
         let y = &mut self.y[slot];
         for i in 0..n {
@@ -307,7 +307,7 @@ impl ModalLinks {
     }
 
     /// out[..2n] = [Φ w_q; Φ w_q̇] for the modal vector in self.out.
-    fn from_modal(&self, out: &mut [f64]) {
+    fn write_back(&self, out: &mut [f64]) {
         let n = self.n;
         for i in 0..n {
             let (mut a, mut b) = (0.0, 0.0);
@@ -327,38 +327,38 @@ impl ModalLinks {
     /// Link rows of out = e^{Lh/2} x + (h/2) φ₁(Lh/2) f.
     pub fn half(&mut self, out: &mut [f64], x: &[f64], f: &[f64]) {
         let n = self.n;
-        self.to_modal(0, x);
-        self.to_modal(1, f);
+        self.modal_image(0, x);
+        self.modal_image(1, f);
         for (m, c) in self.coeffs[self.current].iter().enumerate() {
             let r =
                 c.half * Self::pair(&self.y[0], n, m) + c.half_input * Self::pair(&self.y[1], n, m);
             self.out[m] = r[0];
             self.out[n + m] = r[1];
         }
-        self.from_modal(out);
+        self.write_back(out);
     }
 
     /// Link rows of out = e^{Lh/2} a + (h/2) φ₁(Lh/2) (2 f3 − f1).
     pub fn third(&mut self, out: &mut [f64], a: &[f64], f3: &[f64], f1: &[f64]) {
         let n = self.n;
-        self.to_modal(0, a);
-        self.to_modal(1, f3);
-        self.to_modal(2, f1);
+        self.modal_image(0, a);
+        self.modal_image(1, f3);
+        self.modal_image(2, f1);
         for (m, c) in self.coeffs[self.current].iter().enumerate() {
             let f = Self::pair(&self.y[1], n, m) * 2.0 - Self::pair(&self.y[2], n, m);
             let r = c.half * Self::pair(&self.y[0], n, m) + c.half_input * f;
             self.out[m] = r[0];
             self.out[n + m] = r[1];
         }
-        self.from_modal(out);
+        self.write_back(out);
     }
 
     /// Link rows of z ← e^{Lh} z + w₁ f1 + 2 w₂₃ (f2 + f3) + w₄ f4.
     pub fn finish(&mut self, z: &mut [f64], f: [&[f64]; 4]) {
         let n = self.n;
-        self.to_modal(0, z);
+        self.modal_image(0, z);
         for (slot, fs) in f.iter().enumerate() {
-            self.to_modal(slot + 1, fs);
+            self.modal_image(slot + 1, fs);
         }
         for (m, c) in self.coeffs[self.current].iter().enumerate() {
             let v = |s: usize| Self::pair(&self.y[s], n, m);
@@ -366,7 +366,7 @@ impl ModalLinks {
             self.out[m] = r[0];
             self.out[n + m] = r[1];
         }
-        self.from_modal(z);
+        self.write_back(z);
     }
 
     /// The mode frequencies ω (rad/s) at the reference configuration, in the order of the
@@ -386,7 +386,7 @@ fn cholesky_in_place(a: &mut DMatrix<f64>) -> Option<()> {
         for k in 0..j {
             d -= a[(j, k)] * a[(j, k)];
         }
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return None;
         }
         let d = d.sqrt();
