@@ -25,9 +25,10 @@
 //! draw does not depend on which thread runs it or in which order: the outcome is a function of
 //! the seed. Each trial builds the perturbed [`Model`] and simulates every command of the case
 //! (the same draw for all), by default in the position drive (perfect motor control of the
-//! command's q_m) or through the motor loop ([`crate::sim::MotorLoop`]). Per command it keeps:
-//! the tracking error, max |q − q_d| over the joints and the control instants of the motion; the
-//! residual vibration, the largest half swing of a joint after T_f; the peak motor torque over
+//! command's q_m) or through the motor loop ([`crate::sim::MotorLoop`], gains from the planning
+//! model, the encoder noise of trial k seeded from (seed, k) as well). Per command it keeps:
+//! the tracking error, max |q − q_d| over the joints and the control instants of the motion;
+//! the residual vibration, the largest half swing of a joint after T_f; the peak motor torque over
 //! the joints; for a free base the base attitude drift, the rotation between the base attitude
 //! at the end of the run and that of the unperturbed plant under the same command.
 
@@ -318,6 +319,12 @@ pub fn trial_rng(seed: u64, trial: usize) -> StdRng {
     StdRng::seed_from_u64(mix(seed ^ mix(trial as u64)))
 }
 
+/// The seed of the encoder noise of trial `trial` (the loop execution): the same for every
+/// command of the trial; `usize::MAX` for the nominal and sensitivity runs.
+fn noise_seed(seed: u64, trial: usize) -> u64 {
+    trial_rng(seed ^ 0x6E6F_6973_65, trial).random()
+}
+
 /// The errors δ of one trial, per parameter.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Draw {
@@ -585,8 +592,14 @@ impl Case {
         }
     }
 
-    /// Runs command `c` on `plant`; None when the run diverged.
-    fn simulate(&self, plant: &Model, gains: &[Gains], c: &CaseCommand) -> Result<Run, SimError> {
+    /// Runs command `c` on `plant`, the encoder noise (loop) seeded with `noise_seed`.
+    fn simulate(
+        &self,
+        plant: &Model,
+        gains: &[Gains],
+        c: &CaseCommand,
+        noise_seed: u64,
+    ) -> Result<Run, SimError> {
         let mut sim = Simulator::new(plant);
         let initial = State::at_rest(self.q0.clone(), c.q_m0.clone());
         let settings = self.settings();
@@ -603,7 +616,7 @@ impl Case {
                     feedforward: &c.feedforward,
                     gains,
                     encoder: Encoder {
-                        seed: ls.encoder.seed,
+                        seed: noise_seed,
                         ..ls.encoder
                     },
                     delay: ls.delay(),
@@ -713,17 +726,17 @@ fn analyse(
     let mut nominal = Vec::new();
     let mut attitudes = Vec::new();
     for c in &case.commands {
-        let run = case.simulate(&case.model, &gains, c)?;
+        let run = case.simulate(&case.model, &gains, c, noise_seed(seed, usize::MAX))?;
         let attitude = run.record.base_pose.last().map(|g| g.attitude);
         let (m, _) = case.figures(&run, attitude.as_ref());
         nominal.push(m);
         attitudes.push(attitude);
     }
-    let one = |plant: &Model| -> Result<TrialResult, RobustnessError> {
+    let one = |plant: &Model, noise: u64| -> Result<TrialResult, RobustnessError> {
         let mut metrics = Vec::new();
         let mut envelope = Vec::new();
         for (c, attitude) in case.commands.iter().zip(&attitudes) {
-            let run = case.simulate(plant, &gains, c)?;
+            let run = case.simulate(plant, &gains, c, noise)?;
             if run.status == Status::Completed {
                 let (m, e) = case.figures(&run, attitude.as_ref());
                 metrics.push(Some(m));
@@ -743,7 +756,7 @@ fn analyse(
                 trial: k.to_string(),
                 message,
             })?;
-            let r = one(&plant);
+            let r = one(&plant, noise_seed(seed, k));
             progress();
             r
         })
@@ -817,7 +830,7 @@ fn analyse(
                 trial: format!("sensitivity of {}", s.parameter.name()),
                 message,
             })?;
-            let r = one(&plant)?;
+            let r = one(&plant, noise_seed(seed, usize::MAX))?;
             Ok(r.metrics
                 .into_iter()
                 .map(Option::unwrap_or_default)
