@@ -322,7 +322,7 @@ pub fn trial_rng(seed: u64, trial: usize) -> StdRng {
 /// The seed of the encoder noise of trial `trial` (the loop execution): the same for every
 /// command of the trial; `usize::MAX` for the nominal and sensitivity runs.
 fn noise_seed(seed: u64, trial: usize) -> u64 {
-    trial_rng(seed ^ 0x6E6F_6973_65, trial).random()
+    trial_rng(seed ^ 0x006E_6F69_7365, trial).random()
 }
 
 /// The errors δ of one trial, per parameter.
