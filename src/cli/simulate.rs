@@ -332,6 +332,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         m.residual_vibration.map_or("-".into(), |x| format!("{x:.3e} rad")),
         args.out.display()
     );
+    if let Some(c) = &run.control {
+        eprintln!(
+            "simulate: motor loop peak command {:.3} N m, longest saturation {:.3} s, peak feedback {:.3e} N m",
+            c.peak_command.iter().cloned().fold(0.0, f64::max),
+            c.saturated_time.iter().cloned().fold(0.0, f64::max),
+            c.peak_feedback.iter().cloned().fold(0.0, f64::max),
+        );
+    }
     if let Status::Diverged { t, reason } = &run.status {
         bail!("the simulation diverged at t = {t} s ({reason}); the outputs stop there");
     }

@@ -30,7 +30,31 @@
 //! the tracking error, max |q − q_d| over the joints and the control instants of the motion;
 //! the residual vibration, the largest half swing of a joint after T_f; the peak motor torque over
 //! the joints; for a free base the base attitude drift, the rotation between the base attitude
-//! at the end of the run and that of the unperturbed plant under the same command.
+//! at the end of the run and that of the unperturbed plant under the same command. (In the
+//! position drive the peak torque is the one eq. 6 needs for the held command, whose jumps carry
+//! no rate: essentially τ/N; through the loop it is the torque applied.)
+//!
+//! The sensitivity table perturbs one parameter at a time to bias ± spread (every joint or axis
+//! alike), all others exact, and sorts the parameters by the first command's worst tracking.
+//!
+//! # Measured on the case study
+//!
+//! `scenarios/uncertainty/case_study.toml` (K and b_m 10 % normal, payload mass 10 % uniform,
+//! payload COM 1 cm, base inertia 5 %, mount attitude 5 mrad), 48 trials, seed 1, free base,
+//! position drive, 28 s motion + 10 s settling:
+//!
+//! | command | tracking p50 / p95 (rad) | residual p50 / p95 (rad) | base drift p95 (rad) |
+//! |---|---|---|---|
+//! | feedforward | 2.0e-2 / 4.4e-2 (nominal 3.1e-9) | 1.6e-2 / 4.0e-2 | 1.5e-2 |
+//! | naive | 1.07e-1 / 1.19e-1 | 4.9e-2 / 5.4e-2 | 2.9e-2 |
+//! | fixed-base | 1.44e-1 / 1.81e-1 | 7.2e-2 / 1.11e-1 | 3.5e-2 |
+//!
+//! One at a time, the feedforward's tracking error is 1.0e-2 rad for K ∓ 10 %, 5.0e-3 for the
+//! payload mass ∓ 10 %, 1.8e-3 for the base inertia ∓ 5 %, 7.5e-4 for the payload COM ∓ 1 cm,
+//! 2.6e-4 for the mount ∓ 5 mrad, and b_m does not act in the position drive: the stiffness is
+//! what an inverted command needs to know best. Cost: about 1.05 s of one core per trial of the
+//! three commands (3 × 38 s simulated at the default step), so 1,000 trials take about 9 min on
+//! two idle cores (`benches/robustness.rs`; 40–50 min measured on the shared, loaded machine).
 
 use crate::scenario::BaseMode;
 use crate::sim::{
