@@ -46,9 +46,12 @@ fn single_joint_against_closed_form(hold: Hold, b_l: f64) {
     let samples = DMatrix::from_fn(1, 60, |_, _| rng.random_range(-2.0..2.0));
     let command = Sampled::new("command", period, samples.clone(), hold).unwrap();
     let initial = State::at_rest(DVector::from_element(1, 0.1), DVector::from_element(1, 0.3));
-    // at the default step (ω h ≤ 0.02) the error is the RK4 phase error, ~1e-8 rad after 23
-    // periods of a 0.2 rad swing; with 100 steps per interval it falls below 1e-11
-    for (substeps, tolerance) in [(Substeps::default(), 3e-8), (Substeps::Fixed(100), 1e-11)] {
+    // at the step ω h ≤ 0.02 the error is the RK4 phase error, ~1e-8 rad after 23 periods of
+    // a 0.2 rad swing; with 100 steps per interval it falls below 1e-11
+    let fine = Substeps::Auto {
+        max_phase: DEFAULT_MAX_PHASE,
+    };
+    for (substeps, tolerance) in [(fine, 3e-8), (Substeps::Fixed(100), 1e-11)] {
         let s = Settings {
             substeps,
             ..settings(BaseMode::Fixed, 59.0 * period, 0.4)

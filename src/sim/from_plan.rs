@@ -39,6 +39,34 @@ impl Plan {
         )
     }
 
+    /// The motor angle at the control instants, q_m(t_k) (motor side, rad), as the reference of
+    /// a motor loop, held per interval.
+    ///
+    /// A plan's row k holds q_m(t_k + T_c/2), the value a zero-order hold of the position should
+    /// hold (its summary's `command_instant`). The angle at t_k lies between rows k − 1 and k:
+    /// the cubic through the four nearest rows gives
+    /// q_m(t_k) = (−q_{k−2} + 9 q_{k−1} + 9 q_k − q_{k+1}) / 16 (error O(T_c⁴)), the mean of two
+    /// rows next to the ends, and row 0 at t_0 (the plan starts at rest).
+    pub fn motor_angle_reference(&self) -> Result<Sampled, SimError> {
+        let m = self.matrix(&self.q_m);
+        let last = m.ncols().saturating_sub(1);
+        let samples = DMatrix::from_fn(m.nrows(), m.ncols(), |i, k| {
+            if k == 0 {
+                m[(i, 0)]
+            } else if k >= 2 && k < last {
+                (-m[(i, k - 2)] + 9.0 * m[(i, k - 1)] + 9.0 * m[(i, k)] - m[(i, k + 1)]) / 16.0
+            } else {
+                0.5 * (m[(i, k - 1)] + m[(i, k)])
+            }
+        });
+        Sampled::new(
+            "motor angle reference q_m(t_k)",
+            self.period(),
+            samples,
+            Hold::Zoh,
+        )
+    }
+
     /// The naive command q_m = N q_d at the rows (motor side, rad), reconstructed by `hold`;
     /// `gear_ratios` holds N per joint.
     pub fn naive_command(&self, gear_ratios: &[f64], hold: Hold) -> Result<Sampled, SimError> {

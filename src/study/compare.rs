@@ -187,6 +187,7 @@ pub fn compare(
             substeps: None,
             plan_source: options.out.join(plan_folder),
             plan_scenario: scenario.name.clone(),
+            control: Default::default(),
         };
         let outcome = simulate(scenario, &plan.plan, &sim_options, on_progress)?;
         rows.push(ComparisonRow {

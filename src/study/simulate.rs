@@ -3,9 +3,9 @@
 use crate::plan::Plan;
 use crate::scenario::{BaseMode, Scenario};
 use crate::sim::{
-    evaluate, frequencies_along, locked_motor_frequencies, Command, Evaluation, Hold, Metrics,
-    Progress, Run, Sampled, Settings, Signal, SignalPoint, SimError, Simulator, State, Status,
-    Substeps,
+    evaluate, frequencies_along, locked_motor_frequencies, Command, Evaluation, Gains, Hold,
+    LoopSettings, Metrics, MotorLoop, Progress, Run, Sampled, Settings, Signal, SignalPoint,
+    SimError, Simulator, State, Status, Substeps,
 };
 use crate::Error;
 use serde::Serialize;
@@ -55,17 +55,21 @@ pub enum Drive {
     Position,
     /// Motor torque prescribed, through the motor dynamics (eq. 6).
     Torque,
+    /// Motor torque from a digital position loop per joint on q_m at the control rate, with
+    /// the plan's τ_m as feedforward ([`crate::sim::control`]).
+    Loop,
 }
 
 impl Drive {
     /// Every drive, in the order of the command line's help.
-    pub const ALL: [Drive; 2] = [Drive::Position, Drive::Torque];
+    pub const ALL: [Drive; 3] = [Drive::Position, Drive::Torque, Drive::Loop];
 
     /// The name used on the command line and in files.
     pub fn as_str(self) -> &'static str {
         match self {
             Drive::Position => "position",
             Drive::Torque => "torque",
+            Drive::Loop => "loop",
         }
     }
 }
@@ -95,6 +99,8 @@ pub struct SimulateOptions {
     pub plan_source: PathBuf,
     /// The scenario name the plan was made for.
     pub plan_scenario: String,
+    /// The motor loop of [`Drive::Loop`].
+    pub control: LoopSettings,
 }
 
 impl Default for SimulateOptions {
@@ -108,6 +114,7 @@ impl Default for SimulateOptions {
             substeps: None,
             plan_source: PathBuf::new(),
             plan_scenario: String::new(),
+            control: LoopSettings::default(),
         }
     }
 }
@@ -135,10 +142,27 @@ pub struct SimSettingsSummary {
     pub settle: f64,
     /// Last recorded instant, s.
     pub t_end: f64,
-    /// Integration steps per control period.
+    /// Integration steps per control period while the command changes.
     pub substeps: usize,
+    /// Integration steps per control period while it is constant.
+    pub quiet_substeps: usize,
     /// Integration step, s.
     pub step: f64,
+}
+
+/// The motor loop of a run, in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ControlSummary {
+    /// The loop as set up.
+    pub settings: LoopSettings,
+    /// The gains per joint.
+    pub gains: Vec<Gains>,
+    /// Peak commanded torque per joint, N·m.
+    pub peak_command_n_m: Vec<f64>,
+    /// Time in saturation per joint, s.
+    pub saturated_time_s: Vec<f64>,
+    /// Peak feedback torque per joint, N·m.
+    pub peak_feedback_n_m: Vec<f64>,
 }
 
 /// How a run ended, in `summary.json`.
@@ -223,6 +247,8 @@ pub struct SimSummary {
     pub metrics: Metrics,
     /// Health checks.
     pub health: HealthSummary,
+    /// The motor loop (loop drive only).
+    pub control: Option<ControlSummary>,
     /// Locked-motor frequencies.
     pub locked_motor_frequencies_hz: Frequencies,
     /// Wall time of the integration, s.
@@ -305,16 +331,30 @@ pub fn simulate(
     let hold = options.hold;
     let gear: Vec<f64> = model.drives().iter().map(|d| d.gear_ratio).collect();
     let signal: Sampled = match (options.command, options.drive) {
-        (CommandKind::Naive, Drive::Torque) => {
-            return Err(Error::Usage(
-                "--command naive is a motor position (q_m = N q_d); --drive torque needs the \
-                 plan's τ_m (--command feedforward or fixed-base)"
-                    .into(),
-            ))
+        (CommandKind::Naive, Drive::Torque | Drive::Loop) => {
+            return Err(Error::Usage(format!(
+                "--command naive is a motor position (q_m = N q_d); --drive {} needs the \
+                 plan's τ_m (--command feedforward or fixed-base)",
+                options.drive
+            )))
         }
         (CommandKind::Naive, Drive::Position) => plan.naive_command(&gear, hold)?,
         (_, Drive::Position) => plan.motor_position_command(hold)?,
         (_, Drive::Torque) => plan.motor_torque_command(hold)?,
+        // the loop holds its feedforward per interval: the interval means of the plan's τ_m
+        (_, Drive::Loop) => plan.motor_torque_command(Hold::Zoh)?,
+    };
+    let reference = plan.motor_angle_reference()?;
+    let gains = match options.drive {
+        Drive::Loop => options.control.gains(model)?,
+        _ => Vec::new(),
+    };
+    let motor_loop = MotorLoop {
+        reference: &reference,
+        feedforward: &signal,
+        gains: &gains,
+        encoder: options.control.encoder,
+        delay: options.control.delay(),
     };
     let q0 = nalgebra::DVector::from_column_slice(&plan.q[..n]);
     let q_m0 = match options.drive {
@@ -323,7 +363,7 @@ pub fn simulate(
             signal.eval(0, 0.0, &mut p);
             p.value
         }
-        Drive::Torque => nalgebra::DVector::from_column_slice(&plan.q_m[..n]),
+        Drive::Torque | Drive::Loop => nalgebra::DVector::from_column_slice(&plan.q_m[..n]),
     };
     let initial = State::at_rest(q0, q_m0);
     let settings = Settings {
@@ -337,6 +377,7 @@ pub fn simulate(
     let command = match options.drive {
         Drive::Position => Command::MotorPosition(&signal),
         Drive::Torque => Command::MotorTorque(&signal),
+        Drive::Loop => Command::MotorLoop(&motor_loop),
     };
     let mut sim = Simulator::new(model);
     let sim_started = std::time::Instant::now();
@@ -376,6 +417,7 @@ pub fn simulate(
             settle: options.settle,
             t_end: simulated,
             substeps: run.substeps,
+            quiet_substeps: run.quiet_substeps,
             step: run.step(),
         },
         status: match &run.status {
@@ -394,6 +436,13 @@ pub fn simulate(
             momentum_scale: h.momentum_scale.map(pair),
             momentum_drift_relative: h.relative_momentum_drift(),
         },
+        control: run.control.as_ref().map(|c| ControlSummary {
+            settings: options.control,
+            gains: gains.clone(),
+            peak_command_n_m: c.peak_command.clone(),
+            saturated_time_s: c.saturated_time.clone(),
+            peak_feedback_n_m: c.peak_feedback.clone(),
+        }),
         locked_motor_frequencies_hz: Frequencies {
             start: f_start.as_slice().to_vec(),
             end: f_end.as_slice().to_vec(),

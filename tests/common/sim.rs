@@ -2,7 +2,9 @@
 
 use flextraj::dynamics::Model;
 use flextraj::scenario::BaseMode;
-use flextraj::sim::{Command, Run, Settings, Simulator, State, Status, Substeps};
+use flextraj::sim::{
+    Command, Run, Settings, Simulator, State, Status, Substeps, DEFAULT_MAX_PHASE,
+};
 use nalgebra::DVector;
 
 /// The gear ratios N of the model's drives.
@@ -17,13 +19,16 @@ pub fn at_rest(model: &Model, q: &[f64]) -> State {
     State::at_rest(q, q_m)
 }
 
-/// Settings with the default step.
+/// Settings with the fine step ω h ≤ 0.02 (not the default, which is coarser and faster).
 pub fn settings(base: BaseMode, motion_end: f64, settle: f64) -> Settings {
     Settings {
         base,
         motion_end,
         settle,
-        substeps: Substeps::default(),
+        // the fine step ω h ≤ 0.02 the accuracy tests were written for
+        substeps: Substeps::Auto {
+            max_phase: DEFAULT_MAX_PHASE,
+        },
     }
 }
 

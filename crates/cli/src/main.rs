@@ -12,6 +12,7 @@ mod optimize;
 mod plan;
 mod profile;
 mod report;
+mod robustness;
 mod simulate;
 mod testbed;
 mod values;
@@ -38,6 +39,8 @@ enum Command {
     Simulate(simulate::Args),
     /// The paper's section 6.1 comparisons: naive vs feedforward, base-unaware vs base-aware.
     Compare(compare::Args),
+    /// Seeded Monte Carlo of a plan's commands on plants that differ from the planning model.
+    Robustness(robustness::Args),
     /// Figures (PNG, SVG) and a self-contained HTML report of a plan, simulate or compare folder.
     Report(report::Args),
     #[command(flatten)]
@@ -67,6 +70,7 @@ fn main() {
         Command::Optimize(args) => optimize::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Compare(args) => compare::run(args),
+        Command::Robustness(args) => robustness::run(args),
         Command::Report(args) => report::run(args),
         Command::Testbed(cmd) => testbed::run(cmd),
     };

@@ -4,10 +4,58 @@
 use anyhow::bail;
 use flextraj::io::{provenance, trajectory, write_sim_folder};
 use flextraj::scenario::{BaseMode, Scenario};
-use flextraj::sim::Hold;
+use flextraj::sim::{Encoder, Hold, LoopSettings};
 use flextraj::study::{self, CommandKind, Drive, SimulateOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
+
+/// The motor control loop of `--drive loop`.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct LoopArgs {
+    /// Closed-loop bandwidth of the motor loop, Hz (gains tuned from the locked-link motor
+    /// model); 10 Hz by default.
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
+    pub bandwidth: Option<f64>,
+    /// Proportional gain for every joint, N·m/rad (replaces the bandwidth's).
+    #[arg(long, value_name = "N_M_PER_RAD", allow_hyphen_values = true)]
+    pub kp: Option<f64>,
+    /// Derivative gain for every joint, N·m·s/rad (replaces the bandwidth's).
+    #[arg(long, value_name = "N_M_S_PER_RAD", allow_hyphen_values = true)]
+    pub kd: Option<f64>,
+    /// Integral gain for every joint, N·m/(rad·s); 0 by default.
+    #[arg(long, value_name = "N_M_PER_RAD_S", allow_hyphen_values = true)]
+    pub ki: Option<f64>,
+    /// Encoder resolution, bits per motor revolution; exact readings by default.
+    #[arg(long, value_name = "B")]
+    pub encoder_bits: Option<u32>,
+    /// Standard deviation of the encoder noise, rad (motor side); 0 by default.
+    #[arg(long, value_name = "RAD", allow_hyphen_values = true)]
+    pub noise: Option<f64>,
+    /// Seed of the encoder noise; 0 by default.
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// Computation delay of the loop, samples (0 or 1); 1 by default.
+    #[arg(long, value_name = "SAMPLES")]
+    pub delay: Option<usize>,
+}
+
+impl LoopArgs {
+    /// The library's loop settings.
+    pub fn settings(&self) -> LoopSettings {
+        LoopSettings {
+            bandwidth: self.bandwidth,
+            kp: self.kp,
+            kd: self.kd,
+            ki: self.ki,
+            encoder: Encoder {
+                bits: self.encoder_bits,
+                noise: self.noise.unwrap_or(0.0),
+                seed: self.seed.unwrap_or(0),
+            },
+            delay: self.delay,
+        }
+    }
+}
 
 /// Arguments of `flextraj simulate`.
 #[derive(clap::Args)]
@@ -56,10 +104,14 @@ pub struct Args {
     /// Base mode; the plan's when omitted (free for --command fixed-base).
     #[arg(long, value_parser = crate::values::base_mode())]
     pub base: Option<BaseMode>,
-    /// Integration steps per control period; by default the fewest with ω_max h ≤ 0.02 rad
-    /// for the fastest locked-motor mode.
+    /// Integration steps per control period; by default 3 while the command changes and 1
+    /// while it is constant (link angles within 1e-8 rad of the converged solution on the
+    /// case study).
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub substeps: Option<usize>,
+    /// The motor loop of --drive loop.
+    #[command(flatten)]
+    pub control: LoopArgs,
     /// Simulate a plan made from another scenario than the one given (e.g. to see how a plan
     /// fares on a different robot).
     #[arg(long)]
@@ -110,6 +162,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         substeps: args.substeps,
         plan_source: args.plan.clone(),
         plan_scenario: header.scenario.clone(),
+        control: args.control.settings(),
     };
     let intervals = if args.settle.is_finite() && args.settle >= 0.0 {
         ((plan.duration + args.settle) * plan.rate - 1e-9)
@@ -155,6 +208,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .map_or("-".into(), |x| format!("{x:.3e} rad")),
         args.out.display()
     );
+    if let Some(c) = &s.control {
+        let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+        eprintln!(
+            "simulate: motor loop peak command {:.3} N m, longest saturation {:.3} s, peak feedback {:.3e} N m",
+            max(&c.peak_command_n_m),
+            max(&c.saturated_time_s),
+            max(&c.peak_feedback_n_m),
+        );
+    }
     if let Some(message) = outcome.divergence() {
         bail!("{message}");
     }

@@ -127,7 +127,8 @@ fn simulate_command_writes_the_documented_files() {
     let drift = summary["health"]["momentum_drift_relative"]
         .as_f64()
         .unwrap();
-    assert!(drift < 1e-7, "{drift:e}");
+    // (at the default step: a loose bound; the conservation tests are in tests/sim_*.rs)
+    assert!(drift < 1e-6, "{drift:e}");
     // exactly the documented files, and no temporary left behind, in the folder or beside it
     let mut names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
