@@ -39,6 +39,7 @@ pub mod optimize;
 pub mod path;
 pub mod pathdyn;
 pub mod plan;
+pub mod report;
 pub mod scenario;
 pub mod sim;
 pub mod study;
