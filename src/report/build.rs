@@ -1,6 +1,6 @@
 //! The figures and the page of a report.
 
-use super::{CompareData, Contents, PlanData, RowFile, RowMetrics, RunData};
+use super::{CompareData, Contents, PlanData, RowFile, RunData};
 use crate::scenario::Scenario;
 use crate::sim::locked_motor_frequencies;
 use crate::Error;
@@ -425,7 +425,6 @@ fn run_metrics_table(run: &RunData) -> Table {
         .map(|m| (text(m.name.as_deref()), m));
     let all = std::iter::once(("all joints".to_string(), &run.metrics.overall));
     for (name, m) in rows.chain(all) {
-        let m: &RowMetrics = m;
         table = table.row([
             name,
             opt(m.rms_motion),

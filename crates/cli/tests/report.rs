@@ -256,3 +256,57 @@ fn a_folder_without_known_files_is_an_error() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("does not exist"));
 }
+
+/// Rewrites `dir/summary.json` with `edit` applied to its JSON.
+fn edit_summary(dir: &Path, edit: impl FnOnce(&mut serde_json::Map<String, serde_json::Value>)) {
+    let file = dir.join("summary.json");
+    let mut value: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    edit(value.as_object_mut().expect("a summary is a JSON object"));
+    std::fs::write(&file, serde_json::to_string_pretty(&value).unwrap()).unwrap();
+}
+
+#[test]
+fn edited_summaries_are_refused_naming_the_file_and_old_ones_still_report() {
+    let scratch = Scratch::new("edited");
+    let plan = scratch.0.join("plan");
+    let plan_s = plan.to_str().unwrap();
+    ok(&["plan", "--out", plan_s]);
+    let refused = |what: &str, expected: &[&str]| {
+        let out = flextraj(&["report", plan_s]);
+        assert_eq!(out.status.code(), Some(1), "{what}: refused");
+        let err = String::from_utf8_lossy(&out.stderr);
+        for text in expected {
+            assert!(err.contains(text), "{what}: no '{text}' in: {err}");
+        }
+    };
+
+    // η of three numbers.
+    edit_summary(&plan, |s| {
+        s.insert("eta".into(), serde_json::json!([0.1, 0.2, 0.3]));
+    });
+    refused("short eta", &["summary.json", "length 4"]);
+
+    // A T_f that is not the one of its η (the trajectory's last rows still at rest).
+    ok(&["plan", "--out", plan_s]);
+    edit_summary(&plan, |s| {
+        let t_f = s["T_f"].as_f64().unwrap();
+        s.insert("T_f".into(), serde_json::json!(t_f - 1.0));
+    });
+    refused("T_f of another run", &["summary.json", "T_f = "]);
+
+    // A summary without the fields a report only shows still gives a report, with "—" there.
+    ok(&["plan", "--out", plan_s]);
+    edit_summary(&plan, |s| {
+        for key in ["status", "limits", "binding"] {
+            s.remove(key);
+        }
+    });
+    ok(&["report", plan_s, "--format", "svg"]);
+    let html = std::fs::read_to_string(plan.join("report.html")).unwrap();
+    assert!(
+        html.contains(r#"<tr><th scope="row">status</th><td>—</td></tr>"#),
+        "an absent status is shown as —"
+    );
+    assert!(!html.contains("τ<sub>m,max</sub>") && !html.contains("within_limits"));
+}
