@@ -47,6 +47,20 @@
 //! (0.07–1.3 s) per start. This search returns 11.327 s, 13.027 s and 14.943 s from η₀ in
 //! 0.1–0.4 s, with about 1 000–3 000 fast estimates and four exact searches.
 //!
+//! # Shortest snap phase
+//!
+//! The unbounded optimum has snap phases of about 70 µs, far shorter than a control period.
+//! [`Settings::min_snap_periods`] = k bounds them from below: along a shape the snap phases
+//! last t_s / c at scale c, so the bound is the cap c ≤ t_s · rate / k on the scale (a slower
+//! motion of the same shape stays feasible). Case 1 at 400 Hz: 11.327 s unbounded, 11.330 s
+//! with k = 1 (2.5 ms phases), 11.337 s with k = 4 (10 ms).
+//!
+//! # Beyond the four numbers of η
+//!
+//! [`free`] optimises a free-form time law (piecewise-constant snap on M intervals) from the
+//! bounded-snap optimum: 9.35 s, 11.96 s and 11.24 s for the three cases of section 6.1, 17 %,
+//! 8 % and 25 % shorter than the bounded-snap optima.
+//!
 //! # Infeasible problems
 //!
 //! As c → 0 every rate-dependent term vanishes and only the static terms remain: the gravity
@@ -55,6 +69,7 @@
 //! is feasible and [`optimize`] returns [`OptimizeError::Infeasible`] naming the channel.
 
 pub mod constraints;
+pub mod free;
 pub mod scaling;
 pub mod search;
 pub mod shape;
@@ -156,6 +171,25 @@ pub enum OptimizeError {
         /// Its static ratio, percent.
         percent: f64,
     },
+    /// The free-form law's intervals would be shorter than one control period even at the
+    /// speed of the bounded-snap optimum it starts from.
+    #[error(
+        "{intervals} snap intervals over T_f = {duration:.4} s (the bounded-snap optimum) last \
+         {interval:.6} s each, shorter than one control period ({period:.6} s at the control \
+         rate): expected at most {max} intervals"
+    )]
+    IntervalTooShort {
+        /// Number of intervals M asked for.
+        intervals: usize,
+        /// T_f of the warm start, s.
+        duration: f64,
+        /// T_f / M, s.
+        interval: f64,
+        /// 1 / rate, s.
+        period: f64,
+        /// The largest M with T_f / M ≥ 1 / rate.
+        max: usize,
+    },
     /// The initial guess or a profile could not be built.
     #[error("time law: {0}")]
     Profile(#[from] ProfileError),
@@ -186,6 +220,9 @@ pub struct Settings {
     pub density: GridDensity,
     /// The exact worst ratio the result aims at: in [target (1 − 10⁻⁴), target].
     pub target: f64,
+    /// Shortest snap phase of the result, in control periods (0: no bound). Along a shape the
+    /// snap phases last t_s / c at scale c, so the bound caps the scale at c ≤ t_s · rate / k.
+    pub min_snap_periods: f64,
 }
 
 impl Default for Settings {
@@ -199,6 +236,7 @@ impl Default for Settings {
             max_evaluations: 400,
             density: GridDensity::default(),
             target: 1.0 - 1e-5,
+            min_snap_periods: 0.0,
         }
     }
 }
@@ -216,6 +254,9 @@ impl Settings {
         if !(self.rate.is_finite() && self.rate > 0.0) {
             return bad("rate", self.rate, "a finite rate > 0 Hz");
         }
+        if self.kind == Kind::Free {
+            return Err(OptimizeError::Profile(ProfileError::FreeFromLimits));
+        }
         if self.max_evaluations < 8 {
             return bad("max_evaluations", self.max_evaluations as f64, "at least 8");
         }
@@ -231,6 +272,13 @@ impl Settings {
         }
         if !(self.target > 0.5 && self.target <= 1.0) {
             return bad("target", self.target, "a ratio in (0.5, 1]");
+        }
+        if !(self.min_snap_periods.is_finite() && self.min_snap_periods >= 0.0) {
+            return bad(
+                "min_snap_periods",
+                self.min_snap_periods,
+                "a finite number of control periods ≥ 0",
+            );
         }
         Ok(())
     }
@@ -373,6 +421,8 @@ struct Objective<'a> {
     slope: f64,
     /// Best candidate: (T_f, shape, scale).
     best: (f64, Shape, f64),
+    /// Shortest snap phase allowed, s (0: none).
+    min_snap: f64,
     evaluations: usize,
     non_monotone: usize,
 }
@@ -398,16 +448,41 @@ impl Objective<'_> {
         if r.outcome == ScaleOutcome::Infeasible || r.c <= 0.0 {
             return (f64::INFINITY, 0.0);
         }
-        let t = base_duration / r.c;
+        // A slower motion of the same shape stays feasible (r grows with c, module doc of
+        // `scaling`): the snap-phase bound only lowers the scale.
+        let c = r.c.min(snap_cap(kind, base, self.min_snap));
+        let t = base_duration / c;
         self.last_duration = t;
         if r.slope.is_finite() && r.slope > 0.5 {
             self.slope = r.slope;
         }
         if t < self.best.0 {
-            self.best = (t, shape, r.c);
+            self.best = (t, shape, c);
         }
-        (t, r.c)
+        (t, c)
     }
+}
+
+/// The largest scale c at which the shortest snap phase of the profile of `base` lasts at least
+/// `min_snap` s (∞ when `min_snap` is 0 or the profile has no snap phase).
+pub fn snap_cap(kind: Kind, base: Limits, min_snap: f64) -> f64 {
+    if min_snap <= 0.0 {
+        return f64::INFINITY;
+    }
+    let Ok(profile) = Profile::new(kind, base, 1.0) else {
+        return f64::INFINITY;
+    };
+    shortest_snap_phase(&profile) / min_snap
+}
+
+/// The shortest phase of nonzero snap and positive duration of `profile`, s (∞ if none).
+pub fn shortest_snap_phase(profile: &Profile) -> f64 {
+    profile
+        .segments()
+        .iter()
+        .filter(|s| s.snap != 0.0 && s.duration > 0.0)
+        .map(|s| s.duration)
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// T_f of η for D = 1, s.
@@ -415,6 +490,7 @@ fn duration(kind: Kind, eta: Limits) -> Result<f64, ProfileError> {
     match kind {
         Kind::Recursive => flextraj_profile::duration(eta, 1.0),
         Kind::Optimal => Profile::optimal(eta, 1.0).map(|p| p.duration()),
+        Kind::Free => Err(ProfileError::FreeFromLimits),
     }
 }
 
@@ -487,6 +563,7 @@ pub fn optimize(
         last_duration: initial.duration / initial_worst.ratio.max(1e-300).powf(1.0 / 2.7),
         slope: 2.7,
         best: (f64::INFINITY, start, 0.0),
+        min_snap: settings.min_snap_periods / settings.rate,
         evaluations: 0,
         non_monotone: 0,
     };
@@ -597,7 +674,12 @@ pub fn optimize(
         evaluations.exact += r.evaluations;
         r
     };
-    let mut c = exact_scale(target, c_estimate, &mut evaluations).c;
+    let cap = snap_cap(
+        settings.kind,
+        base,
+        settings.min_snap_periods / settings.rate,
+    );
+    let mut c = exact_scale(target, c_estimate, &mut evaluations).c.min(cap);
     let (plan, sampled, profile) = loop {
         if c <= 0.0 {
             return Err(not_found(constraints, rest));
@@ -609,7 +691,7 @@ pub fn optimize(
             break (plan, sampled, profile);
         }
         target /= sampled.ratio * (1.0 + 1e-6);
-        c = exact_scale(target, c, &mut evaluations).c;
+        c = exact_scale(target, c, &mut evaluations).c.min(cap);
     };
     let eta = scaled(base, c);
     let (peaks, worst) = verify::exact_worst(ff, constraints, &profile, &mut ps);
