@@ -103,7 +103,7 @@ fn plan_figures(plan: &PlanData, scenario: &Scenario) -> Result<Vec<ReportFigure
         caption: format!(
             "The {} motion profile λ(t) for η = {} and its four derivatives, with the bounds η.",
             plan.kind.as_str(),
-            list(Some(&plan.eta))
+            list(plan.eta.as_ref().map(|e| e.as_slice()))
         ),
     });
 
@@ -129,11 +129,10 @@ fn plan_figures(plan: &PlanData, scenario: &Scenario) -> Result<Vec<ReportFigure
 /// λ(t) and its derivatives, segment by segment.
 fn profile_figure(plan: &PlanData) -> Result<Figure, Error> {
     let (t, d) = profile_samples(&plan.profile, 2000);
-    let bounds = plan.eta;
     Ok(figures::profile(
         &t,
         [&d[0], &d[1], &d[2], &d[3], &d[4]],
-        Some(&bounds),
+        plan.eta.as_ref(),
     )?)
 }
 
@@ -314,7 +313,7 @@ fn plan_key_values(plan: &PlanData) -> Vec<(String, String)> {
         ("joints".into(), plan.joints.join(", ")),
         (
             "η = [λ̇_{max}, λ̈_{max}, λ⃛_{max}, λ⁗_{max}]".into(),
-            list(Some(&plan.eta)),
+            list(plan.eta.as_ref().map(|e| e.as_slice())),
         ),
         ("profile".into(), plan.kind.as_str().to_string()),
         ("T_{f} [s]".into(), num(plan.motion_end)),

@@ -21,8 +21,9 @@
 //! | compare | `compare.json` | joint angles per base (Figs. 5–6), tracking errors of every run, the figures of the plan made for the scenario's base mode |
 //!
 //! The profile λ(t) and its derivatives come from the outcome's profile in memory, and from a
-//! folder are rebuilt from its η and profile family with [`Profile`] (the rebuilt duration is
-//! checked against the folder's `T_f`). The spectrum is the Fourier magnitude `|Q_j(f)| =
+//! folder are rebuilt from its η and profile family with [`Profile::new`], or, for a plan along
+//! a free-form law (no η), read from its exact record `timelaw.json` ([`Profile::from_record`]);
+//! the duration is checked against the folder's `T_f`. The spectrum is the Fourier magnitude `|Q_j(f)| =
 //! |Q̇_j(f)| / (2π f)` of each desired joint rate (rad·s against Hz) with the arm's
 //! locked-motor natural frequencies at the first and the last configuration of the plan, for
 //! the plan's base mode ([`crate::sim::locked_motor_frequencies`]).
@@ -45,14 +46,16 @@ mod records;
 
 pub use build::{build, ReportFigure};
 
-use crate::io::{self, IoError, COMPARE_FILE, SIMULATION_FILE, SUMMARY_FILE, TRAJECTORY_FILE};
+use crate::io::{
+    self, IoError, COMPARE_FILE, SIMULATION_FILE, SUMMARY_FILE, TIMELAW_FILE, TRAJECTORY_FILE,
+};
 use crate::plan::Plan;
 use crate::scenario::{BaseMode, PlanLimits, Scenario};
 use crate::study::{
     Comparison, OptimizeOutcome, PeakEntry, PeakTables, PlanOutcome, SimOutcome, SimSummary,
 };
 use crate::Error;
-use flextraj_profile::{Kind, Limits, Profile};
+use flextraj_profile::{Kind, Limits, Profile, TimeLaw};
 use records::{CompareFile, MetricsFile, PlanFile, RowFile, RowMetrics, SettingsFile, SimFile};
 use std::path::{Path, PathBuf};
 
@@ -65,7 +68,7 @@ pub struct PlanData {
     base: BaseMode,
     rate: f64,
     motion_end: f64,
-    eta: [f64; 4],
+    eta: Option<[f64; 4]>,
     kind: Kind,
     profile: Profile,
     status: Option<String>,
@@ -133,6 +136,39 @@ fn per_joint(values: &[f64], n: usize) -> Columns {
     (0..n)
         .map(|i| values.iter().skip(i).step_by(n.max(1)).copied().collect())
         .collect()
+}
+
+/// The time law of a plan folder. A bounded-snap plan's is the profile of its η and family
+/// ([`Profile::new`]), as before the exact record existed: for the optimizer's plans the record
+/// `timelaw.json` differs from it in the last bits of the segment durations, which moves one
+/// sample and the axis labels of the profile figure by a pixel. A plan along a free-form law
+/// (no η) has its profile from its record ([`Profile::from_record`]).
+fn read_law(dir: &Path, record: &PlanFile) -> Result<Profile, Error> {
+    let file = dir.join(TIMELAW_FILE);
+    match record.eta {
+        Some(eta) if record.profile_kind != Kind::Free => bounded_snap(record.profile_kind, eta)
+            .map_err(|e| {
+                e.context(format!(
+                    "'{}': the time law of its η cannot be rebuilt",
+                    dir.display()
+                ))
+            }),
+        _ if file.is_file() => {
+            let law: TimeLaw = io::read_json(&file)?;
+            Profile::from_record(&law)
+                .map_err(|e| Error::from(e).context(format!("'{}'", file.display())))
+        }
+        _ => Err(IoError::format(
+            &dir.join(SUMMARY_FILE),
+            format!("no η and no {TIMELAW_FILE}: the time law cannot be rebuilt"),
+        )
+        .into()),
+    }
+}
+
+/// The bounded-snap profile of `kind` for η over λ ∈ [0, 1].
+fn bounded_snap(kind: Kind, eta: [f64; 4]) -> Result<Profile, Error> {
+    Ok(Profile::new(kind, eta_limits(eta), 1.0)?)
 }
 
 /// The serde name of a unit enum value (`within_limits`, `converged`, …).
@@ -211,31 +247,28 @@ impl PlanData {
             )
             .into());
         }
-        let profile =
-            Profile::new(record.profile_kind, eta_limits(record.eta), 1.0).map_err(|e| {
-                Error::from(e).context(format!(
-                    "'{}': the time law of its η cannot be rebuilt",
-                    dir.display()
-                ))
-            })?;
+        let profile = read_law(dir, &record)?;
         let duration = profile.duration();
         if (duration - record.t_f).abs() > 1e-6 * record.t_f.max(1.0) {
             return Err(IoError::format(
                 &file,
                 format!(
-                    "T_f = {} s, but the {} profile of its η lasts {duration} s",
+                    "T_f = {} s, but the {} time law of the folder lasts {duration} s",
                     record.t_f,
                     record.profile_kind.as_str()
                 ),
             )
             .into());
         }
-        let optimized = record.initial.as_ref().map(|initial| Optimized {
-            initial_eta: initial.eta,
-            initial_t_f: initial.t_f,
-            gain_percent: record.gain_percent,
-            worst_ratio: record.worst_ratio,
-            iterations: record.iterations,
+        let optimized = (record.initial.is_some() || record.bounded_snap.is_some()).then(|| {
+            let initial = record.initial.as_ref();
+            Optimized {
+                initial_eta: initial.and_then(|i| i.eta),
+                initial_t_f: initial.and_then(|i| i.t_f),
+                gain_percent: record.gain_percent,
+                worst_ratio: record.worst_ratio,
+                iterations: record.iterations,
+            }
         });
         let (q, qd, tau_m, f_b) = PlanData::samples(&plan);
         Ok(PlanData {
@@ -357,9 +390,11 @@ impl Contents {
             base: s.base_mode,
             rate: s.rate,
             motion_end: s.t_f,
-            eta: s.eta,
+            eta: Some(s.eta),
             kind: s.profile_kind,
-            profile: solution.profile.clone(),
+            // As read back from the folder (see `read_law`).
+            profile: bounded_snap(s.profile_kind, s.eta)
+                .unwrap_or_else(|_| solution.profile.clone()),
             status: serde_name(&s.status),
             peaks: s.peaks.clone(),
             binding: s.binding.clone(),
@@ -642,6 +677,7 @@ mod tests {
             &dir,
             FolderKind::Plan,
             &outcome.plan,
+            &outcome.profile,
             &outcome.summary,
             &scenario,
             &[],
@@ -670,6 +706,7 @@ mod tests {
             &plan_dir,
             FolderKind::Plan,
             &plan.plan,
+            &plan.profile,
             &plan.summary,
             &scenario,
             &[],

@@ -14,7 +14,9 @@ use serde::Deserialize;
 pub(super) struct PlanFile {
     pub scenario: String,
     pub joints: Vec<String>,
-    pub eta: [f64; 4],
+    /// Absent or `null` for a plan along a free-form time law.
+    #[serde(default)]
+    pub eta: Option<[f64; 4]>,
     #[serde(default)]
     pub profile_kind: Kind,
     #[serde(rename = "T_f")]
@@ -36,6 +38,9 @@ pub(super) struct PlanFile {
     pub worst_ratio: Option<f64>,
     #[serde(default)]
     pub iterations: Option<usize>,
+    /// Free-form optimize folders only: the bounded-snap optimum it improves on.
+    #[serde(default)]
+    pub bounded_snap: Option<serde::de::IgnoredAny>,
 }
 
 /// The initial guess of an optimisation.

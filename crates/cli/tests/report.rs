@@ -310,3 +310,37 @@ fn edited_summaries_are_refused_naming_the_file_and_old_ones_still_report() {
     );
     assert!(!html.contains("τ<sub>m,max</sub>") && !html.contains("within_limits"));
 }
+
+#[test]
+fn a_plan_along_a_time_law_record_draws_its_profile_from_the_record() {
+    let scratch = Scratch::new("timelaw");
+    let plan = scratch.0.join("plan");
+    let plan_s = plan.to_str().unwrap();
+    ok(&["plan", "--out", plan_s]);
+    let profile = |dir: &Path| std::fs::read_to_string(dir.join("figures/profile.svg")).unwrap();
+    // A plan along a time-law record has no η: the profile is drawn from its record alone.
+    let along = scratch.0.join("along");
+    let along_s = along.to_str().unwrap();
+    let law = plan.join("timelaw.json");
+    ok(&[
+        "plan",
+        "--time-law",
+        law.to_str().unwrap(),
+        "--out",
+        along_s,
+    ]);
+    ok(&["report", along_s, "--format", "svg"]);
+    let html = std::fs::read_to_string(along.join("report.html")).unwrap();
+    assert!(
+        html.contains("λ⁗<sub>max</sub>]</th><td>—</td>"),
+        "η shown as —"
+    );
+    assert!(profile(&along).contains("<svg"));
+
+    // Without η and without the record, the folder is refused, naming what is missing.
+    std::fs::remove_file(along.join("timelaw.json")).unwrap();
+    let out = flextraj(&["report", along_s]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no η and no timelaw.json"), "{err}");
+}
