@@ -534,14 +534,14 @@ pub fn build(
                 .table(peaks_table(p));
             figs.push(ReportFigure {
                 stem: format!("joint-angles-{}-base", slug(&base)),
-                figure: joint_angles_figure(p, &[run])?,
+                figure: joint_angles_figure(p, &[&**run])?,
                 caption: "Desired (dashed) and simulated link angles (rad); the grey line marks \
                           the end of the motion."
                     .into(),
             });
             figs.push(ReportFigure {
                 stem: "tracking-error".into(),
-                figure: tracking_error_figure(p, &[(run.label.clone(), run)])?,
+                figure: tracking_error_figure(p, &[(run.label.clone(), &**run)])?,
                 caption: "Envelope of the link error |q − q_{d}| (rad, log scale).".into(),
             });
         }

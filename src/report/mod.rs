@@ -123,7 +123,7 @@ pub enum Contents {
     /// A minimum-time plan.
     Optimize(PlanData),
     /// A simulation of a plan.
-    Simulate(PlanData, RunData),
+    Simulate(PlanData, Box<RunData>),
     /// The section 6.1 comparison.
     Compare(CompareData),
 }
@@ -186,14 +186,7 @@ fn eta_limits(eta: [f64; 4]) -> Limits {
 
 impl PlanData {
     /// The samples of `plan`, per joint.
-    fn samples(
-        plan: &Plan,
-    ) -> (
-        Vec<Vec<f64>>,
-        Vec<Vec<f64>>,
-        Vec<Vec<f64>>,
-        Option<Vec<Vec<f64>>>,
-    ) {
+    fn samples(plan: &Plan) -> (Columns, Columns, Columns, Option<Columns>) {
         let n = plan.n;
         let f_b = (!plan.f_b.is_empty()).then(|| per_joint(&plan.f_b, 6));
         (
@@ -317,7 +310,7 @@ impl RunData {
             label,
             settings: SettingsFile::from_summary(&outcome.summary),
             metrics: MetricsFile::from_summary(&outcome.summary),
-            t: rec.t.iter().copied().collect(),
+            t: rec.t.to_vec(),
             q: rows(&rec.q),
             err: rows(&outcome.evaluation.link_error),
         }
@@ -418,7 +411,10 @@ impl Contents {
     /// one the simulation's summary names).
     pub fn from_simulation(plan: &PlanOutcome, run: &SimOutcome) -> Contents {
         let plan = PlanData::from_outcome(plan, Path::new(&run.summary.plan));
-        Contents::Simulate(plan, RunData::from_outcome(run, "simulated".into()))
+        Contents::Simulate(
+            plan,
+            Box::new(RunData::from_outcome(run, "simulated".into())),
+        )
     }
 
     /// The report of a comparison in memory; `dir` is the folder it is (or will be) written
@@ -487,7 +483,7 @@ impl Contents {
         if dir.join(SIMULATION_FILE).is_file() {
             let plan = PlanData::read(&RunData::plan_dir(dir)?)?;
             let run = RunData::read(dir, "simulated".into(), plan.joints.len())?;
-            return Ok(Contents::Simulate(plan, run));
+            return Ok(Contents::Simulate(plan, Box::new(run)));
         }
         if dir.join(TRAJECTORY_FILE).is_file() {
             let plan = PlanData::read(dir)?;
