@@ -10,7 +10,7 @@
 //! with [`io::read_json`] into typed records. Both paths give the same report: the files hold
 //! every number in its shortest round-trip form, so a plan read back equals the plan in memory
 //! sample for sample, and the page and the figures are the same text. [`build`] turns the
-//! contents into the [`Report`] and its figures.
+//! contents into the [`Report`](flextraj_plot::Report) and its figures.
 //!
 //! What a folder holds decides what is drawn:
 //!
