@@ -24,4 +24,5 @@ pub mod pathdyn;
 pub mod plan;
 pub mod scenario;
 pub mod sim;
+pub mod sweep;
 pub mod trajectory;

@@ -32,6 +32,8 @@ enum Command {
     Compare(cli::compare::Args),
     /// Figures (PNG, SVG) and a self-contained HTML report of a plan, simulate or compare folder.
     Report(cli::report::Args),
+    /// Many optimisations or plans over a grid or random sample of scenario fields.
+    Sweep(cli::sweep::Args),
     #[command(flatten)]
     Testbed(cli::testbed::Command),
 }
@@ -53,6 +55,7 @@ fn main() {
         Command::Simulate(args) => cli::simulate::run(args),
         Command::Compare(args) => cli::compare::run(args),
         Command::Report(args) => cli::report::run(args),
+        Command::Sweep(args) => cli::sweep::run(args),
         Command::Testbed(cmd) => cli::testbed::run(cmd),
     };
     if let Err(err) = result {

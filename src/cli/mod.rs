@@ -7,4 +7,5 @@ pub mod plan;
 pub mod profile;
 pub mod report;
 pub mod simulate;
+pub mod sweep;
 pub mod testbed;

@@ -1,0 +1,80 @@
+//! `flextraj sweep`: many optimisations or plans of one scenario over a grid or a random sample
+//! of its fields (see `flextraj::sweep` for the SWEEP.toml format), written as one table and a
+//! figure.
+
+use anyhow::Context;
+use flextraj::output::{ensure_dir, write_atomic};
+use flextraj::sweep::{figure, RunOptions, Status, Sweep};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `flextraj sweep`.
+#[derive(clap::Args)]
+#[command(after_help = "\
+Writes into --out:
+  sweep.csv   one row per point: point id, the swept fields, status, T_f, eta_v..eta_s,
+              worst_ratio, binding (quantity:name), wall_time_s, reason (points without a
+              plan). Rows are appended as points finish; run the same command again to resume
+              an interrupted sweep. Complete tables are sorted by point id.
+  sweep.png   T_f against each swept field (also sweep.svg).")]
+pub struct Args {
+    /// Sweep file (TOML): the base scenario, the fields and their values, what to run.
+    pub sweep: PathBuf,
+    /// Output folder (created if needed).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Worker threads; one per core when omitted (or RAYON_NUM_THREADS).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Run at most N of the missing points, then stop (the table stays resumable).
+    #[arg(long, value_name = "N")]
+    pub limit: Option<usize>,
+}
+
+/// Runs `flextraj sweep`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let sweep = Sweep::load(&args.sweep)?;
+    ensure_dir(&args.out)?;
+    let table = args.out.join("sweep.csv");
+    let bar = ProgressBar::new(sweep.points().len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} sweep [{bar:30}] {pos}/{len} points run, {eta} left",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let options = RunOptions {
+        threads: args.threads,
+        limit: args.limit,
+    };
+    let on_row = |_: &flextraj::sweep::Row| bar.inc(1);
+    let result = sweep.run(Some(&table), &options, &on_row);
+    let t = result?;
+    bar.finish_and_clear();
+    let planned = t.rows.iter().filter(|r| r.status.planned()).count();
+    let infeasible = t
+        .rows
+        .iter()
+        .filter(|r| r.status == Status::Infeasible)
+        .count();
+    if t.complete {
+        let fig = figure(&sweep, &t.rows);
+        let png = flextraj::plot::to_png_bytes(&fig).context("sweep figure")?;
+        write_atomic(&args.out.join("sweep.png"), &png)?;
+        let svg = flextraj::plot::to_svg_string(&fig).context("sweep figure")?;
+        write_atomic(&args.out.join("sweep.svg"), svg.as_bytes())?;
+    }
+    eprintln!(
+        "sweep: {} of {} points ({} read back), {planned} planned, {infeasible} infeasible, {} other, {:.1} s{} -> {}",
+        t.rows.len(),
+        sweep.points().len(),
+        t.resumed,
+        t.rows.len() - planned - infeasible,
+        started.elapsed().as_secs_f64(),
+        if t.complete { "" } else { "; incomplete: run again to resume" },
+        args.out.display()
+    );
+    Ok(())
+}

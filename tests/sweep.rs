@@ -1,0 +1,469 @@
+//! Sweeps: the points of grids and random samples, rows for points without a plan, agreement of
+//! a point's row with a direct optimisation, and resuming — after a run cut short and after a
+//! `flextraj sweep` process killed mid-run — to the same table as a straight run.
+
+use flextraj::scenario::{Origin, ScenarioFile};
+use flextraj::sweep::{set_field, Row, RunOptions, Status, Sweep, SweepFile};
+use std::path::{Path, PathBuf};
+
+fn case1() -> (ScenarioFile, Origin) {
+    ScenarioFile::load(Some(Path::new("scenarios/case1_free.toml"))).unwrap()
+}
+
+fn spec(text: &str) -> SweepFile {
+    toml::from_str(text).unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("flextraj-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Rows without their wall time, which is the one column that differs between runs.
+fn timeless(rows: &[Row]) -> Vec<Row> {
+    rows.iter()
+        .map(|r| Row {
+            wall_time: 0.0,
+            ..r.clone()
+        })
+        .collect()
+}
+
+/// The table file without its wall-time column.
+fn table_without_time(path: &Path) -> Vec<Vec<String>> {
+    let mut rd = csv::Reader::from_path(path).unwrap();
+    let header = rd.headers().unwrap().clone();
+    let t = header.iter().position(|h| h == "wall_time_s").unwrap();
+    let mut out = vec![header.iter().map(String::from).collect::<Vec<_>>()];
+    for rec in rd.records() {
+        let rec = rec.unwrap();
+        let mut v: Vec<String> = rec.iter().map(String::from).collect();
+        v[t] = String::new();
+        out.push(v);
+    }
+    out
+}
+
+#[test]
+fn grid_points_are_row_major_and_include_both_ends() {
+    let (base, origin) = case1();
+    let s = Sweep::new(
+        base,
+        origin,
+        &spec(
+            r#"
+            scenario = "unused"
+            [[field]]
+            path = "payload.body.cylinder.mass"
+            from = 100.0
+            to = 400.0
+            steps = 4
+            [[field]]
+            path = "drives.stiffness[4]"
+            values = [200.0, 300.0]
+            "#,
+        ),
+    )
+    .unwrap();
+    let p = s.points();
+    assert_eq!(p.len(), 8);
+    assert_eq!(p[0], vec![100.0, 200.0]);
+    assert_eq!(p[1], vec![100.0, 300.0]);
+    assert_eq!(p[2], vec![200.0, 200.0]);
+    assert_eq!(p[7], vec![400.0, 300.0]);
+    // The scenario of a point carries its values.
+    let f = s.scenario_of(5).unwrap();
+    let flextraj::scenario::BodySpec::Cylinder { mass, .. } = f.payload.unwrap().body else {
+        panic!("cylinder payload expected");
+    };
+    assert_eq!(mass, 300.0);
+    let flextraj::scenario::PerJoint::Each(k) = f.drives.stiffness else {
+        panic!("per-joint stiffness expected");
+    };
+    assert_eq!(k[4], 300.0);
+    assert_eq!(k[3], 843.0);
+}
+
+#[test]
+fn log_grid_and_seeded_random_sample() {
+    let (base, origin) = case1();
+    let g = Sweep::new(
+        base.clone(),
+        origin.clone(),
+        &spec(
+            r#"
+            scenario = "unused"
+            [[field]]
+            path = "base.body.cylinder.mass"
+            from = 10.0
+            to = 10000.0
+            steps = 4
+            scale = "log"
+            "#,
+        ),
+    )
+    .unwrap();
+    let v: Vec<f64> = g.points().iter().map(|p| p[0]).collect();
+    assert_eq!(v[0], 10.0);
+    assert_eq!(v[3], 10000.0);
+    approx::assert_relative_eq!(v[1], 100.0, max_relative = 1e-12);
+    approx::assert_relative_eq!(v[2], 1000.0, max_relative = 1e-12);
+
+    let random = |seed: u64| {
+        Sweep::new(
+            base.clone(),
+            origin.clone(),
+            &spec(&format!(
+                r#"
+                scenario = "unused"
+                sample = "random"
+                points = 500
+                seed = {seed}
+                [[field]]
+                path = "payload.body.cylinder.mass"
+                from = 100.0
+                to = 4000.0
+                [[field]]
+                path = "path.waypoints[-1][0]"
+                from = 0.5
+                to = 0.9
+                "#
+            )),
+        )
+        .unwrap()
+        .points()
+        .to_vec()
+    };
+    let a = random(7);
+    assert_eq!(a, random(7), "same seed, same points");
+    assert_ne!(a, random(8), "another seed, other points");
+    for p in &a {
+        assert!(
+            (100.0..4000.0).contains(&p[0]) && (0.5..0.9).contains(&p[1]),
+            "{p:?}"
+        );
+    }
+    // Uniform: the mean of 500 draws is within 4 standard errors of the centre.
+    let mean = a.iter().map(|p| p[0]).sum::<f64>() / a.len() as f64;
+    let se = 3900.0 / 12f64.sqrt() / (a.len() as f64).sqrt();
+    assert!((mean - 2050.0).abs() < 4.0 * se, "mean {mean}");
+}
+
+#[test]
+fn bad_sweeps_are_errors_that_name_the_item() {
+    let (base, origin) = case1();
+    let err = |text: &str| {
+        Sweep::new(base.clone(), origin.clone(), &spec(text))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = err(r#"
+        scenario = "unused"
+        [[field]]
+        path = "payload.body.cylinder.mas"
+        values = [1.0]
+        "#);
+    assert!(
+        e.contains("payload.body.cylinder") && e.contains("no 'mas'"),
+        "{e}"
+    );
+    let e = err(r#"
+        scenario = "unused"
+        [[field]]
+        path = "drives.motor_inertia[2]"
+        values = [1.0]
+        "#);
+    assert!(e.contains("single number for every joint"), "{e}");
+    let e = err(r#"
+        scenario = "unused"
+        [[field]]
+        path = "path.waypoints[1]"
+        values = [1.0]
+        "#);
+    assert!(e.contains("is a list, expected a number"), "{e}");
+    let e = err(r#"
+        scenario = "unused"
+        [[field]]
+        path = "control.rate"
+        from = 400.0
+        to = 100.0
+        steps = 3
+        "#);
+    assert!(
+        e.contains("field[0] ('control.rate').from") && e.contains("from ≤ to"),
+        "{e}"
+    );
+    let e = err(r#"
+        scenario = "unused"
+        sample = "random"
+        [[field]]
+        path = "control.rate"
+        from = 100.0
+        to = 400.0
+        "#);
+    assert!(e.contains("points: missing"), "{e}");
+}
+
+#[test]
+fn invalid_and_infeasible_points_are_rows_with_their_reason() {
+    // A fixed base under gravity: the static gravity torque G(λ)/N bounds the motor torque from
+    // below, so tight motor-torque limits admit no time law.
+    let (base, origin) = case1();
+    let base = set_field(&base, "base.mode", serde_json::json!("fixed")).unwrap();
+    let base = set_field(&base, "robot.gravity", serde_json::json!([0.0, 0.0, -9.81])).unwrap();
+    let base = set_field(&base, "payload.body.cylinder.mass", serde_json::json!(1.0)).unwrap();
+    let s = Sweep::new(
+        base,
+        origin,
+        &spec(
+            r#"
+            scenario = "unused"
+            [[field]]
+            path = "limits.motor_torque[1]"
+            values = [0.01, -5.0, 75.0]
+            "#,
+        ),
+    )
+    .unwrap();
+    let t = s
+        .run(
+            None,
+            &RunOptions {
+                threads: Some(2),
+                limit: None,
+            },
+            &|_| {},
+        )
+        .unwrap();
+    assert!(t.complete);
+    let r = &t.rows;
+    assert_eq!(r[0].status, Status::Infeasible, "{:?}", r[0]);
+    assert!(
+        r[0].reason
+            .contains("infeasible: even at rest the motor_torque"),
+        "{}",
+        r[0].reason
+    );
+    assert!(r[0].duration.is_none() && r[0].eta.is_none());
+    assert_eq!(r[1].status, Status::Invalid, "{:?}", r[1]);
+    assert!(
+        r[1].reason.contains("limits.motor_torque[1]") && r[1].reason.contains("-5"),
+        "{}",
+        r[1].reason
+    );
+    assert!(r[2].status.planned(), "{:?}", r[2]);
+    assert!(r[2].worst_ratio.unwrap() <= 1.0 && r[2].worst_ratio.unwrap() > 0.999);
+}
+
+#[test]
+fn a_point_equals_the_direct_optimisation() {
+    // Point 1 of a payload sweep against the optimiser run by hand on the edited scenario.
+    let (base, origin) = case1();
+    let s = Sweep::new(
+        base.clone(),
+        origin.clone(),
+        &spec(
+            r#"
+            scenario = "unused"
+            [[field]]
+            path = "payload.body.cylinder.mass"
+            values = [2200.0, 800.0]
+            "#,
+        ),
+    )
+    .unwrap();
+    let row = s.run_point(1).unwrap();
+    let file = set_field(
+        &base,
+        "payload.body.cylinder.mass",
+        serde_json::json!(800.0),
+    )
+    .unwrap();
+    let sc = flextraj::scenario::Scenario::build(file, origin).unwrap();
+    let c = flextraj::optimize::constraints::Constraints::new(
+        &sc.limits,
+        &sc.joint_names,
+        sc.base_mode,
+    )
+    .unwrap();
+    let ff = flextraj::feedforward::Feedforward::new(&sc.model, &sc.path, sc.base_mode).unwrap();
+    let sol = flextraj::optimize::optimize(
+        &flextraj::optimize::Problem {
+            feedforward: &ff,
+            constraints: &c,
+            initial: sc.eta,
+        },
+        &flextraj::optimize::Settings::default(),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(row.duration, Some(sol.duration));
+    assert_eq!(row.eta, Some([sol.eta.v, sol.eta.a, sol.eta.j, sol.eta.s]));
+    assert_eq!(row.status, Status::Converged);
+    // A lighter payload moves faster than the case study's (11.327 s).
+    assert!(sol.duration < 11.3, "{}", sol.duration);
+    // And point 0 is the case study itself.
+    let r0 = s.run_point(0).unwrap();
+    assert!(
+        (r0.duration.unwrap() - 11.327).abs() < 5e-4,
+        "{:?}",
+        r0.duration
+    );
+    assert_eq!(r0.binding, "motor_torque:left_w0");
+}
+
+fn plan_sweep(points: usize) -> Sweep {
+    let (base, origin) = case1();
+    Sweep::new(
+        base,
+        origin,
+        &spec(&format!(
+            r#"
+            scenario = "unused"
+            run = "plan"
+            [[field]]
+            path = "payload.body.cylinder.mass"
+            from = 200.0
+            to = 6000.0
+            steps = {points}
+            "#
+        )),
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_sweep_cut_short_resumes_to_the_straight_table() {
+    let s = plan_sweep(9);
+    let dir = tmp("resume");
+    let straight = dir.join("straight.csv");
+    let resumed = dir.join("resumed.csv");
+    let all = s
+        .run(
+            Some(&straight),
+            &RunOptions {
+                threads: Some(2),
+                limit: None,
+            },
+            &|_| {},
+        )
+        .unwrap();
+    assert!(all.complete && all.resumed == 0 && all.rows.len() == 9);
+    // Half, then a row cut short mid-line as a kill during the write would leave it.
+    let half = s
+        .run(
+            Some(&resumed),
+            &RunOptions {
+                threads: Some(2),
+                limit: Some(4),
+            },
+            &|_| {},
+        )
+        .unwrap();
+    assert!(!half.complete && half.rows.len() == 4);
+    {
+        use std::io::Write;
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&resumed)
+            .unwrap();
+        f.write_all(b"8,6000,within_lim").unwrap();
+    }
+    let count = std::sync::atomic::AtomicUsize::new(0);
+    let rest = s
+        .run(
+            Some(&resumed),
+            &RunOptions {
+                threads: Some(1),
+                limit: None,
+            },
+            &|_| {
+                count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            },
+        )
+        .unwrap();
+    assert!(rest.complete);
+    assert_eq!(rest.resumed, 4);
+    assert_eq!(count.into_inner(), 5, "only the missing points run");
+    assert_eq!(timeless(&rest.rows), timeless(&all.rows));
+    assert_eq!(table_without_time(&resumed), table_without_time(&straight));
+    // Rows read back equal the rows computed, bit for bit.
+    let again = s
+        .run(Some(&straight), &RunOptions::default(), &|_| {
+            panic!("nothing left to run")
+        })
+        .unwrap();
+    assert_eq!(again.resumed, 9);
+    assert_eq!(again.rows, all.rows);
+    // A different sweep refuses the table.
+    let other = plan_sweep(5);
+    let e = other
+        .run(Some(&straight), &RunOptions::default(), &|_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("written by a different sweep") && e.contains("point 1"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_killed_sweep_process_resumes_to_the_straight_table() {
+    let dir = tmp("kill");
+    let points = 60;
+    let sweep_file = dir.join("payload.toml");
+    let scenario = std::fs::canonicalize("scenarios/case1_free.toml").unwrap();
+    std::fs::write(
+        &sweep_file,
+        format!(
+            "scenario = {:?}\nrun = \"plan\"\n[[field]]\npath = \"payload.body.cylinder.mass\"\nfrom = 200.0\nto = 6000.0\nsteps = {points}\n",
+            scenario.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let exe = env!("CARGO_BIN_EXE_flextraj");
+    let run = |out: &Path| {
+        let mut c = std::process::Command::new(exe);
+        c.arg("sweep")
+            .arg(&sweep_file)
+            .arg("--out")
+            .arg(out)
+            .args(["--threads", "1"])
+            .stderr(std::process::Stdio::null());
+        c
+    };
+    let killed = dir.join("killed");
+    let mut child = run(&killed).spawn().unwrap();
+    let table = killed.join("sweep.csv");
+    let rows = |p: &Path| {
+        std::fs::read_to_string(p)
+            .map(|t| t.lines().count().saturating_sub(1))
+            .unwrap_or(0)
+    };
+    let started = std::time::Instant::now();
+    while rows(&table) < 3 && started.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap(); // SIGKILL: no chance to clean up
+    child.wait().unwrap();
+    let partial = rows(&table);
+    assert!(
+        (3..points).contains(&partial),
+        "{partial} rows when killed: the run must be cut short"
+    );
+    assert!(!killed.join("sweep.png").exists());
+    assert!(run(&killed).status().unwrap().success());
+    let straight = dir.join("straight");
+    assert!(run(&straight).status().unwrap().success());
+    assert_eq!(
+        table_without_time(&table),
+        table_without_time(&straight.join("sweep.csv"))
+    );
+    assert_eq!(rows(&table), points);
+    let png = std::fs::read(killed.join("sweep.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let _ = std::fs::remove_dir_all(&dir);
+}
