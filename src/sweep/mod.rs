@@ -431,6 +431,11 @@ impl Sweep {
         &self.base
     }
 
+    /// Where the base scenario came from (relative model paths resolve against it).
+    pub fn origin(&self) -> &Origin {
+        &self.origin
+    }
+
     /// The scenario of point `id`, as a file.
     pub fn scenario_of(&self, id: usize) -> Result<ScenarioFile, SweepError> {
         let values = self.points.get(id).ok_or_else(|| {

@@ -1,0 +1,176 @@
+"""Type stubs of the native module flextraj._native (built from python/src with PyO3)."""
+
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+ArrayLike = Union[float, Sequence[float], npt.NDArray[np.float64]]
+PathLike = Union[str, "os.PathLike[str]"]
+
+class FlextrajError(ValueError):
+    """Bad input or a computation that cannot be done; the message is the CLI's."""
+
+class InfeasibleError(FlextrajError):
+    """No time law satisfies the limits (a static term already exceeds one)."""
+
+class Scenario:
+    """A scenario file (robot, drives, base, payload, path, η, rate, limits), editable by
+    dotted path, with its built model."""
+
+    @staticmethod
+    def load(path: Optional[PathLike] = None) -> Scenario:
+        """Loads a TOML scenario; None or "builtin" for the built-in case study."""
+    @staticmethod
+    def builtin() -> Scenario:
+        """The built-in case study (Baxter's left arm on a 6600 kg satellite)."""
+    @staticmethod
+    def from_toml(text: str, path: Optional[str] = None) -> Scenario:
+        """Parses TOML text; `path` is where relative model files are looked up."""
+    def to_toml(self) -> str:
+        """The scenario file as TOML text."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The scenario file as nested dicts."""
+    def __getitem__(self, path: str) -> Any:
+        """The value at a dotted path, e.g. "base.mount.xyz[0]" or "path.waypoints[-1]"."""
+    def __setitem__(self, path: str, value: Any) -> None:
+        """Same as set(path, value)."""
+    def set(self, path: str, value: Any) -> None:
+        """Sets a field in place; a bad path or value raises FlextrajError, changing nothing."""
+    def with_field(self, path: str, value: Any) -> Scenario:
+        """A copy with one field changed."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def origin(self) -> Optional[str]:
+        """The file it was read from (None for the built-in one)."""
+    @property
+    def joint_names(self) -> List[str]: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def base_mode(self) -> str:
+        """"fixed", "controlled" or "free"."""
+    @property
+    def eta(self) -> Tuple[float, float, float, float]:
+        """Time-law limits η = (v, a, j, s)."""
+    @property
+    def profile_kind(self) -> str: ...
+    @property
+    def rate(self) -> float:
+        """Motor control rate, Hz."""
+    @property
+    def limits(self) -> Dict[str, Any]:
+        """Plan limits per joint, margin applied (as in summary.json)."""
+
+class Profile:
+    """A bounded-snap time law λ(t)."""
+
+    @property
+    def duration(self) -> float:
+        """T_f, s."""
+    @property
+    def kind(self) -> str: ...
+    @property
+    def eta(self) -> Tuple[float, float, float, float]: ...
+    @property
+    def distance(self) -> float: ...
+    @property
+    def reached(self) -> Tuple[bool, bool, bool]:
+        """Whether v, a, j are reached."""
+    @property
+    def peaks(self) -> Tuple[float, float, float, float]:
+        """Peaks of |λ̇|, |λ̈|, |λ⃛|, |λ⁗|."""
+    @property
+    def phases(self) -> npt.NDArray[np.float64]:
+        """Rows (t0, duration, snap), one per constant-snap phase."""
+    def eval(self, t: ArrayLike) -> npt.NDArray[np.float64]:
+        """[λ, λ̇, λ̈, λ⃛, λ⁗] at each time: shape (len(t), 5)."""
+    def sample(self, rate: float = 400.0) -> npt.NDArray[np.float64]:
+        """Rows (t, λ, λ̇, λ̈, λ⃛, λ⁗) at t_k = k / rate, as `flextraj profile --out`."""
+    def summary(self) -> Dict[str, Any]:
+        """The output of `flextraj profile --json`."""
+
+def profile(eta: Sequence[float], distance: float = 1.0, kind: str = "recursive") -> Profile:
+    """The bounded-snap time law for η = (v, a, j, s): "recursive" or "optimal"."""
+
+def _inspect(
+    scenario: Scenario,
+    q: Optional[List[float]] = None,
+    qd: Optional[List[float]] = None,
+    qdd: Optional[List[float]] = None,
+    tau: Optional[List[float]] = None,
+    base_twist: Optional[List[float]] = None,
+) -> Dict[str, Any]: ...
+def multisine(
+    f0: float = 0.01,
+    band: Tuple[float, float] = (0.01, 0.4),
+    peak: float = 0.3,
+    periods: int = 4,
+    rate: float = 20.0,
+) -> npt.NDArray[np.float64]:
+    """The identification command q_m (rad) of `flextraj multisine`."""
+
+def measure(
+    command: npt.NDArray[np.float64],
+    rate: float = 20.0,
+    noise: float = 0.0,
+    seed: int = 0,
+    omega_n: Optional[float] = None,
+    zeta: Optional[float] = None,
+    zero: float = 0.0,
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """A virtual measurement (t, q_m, q) of a held command through G(s) (the paper's)."""
+
+def identify(
+    t: npt.NDArray[np.float64],
+    q_m: npt.NDArray[np.float64],
+    q: npt.NDArray[np.float64],
+    band: Optional[Tuple[float, float]] = None,
+    period: Optional[float] = None,
+    discard: int = 1,
+    zero: bool = False,
+    hold: bool = True,
+) -> Dict[str, Any]:
+    """G(s) = q/q_m fitted to a record, as `flextraj identify --json`."""
+
+def invert(
+    duration: float,
+    distance: float,
+    rate: float = 20.0,
+    start: float = 0.0,
+    eta: Optional[Sequence[float]] = None,
+    omega_n: Optional[float] = None,
+    zeta: Optional[float] = None,
+    zero: float = 0.0,
+    naive: bool = False,
+    hold: str = "midpoint-corrected",
+    settle: float = 0.0,
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """(t, q_d, q_m): the inverse-model (or naive) command of a bounded-snap move."""
+
+class Sweep:
+    """A design sweep (native part; use flextraj.Sweep)."""
+
+    def __init__(self, scenario: Scenario, spec: Dict[str, Any]) -> None: ...
+    @staticmethod
+    def load(path: PathLike) -> Sweep: ...
+    @property
+    def fields(self) -> List[str]: ...
+    @property
+    def scenario(self) -> Scenario: ...
+    @property
+    def points(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def header(self) -> List[str]: ...
+    def __len__(self) -> int: ...
+    def _run(
+        self, table: Optional[str] = None, threads: Optional[int] = None, limit: Optional[int] = None
+    ) -> Tuple[List[Dict[str, Any]], int, bool]: ...
+    def run_points(self, ids: List[int]) -> List[Dict[str, Any]]: ...
+    def scenario_of(self, id: int) -> Scenario: ...
+    def spec(self) -> Dict[str, Any]: ...

@@ -1,0 +1,324 @@
+//! The time law (`flextraj.profile`) and the rigid-body dynamics at one state
+//! (`flextraj.inspect`).
+
+use crate::scenario::PyScenario;
+use crate::{json_to_py, OrPy, Res};
+use anyhow::{bail, Context};
+use flextraj::dynamics::algorithms as alg;
+use flextraj::dynamics::{Motion, Workspace};
+use flextraj::profile::{Kind, Limits, Profile};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use pyo3::prelude::*;
+use serde_json::{json, Value};
+
+/// A bounded-snap time law λ(t) from 0 to `distance` under limits η = (v, a, j, s).
+#[pyclass(module = "flextraj._native", name = "Profile", frozen)]
+pub struct PyProfile {
+    pub(crate) profile: Profile,
+    pub(crate) eta: Limits,
+}
+
+pub(crate) fn parse_kind(kind: &str) -> Res<Kind> {
+    kind.parse::<Kind>()
+        .map_err(|e| anyhow::anyhow!("kind '{kind}': {e}"))
+}
+
+pub(crate) fn eta_of(eta: &[f64]) -> Res<Limits> {
+    let [v, a, j, s] = <[f64; 4]>::try_from(eta).map_err(|_| {
+        anyhow::anyhow!(
+            "eta: {} value(s) given, expected 4 values (v, a, j, s)",
+            eta.len()
+        )
+    })?;
+    Ok(Limits::new(v, a, j, s)?)
+}
+
+/// The values of a 1-D array, contiguous or not.
+pub(crate) fn values(a: &PyReadonlyArray1<'_, f64>) -> Vec<f64> {
+    a.as_array().iter().copied().collect()
+}
+
+/// A vector argument as f64 values: a float, a list or a 1-D array.
+pub(crate) fn vector(obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    if let Ok(x) = obj.extract::<f64>() {
+        return Ok(vec![x]);
+    }
+    if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, f64>>() {
+        return Ok(values(&a));
+    }
+    obj.extract::<Vec<f64>>()
+}
+
+/// An (rows, cols) array that owns `data` (row-major); no copy.
+pub(crate) fn matrix<'py>(
+    py: Python<'py>,
+    data: Vec<f64>,
+    rows: usize,
+    cols: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    PyArray1::from_vec(py, data).reshape([rows, cols])
+}
+
+#[pymethods]
+impl PyProfile {
+    /// Duration T_f, s.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.profile.duration()
+    }
+
+    /// Profile family: "recursive" or "optimal".
+    #[getter]
+    fn kind(&self) -> String {
+        self.profile.kind().as_str().to_string()
+    }
+
+    /// The limits η = (v, a, j, s).
+    #[getter]
+    fn eta(&self) -> (f64, f64, f64, f64) {
+        (self.eta.v, self.eta.a, self.eta.j, self.eta.s)
+    }
+
+    /// Distance D covered by λ.
+    #[getter]
+    fn distance(&self) -> f64 {
+        self.profile.distance()
+    }
+
+    /// Which of v, a, j the profile reaches: a dict of bools.
+    #[getter]
+    fn reached(&self) -> (bool, bool, bool) {
+        let r = self.profile.reached();
+        (r.v, r.a, r.j)
+    }
+
+    /// Peaks (|λ̇|, |λ̈|, |λ⃛|, |λ⁗|) over the motion.
+    #[getter]
+    fn peaks(&self) -> (f64, f64, f64, f64) {
+        let [v, a, j, s] = self.profile.peaks();
+        (v, a, j, s)
+    }
+
+    /// The phases (constant-snap segments) as an array of rows (t0, duration, snap).
+    #[getter]
+    fn phases<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let segs = self.profile.segments();
+        let data: Vec<f64> = segs
+            .iter()
+            .flat_map(|s| [s.t0, s.duration, s.snap])
+            .collect();
+        matrix(py, data, segs.len(), 3)
+    }
+
+    /// [λ, λ̇, λ̈, λ⃛, λ⁗] at times `t` (a float, a list or an array): an array of shape
+    /// (len(t), 5).
+    fn eval<'py>(
+        &self,
+        py: Python<'py>,
+        t: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let t = vector(t)?;
+        let p = &self.profile;
+        let out = py.detach(|| {
+            let mut out = Vec::with_capacity(5 * t.len());
+            for &ti in &t {
+                out.extend_from_slice(&p.eval(ti));
+            }
+            out
+        });
+        matrix(py, out, t.len(), 5)
+    }
+
+    /// The samples at `rate` Hz, as `flextraj profile --out` writes them: an array of rows
+    /// (t, λ, λ̇, λ̈, λ⃛, λ⁗) for t_k = k / rate.
+    #[pyo3(signature = (rate=400.0))]
+    fn sample<'py>(&self, py: Python<'py>, rate: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let p = &self.profile;
+        let data = py
+            .detach(|| -> Res<Vec<f64>> {
+                if !(rate.is_finite() && rate > 0.0) {
+                    bail!("--rate = {rate} Hz, expected a finite value > 0");
+                }
+                let mut samples = Vec::new();
+                p.sample_into(rate, &mut samples);
+                if samples.is_empty() {
+                    bail!(
+                        "--rate = {rate} Hz gives too many samples for T_f = {} s",
+                        p.duration()
+                    );
+                }
+                Ok(samples
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(k, s)| {
+                        let mut row = [0.0; 6];
+                        row[0] = k as f64 / rate;
+                        row[1..].copy_from_slice(s);
+                        row
+                    })
+                    .collect())
+            })
+            .or_py()?;
+        let rows = data.len() / 6;
+        matrix(py, data, rows, 6)
+    }
+
+    /// The result as `flextraj profile --json` prints it (without the CSV entry).
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let p = &self.profile;
+        let reached = p.reached();
+        let [vp, ap, jp, _] = p.peaks();
+        let phases: Vec<Value> = p
+            .segments()
+            .iter()
+            .map(|s| json!({ "t0": s.t0, "duration": s.duration, "snap": s.snap }))
+            .collect();
+        let mut object = json!({
+            "kind": p.kind().as_str(),
+            "eta": self.eta.to_array(),
+            "distance": p.distance(),
+            "T_f": p.duration(),
+            "reached": { "v": reached.v, "a": reached.a, "j": reached.j },
+            "peaks": { "v": vp, "a": ap, "j": jp },
+            "phases": phases,
+        });
+        if p.kind() == Kind::Optimal {
+            let r = Profile::recursive(self.eta, p.distance()).or_py()?;
+            object["recursive_T_f"] = json!(r.duration());
+            object["saving"] = json!(1.0 - p.duration() / r.duration());
+        }
+        json_to_py(py, &object)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Profile({}, eta=[{}, {}, {}, {}], D={}, T_f={} s)",
+            self.profile.kind().as_str(),
+            self.eta.v,
+            self.eta.a,
+            self.eta.j,
+            self.eta.s,
+            self.profile.distance(),
+            self.profile.duration()
+        )
+    }
+}
+
+/// The bounded-snap time law for limits `eta` = (v, a, j, s) over `distance` (as
+/// `flextraj profile`): `kind` "recursive" (the paper's) or "optimal" (minimum time).
+#[pyfunction]
+#[pyo3(signature = (eta, distance=1.0, kind="recursive"))]
+fn profile(py: Python<'_>, eta: Vec<f64>, distance: f64, kind: &str) -> PyResult<PyProfile> {
+    py.detach(|| -> Res<PyProfile> {
+        let limits = eta_of(&eta)?;
+        let kind = parse_kind(kind)?;
+        Ok(PyProfile {
+            profile: Profile::new(kind, limits, distance)?,
+            eta: limits,
+        })
+    })
+    .or_py()
+}
+
+fn state(name: &str, v: Option<Vec<f64>>, n: usize) -> Res<Vec<f64>> {
+    let Some(v) = v else {
+        return Ok(vec![0.0; n]);
+    };
+    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        bail!("--{name}: entry {i} is {x}, expected a finite number");
+    }
+    if v.len() != n {
+        bail!("--{name}: {} values given, expected {n}", v.len());
+    }
+    Ok(v)
+}
+
+fn dmatrix(m: &nalgebra::DMatrix<f64>) -> Value {
+    Value::from(
+        m.row_iter()
+            .map(|r| r.iter().copied().collect::<Vec<f64>>())
+            .collect::<Vec<_>>(),
+    )
+}
+
+/// The rigid-body dynamics of the scenario's robot at one state, with the keys and values of
+/// `flextraj inspect` (matrices as nested lists; the Python wrapper makes them arrays).
+#[pyfunction]
+#[pyo3(signature = (scenario, q=None, qd=None, qdd=None, tau=None, base_twist=None))]
+fn _inspect<'py>(
+    py: Python<'py>,
+    scenario: PyRef<'py, PyScenario>,
+    q: Option<Vec<f64>>,
+    qd: Option<Vec<f64>>,
+    qdd: Option<Vec<f64>>,
+    tau: Option<Vec<f64>>,
+    base_twist: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let sc = &scenario.built;
+    let out = py
+        .detach(|| -> Res<Value> {
+            let model = &sc.model;
+            let n = model.dof();
+            let q = state("q", q, n)?;
+            let qd = state("qd", qd, n)?;
+            let qdd = state("qdd", qdd, n)?;
+            let tau_in = state("tau", tau, n)?;
+            let w = state("base-twist", base_twist, 6)?;
+            let w = Motion::from_slice(&w).context("--base-twist: expected 6 values")?;
+            let mut ws = Workspace::new(model);
+            let mass_matrix = dmatrix(alg::crba(model, &mut ws, &q)?);
+            let bias = alg::rnea(model, &mut ws, &q, &qd, &vec![0.0; n])?
+                .as_slice()
+                .to_vec();
+            let tau = alg::rnea(model, &mut ws, &q, &qd, &qdd)?
+                .as_slice()
+                .to_vec();
+            let floating = dmatrix(alg::floating_mass_matrix(model, &mut ws, &q)?.matrix());
+            let hold = alg::hold_wrench(model, &mut ws, &q, &qd, &qdd)?.to_vector();
+            let (acc, free_qdd) = {
+                let (acc, qdd) = alg::free_forward_dynamics(model, &mut ws, &q, &qd, &tau_in, &w)?;
+                (acc.to_vector(), qdd.as_slice().to_vec())
+            };
+            let (zm_tau, zm_twist, zm_acc) = {
+                let zm = alg::free_inverse_dynamics_zero_momentum(model, &mut ws, &q, &qd, &qdd)?;
+                (
+                    zm.tau.as_slice().to_vec(),
+                    zm.base_twist.to_vector(),
+                    zm.base_acc.to_vector(),
+                )
+            };
+            let momentum = alg::momentum(model, &mut ws, &q, &qd, &w)?.to_vector();
+            let energy = alg::kinetic_energy(model, &mut ws, &q, &qd, &w)?;
+            let six = |v: &[f64]| Value::from(v.to_vec());
+            Ok(json!({
+                "scenario": sc.name,
+                "joints": sc.joint_names,
+                "q": q,
+                "qd": qd,
+                "qdd": qdd,
+                "tau_in": tau_in,
+                "base_twist": six(w.to_vector().as_slice()),
+                "mass_matrix": mass_matrix,
+                "bias": bias,
+                "tau": tau,
+                "floating_mass_matrix": floating,
+                "hold_wrench": six(hold.as_slice()),
+                "free_base_acc": six(acc.as_slice()),
+                "free_qdd": free_qdd,
+                "free_tau_zero_momentum": zm_tau,
+                "free_base_twist_zero_momentum": six(zm_twist.as_slice()),
+                "free_base_acc_zero_momentum": six(zm_acc.as_slice()),
+                "momentum": six(momentum.as_slice()),
+                "kinetic_energy": energy,
+            }))
+        })
+        .or_py()?;
+    json_to_py(py, &out)
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyProfile>()?;
+    m.add_function(wrap_pyfunction!(profile, m)?)?;
+    m.add_function(wrap_pyfunction!(_inspect, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,261 @@
+//! The single flexible-joint testbed: the identification command, a virtual measurement, the
+//! identification of G(s) and the inverse-model command of a bounded-snap move.
+
+use crate::compute::eta_of;
+use crate::{json_to_py, OrPy, Res};
+use anyhow::{bail, Context};
+use flextraj::testbed::{
+    estimate_frf, fit_second_order, inverse_command_into, naive_command_into, simulate_measurement,
+    BoundedSnapMove, CommandGrid, FitSettings, FrfSettings, HoldSample, ModelFamily, Multisine,
+    MultisineDesign, Record, SecondOrder,
+};
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+use serde_json::json;
+
+/// The plant G(s) = (b1 s + ω²)/(s² + 2ζω s + ω²); the paper's when ω and ζ are omitted.
+fn plant(omega_n: Option<f64>, zeta: Option<f64>, zero: f64) -> Res<SecondOrder> {
+    let paper = SecondOrder::paper();
+    let w = omega_n.unwrap_or(paper.natural_frequency());
+    let z = zeta.unwrap_or(paper.damping_ratio());
+    Ok(if zero > 0.0 {
+        SecondOrder::with_zero(w, z, zero)?
+    } else {
+        SecondOrder::new(w, z)?
+    })
+}
+
+/// The Schroeder-phased multisine identification command of `flextraj multisine`: the
+/// samples q_m (rad) at `rate` Hz.
+#[pyfunction]
+#[pyo3(signature = (f0=0.01, band=(0.01, 0.4), peak=0.3, periods=4, rate=20.0))]
+fn multisine<'py>(
+    py: Python<'py>,
+    f0: f64,
+    band: (f64, f64),
+    peak: f64,
+    periods: usize,
+    rate: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let u = py
+        .detach(|| -> Res<Vec<f64>> {
+            let signal = Multisine::design(MultisineDesign {
+                base_frequency_hz: f0,
+                band_hz: [band.0, band.1],
+                peak,
+                periods,
+                rate_hz: rate,
+            })?;
+            let mut u = Vec::new();
+            signal.sample_into(&mut u);
+            Ok(u)
+        })
+        .or_py()?;
+    Ok(PyArray1::from_vec(py, u))
+}
+
+/// A virtual measurement of `command` (rad, zero-order held at `rate` Hz) through the plant
+/// (the paper's G(s) by default), with Gaussian noise of standard deviation `noise` (rad):
+/// returns (t, q_m, q).
+#[pyfunction]
+#[pyo3(signature = (command, rate=20.0, noise=0.0, seed=0, omega_n=None, zeta=None, zero=0.0))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn measure<'py>(
+    py: Python<'py>,
+    command: PyReadonlyArray1<'py, f64>,
+    rate: f64,
+    noise: f64,
+    seed: u64,
+    omega_n: Option<f64>,
+    zeta: Option<f64>,
+    zero: f64,
+) -> PyResult<(
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+)> {
+    let u = crate::compute::values(&command);
+    let r = py
+        .detach(|| -> Res<Record> {
+            let g = plant(omega_n, zeta, zero)?;
+            Ok(simulate_measurement(&g, &u, rate, noise, seed)?)
+        })
+        .or_py()?;
+    Ok((
+        PyArray1::from_slice(py, r.t()),
+        PyArray1::from_slice(py, r.q_m()),
+        PyArray1::from_slice(py, r.q()),
+    ))
+}
+
+/// Identifies G(s) = q/q_m from a uniformly sampled record (t, q_m, q), as `flextraj identify
+/// --json`: a dict with the model (natural frequency, damping, zero), its standard errors and
+/// the per-line fit.
+#[pyfunction]
+#[pyo3(signature = (t, q_m, q, band=None, period=None, discard=1, zero=false, hold=true))]
+#[allow(clippy::too_many_arguments)]
+fn identify<'py>(
+    py: Python<'py>,
+    t: PyReadonlyArray1<'py, f64>,
+    q_m: PyReadonlyArray1<'py, f64>,
+    q: PyReadonlyArray1<'py, f64>,
+    band: Option<(f64, f64)>,
+    period: Option<f64>,
+    discard: usize,
+    zero: bool,
+    hold: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    use crate::compute::values;
+    let (t, q_m, q) = (values(&t), values(&q_m), values(&q));
+    let v = py
+        .detach(|| -> Res<serde_json::Value> {
+            let record = Record::new(t, q_m, q).context("record")?;
+            let samples_per_period = match period {
+                Some(p) => {
+                    let n = p / record.step();
+                    if !(n.is_finite() && (n - n.round()).abs() < 1e-6 * n && n.round() >= 4.0) {
+                        bail!(
+                            "--period {p} s is {n} samples of {} s, expected a whole number ≥ 4",
+                            record.step()
+                        );
+                    }
+                    Some(n.round() as usize)
+                }
+                None => None,
+            };
+            let frf = estimate_frf(
+                &record,
+                &FrfSettings {
+                    samples_per_period,
+                    discard_periods: discard,
+                    band_hz: band.map(|(a, b)| [a, b]),
+                    zero_order_hold: hold,
+                    ..FrfSettings::default()
+                },
+            )?;
+            let fit = fit_second_order(
+                &frf,
+                &FitSettings {
+                    family: if zero {
+                        ModelFamily::LeftHalfPlaneZero
+                    } else {
+                        ModelFamily::NoZero
+                    },
+                    ..FitSettings::default()
+                },
+            )?;
+            let g = &fit.model;
+            let (a1, a0) = g.denominator();
+            Ok(json!({
+                "model": {
+                    "numerator": [g.zero_coefficient(), a0],
+                    "denominator": [1.0, a1, a0],
+                    "natural_frequency_rad_s": g.natural_frequency(),
+                    "natural_frequency_hz": g.natural_frequency_hz(),
+                    "damping_ratio": g.damping_ratio(),
+                    "zero_rad_s": g.zero(),
+                },
+                "natural_frequency_std_rad_s": fit.natural_frequency_std,
+                "damping_ratio_std": fit.damping_ratio_std,
+                "family": format!("{:?}", fit.family),
+                "status": format!("{:?}", fit.status),
+                "iterations": fit.iterations,
+                "zero_constraint_active": fit.zero_constraint_active,
+                "weighting": format!("{:?}", fit.weighting),
+                "normalised_residual": fit.normalised_residual,
+                "cost_per_dof": fit.cost_per_dof,
+                "samples_per_period": frf.samples_per_period,
+                "periods_used": frf.periods_used,
+                "lines": fit.lines.iter().map(|l| json!({
+                    "f_hz": l.frequency_hz,
+                    "measured": [l.measured.re, l.measured.im],
+                    "model": [l.model.re, l.model.im],
+                    "relative_error": l.relative_error,
+                    "magnitude_error_db": l.magnitude_error_db,
+                    "phase_error_deg": l.phase_error_deg,
+                })).collect::<Vec<_>>(),
+            }))
+        })
+        .or_py()?;
+    json_to_py(py, &v)
+}
+
+/// The motor command of a bounded-snap rest-to-rest move of `duration` s over `distance` rad
+/// from `start` (limit shape `eta`, the case study's η₀ by default), at `rate` Hz: the
+/// inverse-model command for the plant (the paper's G(s) by default), or the naive q_m = q_d
+/// with `naive=True`. `hold` is the instant each held sample stands for: "start", "midpoint"
+/// or "midpoint-corrected". Returns (t, q_d, q_m): the sample instants, the reference and the
+/// command.
+#[pyfunction]
+#[pyo3(signature = (duration, distance, rate=20.0, start=0.0, eta=None, omega_n=None, zeta=None, zero=0.0, naive=false, hold="midpoint-corrected", settle=0.0))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn invert<'py>(
+    py: Python<'py>,
+    duration: f64,
+    distance: f64,
+    rate: f64,
+    start: f64,
+    eta: Option<Vec<f64>>,
+    omega_n: Option<f64>,
+    zeta: Option<f64>,
+    zero: f64,
+    naive: bool,
+    hold: &str,
+    settle: f64,
+) -> PyResult<(
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+)> {
+    let hold = match hold {
+        "start" => HoldSample::Start,
+        "midpoint" => HoldSample::Midpoint,
+        "midpoint-corrected" => HoldSample::MidpointCorrected,
+        other => {
+            return Err(crate::FlextrajError::new_err(format!(
+                "hold '{other}': expected start, midpoint or midpoint-corrected"
+            )))
+        }
+    };
+    let (t, qd, u) = py
+        .detach(|| -> Res<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+            let shape = eta_of(&eta.unwrap_or_else(|| vec![0.04, 0.05, 0.02, 0.3]))?;
+            if !(settle.is_finite() && settle >= 0.0) {
+                bail!("settle = {settle} s, expected a finite time ≥ 0");
+            }
+            if !(rate.is_finite() && rate > 0.0) {
+                bail!("rate = {rate} Hz, expected a finite rate > 0");
+            }
+            let mv = BoundedSnapMove::with_duration(shape, duration, start, distance)?;
+            let samples = ((mv.duration() + settle) * rate).ceil() as usize + 1;
+            let grid = CommandGrid {
+                rate_hz: rate,
+                samples,
+                hold,
+            };
+            let mut u = Vec::new();
+            if naive {
+                naive_command_into(&mv, &grid, &mut u)?;
+            } else {
+                inverse_command_into(&plant(omega_n, zeta, zero)?, &mv, &grid, &mut u)?;
+            }
+            use flextraj::testbed::inversion::Reference;
+            let t: Vec<f64> = (0..samples).map(|k| k as f64 / rate).collect();
+            let qd = t.iter().map(|&tk| mv.eval(tk)[0]).collect();
+            Ok((t, qd, u))
+        })
+        .or_py()?;
+    Ok((
+        PyArray1::from_vec(py, t),
+        PyArray1::from_vec(py, qd),
+        PyArray1::from_vec(py, u),
+    ))
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(multisine, m)?)?;
+    m.add_function(wrap_pyfunction!(measure, m)?)?;
+    m.add_function(wrap_pyfunction!(identify, m)?)?;
+    m.add_function(wrap_pyfunction!(invert, m)?)?;
+    Ok(())
+}
