@@ -25,12 +25,15 @@ from . import _native
 from ._native import (
     FlextrajError,
     InfeasibleError,
+    Plan,
     Profile,
     Scenario,
     identify,
     invert,
     measure,
     multisine,
+    optimize,
+    plan,
     profile,
 )
 
@@ -39,6 +42,7 @@ __version__ = _native.__version__
 __all__ = [
     "FlextrajError",
     "InfeasibleError",
+    "Plan",
     "Profile",
     "Scenario",
     "Sweep",
@@ -47,6 +51,8 @@ __all__ = [
     "invert",
     "measure",
     "multisine",
+    "optimize",
+    "plan",
     "profile",
     "table",
 ]

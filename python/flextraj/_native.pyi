@@ -98,6 +98,71 @@ class Profile:
 def profile(eta: Sequence[float], distance: float = 1.0, kind: str = "recursive") -> Profile:
     """The bounded-snap time law for η = (v, a, j, s): "recursive" or "optimal"."""
 
+class Plan:
+    """A sampled plan: the columns of trajectory.csv as arrays and the summary.json entries."""
+
+    @property
+    def t(self) -> npt.NDArray[np.float64]:
+        """Sample times t_k = k / rate, s."""
+    @property
+    def lambda_(self) -> npt.NDArray[np.float64]:
+        """λ(t_k)."""
+    @property
+    def q(self) -> npt.NDArray[np.float64]:
+        """q_d(t_k), rad, shape (samples, joints)."""
+    @property
+    def qd(self) -> npt.NDArray[np.float64]:
+        """q̇_d(t_k), rad/s."""
+    @property
+    def q_m(self) -> npt.NDArray[np.float64]:
+        """Motor command held over [t_k, t_k + 1/rate), rad."""
+    @property
+    def tau_m(self) -> npt.NDArray[np.float64]:
+        """Motor torque τ_m(t_k), N·m."""
+    @property
+    def tau_m_discrete(self) -> Optional[npt.NDArray[np.float64]]:
+        """The paper's discrete motor torque per hold, N·m."""
+    @property
+    def q_m_naive(self) -> npt.NDArray[np.float64]:
+        """Naive command N q_d, rad."""
+    @property
+    def f_b(self) -> Optional[npt.NDArray[np.float64]]:
+        """Base wrench [n; f] (controlled base), shape (samples, 6); None otherwise."""
+    @property
+    def summary(self) -> Dict[str, Any]:
+        """The entries of summary.json."""
+    @property
+    def duration(self) -> float:
+        """T_f, s."""
+    @property
+    def status(self) -> str: ...
+    @property
+    def peaks(self) -> Dict[str, List[Dict[str, Any]]]: ...
+    @property
+    def binding(self) -> List[Dict[str, Any]]: ...
+    def columns(self) -> Dict[str, npt.NDArray[np.float64]]:
+        """Every column of trajectory.csv by header name (views, no copy)."""
+
+def plan(
+    scenario: Scenario,
+    eta: Optional[Sequence[float]] = None,
+    base: Optional[str] = None,
+    rate: Optional[float] = None,
+    kind: Optional[str] = None,
+) -> Plan:
+    """The feedforward plan at η (the scenario's by default), as `flextraj plan`."""
+
+def optimize(
+    scenario: Scenario,
+    base: Optional[str] = None,
+    rate: Optional[float] = None,
+    margin: Optional[float] = None,
+    kind: Optional[str] = None,
+    starts: Optional[int] = None,
+    seed: int = 0,
+) -> Plan:
+    """The shortest η under the limits (eq. 19) and its plan, as `flextraj optimize`."""
+
 def _inspect(
     scenario: Scenario,
     q: Optional[List[float]] = None,

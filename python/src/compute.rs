@@ -23,14 +23,20 @@ pub(crate) fn parse_kind(kind: &str) -> Res<Kind> {
         .map_err(|e| anyhow::anyhow!("kind '{kind}': {e}"))
 }
 
-pub(crate) fn eta_of(eta: &[f64]) -> Res<Limits> {
+/// η from four values, with the messages of `flextraj profile` (`plan_style` false) or of
+/// `flextraj plan` (true).
+pub(crate) fn eta_of(eta: &[f64], plan_style: bool) -> Res<Limits> {
     let [v, a, j, s] = <[f64; 4]>::try_from(eta).map_err(|_| {
-        anyhow::anyhow!(
-            "eta: {} value(s) given, expected 4 values (v, a, j, s)",
-            eta.len()
-        )
+        if plan_style {
+            anyhow::anyhow!("--eta: {} values given, expected 4 (V,A,J,S)", eta.len())
+        } else {
+            anyhow::anyhow!(
+                "--eta: {} value(s) given, expected 4 comma-separated values V,A,J,S",
+                eta.len()
+            )
+        }
     })?;
-    Ok(Limits::new(v, a, j, s)?)
+    Ok(Limits { v, a, j, s })
 }
 
 /// The values of a 1-D array, contiguous or not.
@@ -210,7 +216,8 @@ impl PyProfile {
 #[pyo3(signature = (eta, distance=1.0, kind="recursive"))]
 fn profile(py: Python<'_>, eta: Vec<f64>, distance: f64, kind: &str) -> PyResult<PyProfile> {
     py.detach(|| -> Res<PyProfile> {
-        let limits = eta_of(&eta)?;
+        let limits = eta_of(&eta, false)?;
+        let limits = Limits::new(limits.v, limits.a, limits.j, limits.s)?;
         let kind = parse_kind(kind)?;
         Ok(PyProfile {
             profile: Profile::new(kind, limits, distance)?,

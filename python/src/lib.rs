@@ -19,6 +19,7 @@ use pyo3::types::{PyDict, PyList};
 use serde_json::Value;
 
 mod compute;
+mod plan;
 mod scenario;
 mod sweep;
 mod testbed;
@@ -166,6 +167,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InfeasibleError", py.get_type::<InfeasibleError>())?;
     scenario::register(m)?;
     compute::register(m)?;
+    plan::register(m)?;
     testbed::register(m)?;
     sweep::register(m)?;
     Ok(())

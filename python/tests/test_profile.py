@@ -47,7 +47,7 @@ def test_case_study_duration_and_shape():
 
 
 def test_errors():
-    with pytest.raises(flextraj.FlextrajError, match="4 values"):
+    with pytest.raises(flextraj.FlextrajError, match="2 value"):
         flextraj.profile([0.1, 0.2])
     with pytest.raises(flextraj.FlextrajError, match="kind 'fast'"):
         flextraj.profile(ETA0, kind="fast")

@@ -1,0 +1,436 @@
+//! `flextraj.plan` and `flextraj.optimize`: the computations of `flextraj plan` and `flextraj
+//! optimize`, with the columns of trajectory.csv as NumPy arrays and the entries of
+//! summary.json (peaks, binding constraints, status) as dicts.
+//!
+//! The calls below are the library's (`Feedforward::new`, `plan::sample`, `plan::peaks`,
+//! `optimize::optimize`) with the CLI's settings; the summary entries are built as the CLI
+//! builds them. When the library's typed outcomes (`flextraj::study`) are available these
+//! functions become thin wrappers of them.
+
+use crate::compute::{eta_of, matrix, parse_kind};
+use crate::scenario::PyScenario;
+use crate::{json_to_py, OrPy, Res};
+use anyhow::{bail, Context};
+use flextraj::feedforward::Feedforward;
+use flextraj::optimize::constraints::Constraints;
+use flextraj::optimize::{optimize as run_optimize, Problem, Settings};
+use flextraj::plan::{
+    discrete_peaks, peaks, sample, sampled_peaks, Peak, PeakScratch, Peaks, Plan,
+};
+use flextraj::profile::{Kind, Limits, Profile};
+use flextraj::scenario::{BaseMode, PlanLimits, Scenario, ScenarioFile};
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use serde_json::{json, Value};
+
+/// A sampled plan: the columns of trajectory.csv as arrays, and its summary.
+#[pyclass(module = "flextraj._native", name = "Plan", frozen)]
+pub struct PyPlan {
+    t: Py<PyArray1<f64>>,
+    lambda: Py<PyArray1<f64>>,
+    q: Py<PyArray2<f64>>,
+    qd: Py<PyArray2<f64>>,
+    q_m: Py<PyArray2<f64>>,
+    tau_m: Py<PyArray2<f64>>,
+    tau_m_discrete: Option<Py<PyArray2<f64>>>,
+    q_m_naive: Py<PyArray2<f64>>,
+    f_b: Option<Py<PyArray2<f64>>>,
+    summary: Py<PyAny>,
+}
+
+impl PyPlan {
+    /// Moves the plan's vectors into NumPy arrays (no copy).
+    fn new(py: Python<'_>, plan: Plan, summary: &Value) -> PyResult<Self> {
+        let (n, k) = (plan.n, plan.t.len());
+        let m = |v: Vec<f64>, cols: usize| -> PyResult<Py<PyArray2<f64>>> {
+            Ok(matrix(py, v, k, cols)?.unbind())
+        };
+        let opt = |v: Vec<f64>, cols: usize| -> PyResult<Option<Py<PyArray2<f64>>>> {
+            if v.is_empty() {
+                Ok(None)
+            } else {
+                m(v, cols).map(Some)
+            }
+        };
+        Ok(Self {
+            t: PyArray1::from_vec(py, plan.t).unbind(),
+            lambda: PyArray1::from_vec(py, plan.lambda).unbind(),
+            q: m(plan.q, n)?,
+            qd: m(plan.qd, n)?,
+            q_m: m(plan.q_m, n)?,
+            tau_m: m(plan.tau_m, n)?,
+            tau_m_discrete: opt(plan.tau_m_discrete, n)?,
+            q_m_naive: m(plan.q_m_naive, n)?,
+            f_b: opt(plan.f_b, 6)?,
+            summary: json_to_py(py, summary)?.unbind(),
+        })
+    }
+}
+
+#[pymethods]
+impl PyPlan {
+    /// Sample times t_k = k / rate, s.
+    #[getter]
+    fn t(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.t.clone_ref(py)
+    }
+    /// λ(t_k).
+    #[getter]
+    fn lambda_(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.lambda.clone_ref(py)
+    }
+    /// Desired link angles q_d(t_k), rad: shape (samples, joints).
+    #[getter]
+    fn q(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        self.q.clone_ref(py)
+    }
+    /// Desired link rates q̇_d(t_k), rad/s.
+    #[getter]
+    fn qd(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        self.qd.clone_ref(py)
+    }
+    /// Motor command held over [t_k, t_k + 1/rate), rad (motor side).
+    #[getter]
+    fn q_m(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        self.q_m.clone_ref(py)
+    }
+    /// Motor torque τ_m(t_k), N·m.
+    #[getter]
+    fn tau_m(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        self.tau_m.clone_ref(py)
+    }
+    /// The paper's discrete motor torque per hold, N·m (None without motor inertia).
+    #[getter]
+    fn tau_m_discrete(&self, py: Python<'_>) -> Option<Py<PyArray2<f64>>> {
+        self.tau_m_discrete.as_ref().map(|a| a.clone_ref(py))
+    }
+    /// The naive command q_m = N q_d at the same instants, rad.
+    #[getter]
+    fn q_m_naive(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        self.q_m_naive.clone_ref(py)
+    }
+    /// Base wrench [n; f] in B about the base COM (controlled base), else None: shape
+    /// (samples, 6).
+    #[getter]
+    fn f_b(&self, py: Python<'_>) -> Option<Py<PyArray2<f64>>> {
+        self.f_b.as_ref().map(|a| a.clone_ref(py))
+    }
+    /// The summary (the entries of summary.json).
+    #[getter]
+    fn summary(&self, py: Python<'_>) -> Py<PyAny> {
+        self.summary.clone_ref(py)
+    }
+    /// Duration of the motion T_f, s.
+    #[getter]
+    fn duration(&self, py: Python<'_>) -> PyResult<f64> {
+        self.summary.bind(py).get_item("T_f")?.extract()
+    }
+    /// "within_limits" or "limits_exceeded" (plan); "converged" or "budget_exhausted"
+    /// (optimize).
+    #[getter]
+    fn status(&self, py: Python<'_>) -> PyResult<String> {
+        self.summary.bind(py).get_item("status")?.extract()
+    }
+    /// Continuous-time peaks of |τ_m|, |q̇|, |f_b| with their limits (summary["peaks"]).
+    #[getter]
+    fn peaks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.summary.bind(py).get_item("peaks")
+    }
+    /// The binding constraints (summary["binding"]).
+    #[getter]
+    fn binding<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.summary.bind(py).get_item("binding")
+    }
+
+    /// Every column of trajectory.csv by its header name (t, lambda, q_1 … q_n, qd_1 …,
+    /// q_m_1 …, tau_m_1 …[, f_b_1 … f_b_6]), as views of the arrays (no copy).
+    fn columns<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("t", self.t.bind(py))?;
+        d.set_item("lambda", self.lambda.bind(py))?;
+        let mut groups = vec![
+            ("q", &self.q),
+            ("qd", &self.qd),
+            ("q_m", &self.q_m),
+            ("tau_m", &self.tau_m),
+        ];
+        if let Some(f) = &self.f_b {
+            groups.push(("f_b", f));
+        }
+        for (name, a) in groups {
+            let a = a.bind(py);
+            let cols: usize = a.getattr("shape")?.get_item(1)?.extract()?;
+            for i in 0..cols {
+                let col = a.get_item((pyo3::types::PySlice::full(py), i))?;
+                d.set_item(format!("{name}_{}", i + 1), col)?;
+            }
+        }
+        Ok(d)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "Plan(T_f={} s, {} samples, {})",
+            self.duration(py)?,
+            self.t.bind(py).len()?,
+            self.status(py)?
+        ))
+    }
+}
+
+/// One peak with its limit, as summary.json writes it.
+fn peak_json(name: &str, p: &Peak, limit: Option<f64>) -> Value {
+    json!({
+        "name": name,
+        "peak": p.abs,
+        "value": p.value,
+        "time": p.time,
+        "lambda": p.lambda,
+        "limit": limit,
+        "ratio": limit.map(|l| p.abs / l),
+    })
+}
+
+/// Peaks with their limits, and the binding constraints (the largest ratio, and every ratio
+/// within 0.5 % of it or above 1), as summary.json writes them.
+fn peaks_json(scenario: &Scenario, peaks: &Peaks, limits: &PlanLimits) -> (Value, Value) {
+    let names = &scenario.joint_names;
+    let wrench: Vec<String> = ["n_x", "n_y", "n_z", "f_x", "f_y", "f_z"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let mut all = Vec::new();
+    let mut entries = |kind: &str, list: &[Peak], names: &[String], lim: Option<Vec<f64>>| {
+        let mut out = Vec::new();
+        for (i, p) in list.iter().enumerate() {
+            let l = lim.as_ref().map(|l| l[i]);
+            let v = peak_json(&names[i], p, l);
+            if let Some(r) = l.map(|l| p.abs / l) {
+                all.push((r, kind.to_string(), v.clone()));
+            }
+            out.push(v);
+        }
+        Value::from(out)
+    };
+    let base_lim = match (limits.base_torque, limits.base_force) {
+        (None, None) => None,
+        (t, f) => {
+            let t = t.unwrap_or([f64::INFINITY; 3]);
+            let f = f.unwrap_or([f64::INFINITY; 3]);
+            Some(vec![t[0], t[1], t[2], f[0], f[1], f[2]])
+        }
+    };
+    let peaks_v = json!({
+        "tau_m": entries("motor_torque", &peaks.tau_m, names, limits.motor_torque.clone()),
+        "qd": entries("joint_speed", &peaks.qd, names, limits.joint_speed.clone()),
+        "f_b": entries("base_wrench", &peaks.f_b, &wrench, base_lim),
+    });
+    let max = all.iter().map(|(r, _, _)| *r).fold(0.0, f64::max);
+    let binding: Vec<Value> = all
+        .into_iter()
+        .filter(|(r, _, _)| *r >= 0.995 * max || *r > 1.0)
+        .map(|(_, kind, mut v)| {
+            v["constraint"] = Value::from(kind);
+            v
+        })
+        .collect();
+    (peaks_v, Value::from(binding))
+}
+
+fn base_of(base: Option<&str>, scenario: &Scenario) -> Res<BaseMode> {
+    Ok(match base {
+        None => scenario.base_mode,
+        Some("fixed") => BaseMode::Fixed,
+        Some("controlled") => BaseMode::Controlled,
+        Some("free") => BaseMode::Free,
+        Some(other) => bail!("base '{other}': expected fixed, controlled or free"),
+    })
+}
+
+fn check_rate(rate: f64) -> Res<()> {
+    if !(rate.is_finite() && rate > 0.0) {
+        bail!("--rate {rate}: expected a finite rate > 0 Hz");
+    }
+    Ok(())
+}
+
+/// The plan of a scenario at η, as `flextraj plan` computes it: (profile, plan, peaks, exact).
+fn compute(
+    scenario: &Scenario,
+    base: BaseMode,
+    eta: Limits,
+    kind: Kind,
+    rate: f64,
+) -> Res<(Profile, Plan, Peaks, bool)> {
+    check_rate(rate)?;
+    let profile = Profile::new(kind, eta, 1.0).context("time law")?;
+    let ff = Feedforward::new(&scenario.model, &scenario.path, base)?;
+    let plan = sample(&ff, &profile, rate)?;
+    let exact = ff.algebraic();
+    let pk = if exact {
+        peaks(&ff, &profile, &mut PeakScratch::new(&ff))
+    } else {
+        sampled_peaks(&plan)
+    };
+    Ok((profile, plan, pk, exact))
+}
+
+/// The feedforward of `scenario` at η (the scenario's when omitted), as `flextraj plan`:
+/// returns a `Plan` (arrays of trajectory.csv, summary of summary.json).
+#[pyfunction]
+#[pyo3(signature = (scenario, eta=None, base=None, rate=None, kind=None))]
+fn plan(
+    py: Python<'_>,
+    scenario: PyRef<'_, PyScenario>,
+    eta: Option<Vec<f64>>,
+    base: Option<String>,
+    rate: Option<f64>,
+    kind: Option<String>,
+) -> PyResult<PyPlan> {
+    let sc = &scenario.built;
+    let (plan, summary) = py
+        .detach(|| -> Res<(Plan, Value)> {
+            let eta = match &eta {
+                Some(e) => eta_of(e, true)?,
+                None => sc.eta,
+            };
+            let base = base_of(base.as_deref(), sc)?;
+            let kind = match &kind {
+                Some(k) => parse_kind(k)?,
+                None => sc.profile_kind,
+            };
+            let rate = rate.unwrap_or(sc.rate);
+            let (profile, plan, pk, exact) = compute(sc, base, eta, kind, rate)?;
+            let (peaks_v, binding) = peaks_json(sc, &pk, &sc.limits);
+            let within = binding
+                .as_array()
+                .is_none_or(|b| b.iter().all(|v| v["ratio"].as_f64().unwrap_or(0.0) <= 1.0));
+            let lim = sc.limits.motor_torque.as_ref();
+            let discrete: Vec<Value> = discrete_peaks(&plan)
+                .iter()
+                .enumerate()
+                .map(|(i, p)| peak_json(&sc.joint_names[i], p, lim.map(|l| l[i])))
+                .collect();
+            let summary = json!({
+                "scenario": sc.name,
+                "base_mode": base,
+                "joints": sc.joint_names,
+                "eta": [eta.v, eta.a, eta.j, eta.s],
+                "profile_kind": kind,
+                "T_f": profile.duration(),
+                "rate": rate,
+                "samples": plan.t.len(),
+                "status": if within { "within_limits" } else { "limits_exceeded" },
+                "exact_peaks": exact,
+                "peaks": peaks_v,
+                "discrete_motor_torque_peaks": discrete,
+                "binding": binding,
+                "limits": sc.limits,
+            });
+            Ok((plan, summary))
+        })
+        .or_py()?;
+    PyPlan::new(py, plan, &summary)
+}
+
+/// The shortest η of `scenario` under its limits (paper eq. 19), as `flextraj optimize`:
+/// returns the `Plan` at that η, whose summary has T_f, η, the initial guess and the gain, the
+/// binding constraints, the peaks, the status and the iterations. `margin` (percent of every
+/// limit kept in reserve) replaces the scenario's. Raises `InfeasibleError` when no time law
+/// satisfies the limits.
+#[pyfunction]
+#[pyo3(signature = (scenario, base=None, rate=None, margin=None, kind=None, starts=None, seed=0))]
+#[allow(clippy::too_many_arguments)]
+fn optimize(
+    py: Python<'_>,
+    scenario: PyRef<'_, PyScenario>,
+    base: Option<String>,
+    rate: Option<f64>,
+    margin: Option<f64>,
+    kind: Option<String>,
+    starts: Option<usize>,
+    seed: u64,
+) -> PyResult<PyPlan> {
+    let (file, origin) = (scenario.file.clone(), scenario.origin.clone());
+    let built = &scenario.built;
+    let (plan, summary) = py
+        .detach(|| -> Res<(Plan, Value)> {
+            let rebuilt;
+            let sc = match margin {
+                None => built,
+                Some(m) => {
+                    if !(m.is_finite() && (0.0..100.0).contains(&m)) {
+                        bail!("--margin {m}: expected a percentage in [0, 100)");
+                    }
+                    let mut f: ScenarioFile = file;
+                    f.limits.margin = m;
+                    rebuilt = Scenario::build(f, origin)?;
+                    &rebuilt
+                }
+            };
+            let base = base_of(base.as_deref(), sc)?;
+            let kind = match &kind {
+                Some(k) => parse_kind(k)?,
+                None => sc.profile_kind,
+            };
+            let rate = rate.unwrap_or(sc.rate);
+            check_rate(rate)?;
+            let constraints = Constraints::new(&sc.limits, &sc.joint_names, base)
+                .with_context(|| format!("scenario '{}'", sc.name))?;
+            let ff = Feedforward::new(&sc.model, &sc.path, base)?;
+            let mut settings = Settings {
+                kind,
+                rate,
+                seed,
+                ..Settings::default()
+            };
+            if let Some(s) = starts {
+                settings.starts = s;
+            }
+            let problem = Problem {
+                feedforward: &ff,
+                constraints: &constraints,
+                initial: sc.eta,
+            };
+            let s = run_optimize(&problem, &settings, &mut |_| {})?;
+            let (peaks_v, binding) = peaks_json(sc, &s.peaks, &sc.limits);
+            let eta = |e: Limits| json!([e.v, e.a, e.j, e.s]);
+            let summary = json!({
+                "scenario": sc.name,
+                "base_mode": base,
+                "joints": sc.joint_names,
+                "profile_kind": settings.kind,
+                "rate": settings.rate,
+                "T_f": s.duration,
+                "eta": eta(s.eta),
+                "shape_space": s.shape.space,
+                "shape": s.shape.x,
+                "reached": s.profile.reached(),
+                "initial": {
+                    "eta": eta(s.initial.eta),
+                    "profile_kind": s.initial.kind,
+                    "T_f": s.initial.duration,
+                    "worst_ratio": s.initial.worst.ratio,
+                    "within_limits": s.initial.worst.ratio <= 1.0,
+                },
+                "gain_percent": s.gain_percent,
+                "worst_ratio": s.worst.ratio,
+                "binding": binding,
+                "peaks": peaks_v,
+                "status": s.status,
+                "iterations": s.iterations,
+                "limits": sc.limits,
+            });
+            Ok((s.plan, summary))
+        })
+        .or_py()?;
+    PyPlan::new(py, plan, &summary)
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyPlan>()?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize, m)?)?;
+    Ok(())
+}
