@@ -121,3 +121,30 @@ def test_no_limit_is_an_error_with_the_cli_message(cli, tmp_path):
         flextraj.optimize(sc)
     assert "no limit applies to a free base" in str(e.value)
     assert str(e.value) == cli_error(cli("optimize", path, "--out", tmp_path / "o", check=False))
+
+
+def test_computation_releases_the_gil():
+    """A Python thread keeps running while an optimisation computes."""
+    import threading
+    import time
+
+    sc = flextraj.Scenario.load(SCENARIOS / "case1_free.toml")
+    ticks = []
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    th = threading.Thread(target=count)
+    th.start()
+    time.sleep(0.02)
+    start = time.perf_counter()
+    flextraj.optimize(sc)
+    end = time.perf_counter()
+    stop.set()
+    th.join()
+    during = [t for t in ticks if start < t < end]
+    # With the GIL held the thread could not tick at all during the call (≥ 0.1 s here).
+    assert len(during) >= 10, (len(during), end - start)
