@@ -28,6 +28,7 @@ from ._native import (
     Plan,
     Profile,
     Scenario,
+    Simulation,
     identify,
     invert,
     measure,
@@ -35,6 +36,7 @@ from ._native import (
     optimize,
     plan,
     profile,
+    simulate,
 )
 
 __version__ = _native.__version__
@@ -45,6 +47,7 @@ __all__ = [
     "Plan",
     "Profile",
     "Scenario",
+    "Simulation",
     "Sweep",
     "identify",
     "inspect",
@@ -54,6 +57,7 @@ __all__ = [
     "optimize",
     "plan",
     "profile",
+    "simulate",
     "table",
 ]
 

@@ -163,6 +163,30 @@ def optimize(
 ) -> Plan:
     """The shortest η under the limits (eq. 19) and its plan, as `flextraj optimize`."""
 
+class Simulation:
+    """A forward simulation of a plan's command on the elastic system."""
+
+    def columns(self) -> Dict[str, npt.NDArray[np.float64]]:
+        """Every column of simulation.csv by header name."""
+    @property
+    def summary(self) -> Dict[str, Any]:
+        """Settings, status, metrics and health, as in summary.json."""
+    @property
+    def metrics(self) -> Dict[str, Any]:
+        """Link errors during and after the motion, end point, base motion."""
+
+def simulate(
+    scenario: Scenario,
+    plan: Union[Plan, PathLike],
+    command: str = "feedforward",
+    drive: str = "position",
+    hold: str = "zoh",
+    settle: float = 30.0,
+    base: Optional[str] = None,
+    substeps: Optional[int] = None,
+) -> Simulation:
+    """Simulates a plan's command (a Plan or a plan folder), as `flextraj simulate`."""
+
 def _inspect(
     scenario: Scenario,
     q: Optional[List[float]] = None,

@@ -21,6 +21,7 @@ use serde_json::Value;
 mod compute;
 mod plan;
 mod scenario;
+mod simulate;
 mod sweep;
 mod testbed;
 
@@ -168,6 +169,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     scenario::register(m)?;
     compute::register(m)?;
     plan::register(m)?;
+    simulate::register(m)?;
     testbed::register(m)?;
     sweep::register(m)?;
     Ok(())

@@ -27,16 +27,16 @@ use serde_json::{json, Value};
 /// A sampled plan: the columns of trajectory.csv as arrays, and its summary.
 #[pyclass(module = "flextraj._native", name = "Plan", frozen)]
 pub struct PyPlan {
-    t: Py<PyArray1<f64>>,
+    pub(crate) t: Py<PyArray1<f64>>,
     lambda: Py<PyArray1<f64>>,
-    q: Py<PyArray2<f64>>,
-    qd: Py<PyArray2<f64>>,
-    q_m: Py<PyArray2<f64>>,
-    tau_m: Py<PyArray2<f64>>,
+    pub(crate) q: Py<PyArray2<f64>>,
+    pub(crate) qd: Py<PyArray2<f64>>,
+    pub(crate) q_m: Py<PyArray2<f64>>,
+    pub(crate) tau_m: Py<PyArray2<f64>>,
     tau_m_discrete: Option<Py<PyArray2<f64>>>,
     q_m_naive: Py<PyArray2<f64>>,
     f_b: Option<Py<PyArray2<f64>>>,
-    summary: Py<PyAny>,
+    pub(crate) summary: Py<PyAny>,
 }
 
 impl PyPlan {
