@@ -49,6 +49,7 @@ __all__ = [
     "Scenario",
     "Simulation",
     "Sweep",
+    "compare",
     "identify",
     "inspect",
     "invert",
@@ -88,6 +89,50 @@ def inspect(
     out = _native._inspect(scenario, vec(q), vec(qd), vec(qdd), vec(tau), vec(base_twist))
     return {
         k: (v if k in _INSPECT_SCALARS else np.asarray(v, dtype=float)) for k, v in out.items()
+    }
+
+
+# The rows of `flextraj compare`: (base, command, folder, plan base, simulate command, base).
+_COMPARE_ROWS = [
+    ("fixed base", "naive q_m = N q_d", "fixed-naive", "fixed", "naive", "fixed"),
+    ("fixed base", "feedforward (eq. 7)", "fixed-feedforward", "fixed", "feedforward", "fixed"),
+    ("free base", "fixed-base feedforward", "free-fixed-base", "fixed", "fixed-base", "free"),
+    ("free base", "free-floating feedforward (eq. 11)", "free-feedforward", "free", "feedforward", "free"),
+]
+
+
+def compare(scenario: Scenario, settle: float = 30.0) -> Dict[str, Any]:
+    """The two comparisons of the paper's section 6.1 at the scenario's η (``flextraj compare``).
+
+    A fixed base under the naive command q_m = N q_d and under the feedforward of eq. 7; a free
+    base under the base-unaware (fixed-base) feedforward and under the free-floating one of
+    eq. 11; each simulated for ``settle`` s after the motion. Returns the dict of compare.json:
+    ``scenario``, ``eta``, ``rate`` and ``rows`` (base, command, folder, max_error_during,
+    max_error_after, residual_vibration), with each row's full simulation under
+    ``"simulations"`` (by folder name).
+    """
+    plans = {b: plan(scenario, base=b) for b in ("fixed", "free")}
+    rows, sims = [], {}
+    for base_name, command_name, folder, plan_base, command, base in _COMPARE_ROWS:
+        sim = simulate(scenario, plans[plan_base], command=command, settle=settle, base=base)
+        sims[folder] = sim
+        o = sim.metrics["overall"]
+        nan = float("nan")
+        rows.append({
+            "base": base_name,
+            "command": command_name,
+            "folder": folder,
+            "max_error_during": o.get("max_motion", nan),
+            "max_error_after": o.get("max_after", nan) if o.get("max_after") is not None else nan,
+            "residual_vibration": o.get("residual_vibration", nan)
+            if o.get("residual_vibration") is not None else nan,
+        })
+    return {
+        "scenario": scenario.name,
+        "eta": list(scenario.eta),
+        "rate": scenario.rate,
+        "rows": rows,
+        "simulations": sims,
     }
 
 
