@@ -197,7 +197,7 @@ fn simulate(
             rows(&rec.qd, "qd", &mut cols);
             if base == BaseMode::Free {
                 let names = ["base_x", "base_y", "base_z", "base_qw", "base_qx", "base_qy", "base_qz"];
-                let mut v = vec![Vec::with_capacity(rec.len()); 7];
+                let mut v: Vec<Vec<f64>> = (0..7).map(|_| Vec::with_capacity(rec.len())).collect();
                 for g in &rec.base_pose {
                     let q = g.attitude.quaternion();
                     for (k, x) in [g.position[0], g.position[1], g.position[2], q.w, q.i, q.j, q.k]

@@ -921,49 +921,59 @@ fn unit(x: u64) -> f64 {
 }
 
 /// The figure of a sweep: T_f against each swept field, one panel per field (planned points
-/// only; points without a plan are counted in the panel title).
+/// only; points without a plan are counted in the panel title). A sweep of plans at η₀ also
+/// gets the worst constraint ratio against each field (T_f only changes there with η).
 pub fn figure(sweep: &Sweep, rows: &[Row]) -> crate::plot::Figure {
     use crate::plot::{Figure, Panel, Series};
     let fields = sweep.fields();
     let planned: Vec<&Row> = rows.iter().filter(|r| r.duration.is_some()).collect();
     let missing = rows.len() - planned.len();
+    let plan_run = sweep.run_kind() == RunKind::Plan;
     let columns = fields.len().min(2);
-    let rows_n = fields.len().div_ceil(columns);
+    let panels = fields.len() * if plan_run { 2 } else { 1 };
+    let rows_n = panels.div_ceil(columns);
     let mut fig = Figure::new(
         format!(
-            "flextraj sweep: T_f of {} points ({})",
+            "flextraj sweep: {} points ({})",
             rows.len(),
-            match sweep.run_kind() {
-                RunKind::Optimize => "optimised",
-                RunKind::Plan => "planned at η₀",
+            if plan_run {
+                "planned at η₀"
+            } else {
+                "optimised"
             }
         ),
         900 * columns as u32,
         (520 * rows_n as u32).min(crate::plot::figure::MAX_SIDE),
     )
     .columns(columns);
-    for (k, name) in fields.iter().enumerate() {
-        let mut pts: Vec<(f64, f64)> = planned
-            .iter()
-            .filter_map(|r| r.duration.map(|t| (r.inputs[k], t)))
-            .collect();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let (x, y): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
-        let title = if missing > 0 {
-            format!("{name} ({missing} points without a plan)")
-        } else {
-            name.clone()
-        };
-        let series = if fields.len() == 1 {
-            Series::line("T_f", x, y)
-        } else {
-            Series::markers("T_f", x, y)
-        };
-        fig = fig.panel(
-            Panel::new(title)
-                .labels(name.clone(), "T_f [s]")
-                .series(series),
-        );
+    let quantities: &[(&str, &str)] = if plan_run {
+        &[("T_f", "T_f [s]"), ("worst ratio", "worst |y| / y_max")]
+    } else {
+        &[("T_f", "T_f [s]")]
+    };
+    for (q, (label, axis)) in quantities.iter().enumerate() {
+        for (k, name) in fields.iter().enumerate() {
+            let mut pts: Vec<(f64, f64)> = planned
+                .iter()
+                .filter_map(|r| {
+                    let y = if q == 0 { r.duration } else { r.worst_ratio };
+                    y.map(|y| (r.inputs[k], y))
+                })
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let (x, y): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
+            let title = if missing > 0 {
+                format!("{label}: {name} ({missing} points without a plan)")
+            } else {
+                format!("{label}: {name}")
+            };
+            let series = if fields.len() == 1 {
+                Series::line(*label, x, y)
+            } else {
+                Series::markers(*label, x, y)
+            };
+            fig = fig.panel(Panel::new(title).labels(name.clone(), *axis).series(series));
+        }
     }
     fig
 }
