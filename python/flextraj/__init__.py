@@ -63,7 +63,7 @@ __all__ = [
 ]
 
 # Keys of `inspect` whose values are matrices or vectors.
-_INSPECT_SCALARS = {"scenario", "joints", "kinetic_energy"}
+_INSPECT_SCALARS = {"scenario", "joints", "kinetic_energy", "warnings"}
 
 
 def inspect(

@@ -3,9 +3,7 @@
 
 use crate::scenario::PyScenario;
 use crate::{json_to_py, OrPy, Res};
-use anyhow::{bail, Context};
-use flextraj::dynamics::algorithms as alg;
-use flextraj::dynamics::{Motion, Workspace};
+use anyhow::bail;
 use flextraj::profile::{Kind, Limits, Profile};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -271,32 +269,7 @@ fn _inspect<'py>(
             let qdd = state("qdd", qdd, n)?;
             let tau_in = state("tau", tau, n)?;
             let w = state("base-twist", base_twist, 6)?;
-            let w = Motion::from_slice(&w).context("--base-twist: expected 6 values")?;
-            let mut ws = Workspace::new(model);
-            let mass_matrix = dmatrix(alg::crba(model, &mut ws, &q)?);
-            let bias = alg::rnea(model, &mut ws, &q, &qd, &vec![0.0; n])?
-                .as_slice()
-                .to_vec();
-            let tau = alg::rnea(model, &mut ws, &q, &qd, &qdd)?
-                .as_slice()
-                .to_vec();
-            let floating = dmatrix(alg::floating_mass_matrix(model, &mut ws, &q)?.matrix());
-            let hold = alg::hold_wrench(model, &mut ws, &q, &qd, &qdd)?.to_vector();
-            let (acc, free_qdd) = {
-                let (acc, qdd) = alg::free_forward_dynamics(model, &mut ws, &q, &qd, &tau_in, &w)?;
-                (acc.to_vector(), qdd.as_slice().to_vec())
-            };
-            let (zm_tau, zm_twist, zm_acc) = {
-                let zm = alg::free_inverse_dynamics_zero_momentum(model, &mut ws, &q, &qd, &qdd)?;
-                (
-                    zm.tau.as_slice().to_vec(),
-                    zm.base_twist.to_vector(),
-                    zm.base_acc.to_vector(),
-                )
-            };
-            let momentum = alg::momentum(model, &mut ws, &q, &qd, &w)?.to_vector();
-            let energy = alg::kinetic_energy(model, &mut ws, &q, &qd, &w)?;
-            let six = |v: &[f64]| Value::from(v.to_vec());
+            let r = flextraj::inspect::inspect(model, &q, &qd, &qdd, &tau_in, &w)?;
             Ok(json!({
                 "scenario": sc.name,
                 "joints": sc.joint_names,
@@ -304,19 +277,20 @@ fn _inspect<'py>(
                 "qd": qd,
                 "qdd": qdd,
                 "tau_in": tau_in,
-                "base_twist": six(w.to_vector().as_slice()),
-                "mass_matrix": mass_matrix,
-                "bias": bias,
-                "tau": tau,
-                "floating_mass_matrix": floating,
-                "hold_wrench": six(hold.as_slice()),
-                "free_base_acc": six(acc.as_slice()),
-                "free_qdd": free_qdd,
-                "free_tau_zero_momentum": zm_tau,
-                "free_base_twist_zero_momentum": six(zm_twist.as_slice()),
-                "free_base_acc_zero_momentum": six(zm_acc.as_slice()),
-                "momentum": six(momentum.as_slice()),
-                "kinetic_energy": energy,
+                "base_twist": w,
+                "mass_matrix": dmatrix(&r.mass_matrix),
+                "bias": r.bias,
+                "tau": r.tau,
+                "floating_mass_matrix": dmatrix(&r.floating_mass_matrix),
+                "hold_wrench": r.hold_wrench,
+                "free_base_acc": r.free_base_acc,
+                "free_qdd": r.free_qdd,
+                "free_tau_zero_momentum": r.free_tau_zero_momentum,
+                "free_base_twist_zero_momentum": r.free_base_twist_zero_momentum,
+                "free_base_acc_zero_momentum": r.free_base_acc_zero_momentum,
+                "momentum": r.momentum,
+                "kinetic_energy": r.kinetic_energy,
+                "warnings": sc.warnings,
             }))
         })
         .or_py()?;

@@ -28,14 +28,14 @@ use serde_json::{json, Value};
 #[pyclass(module = "flextraj._native", name = "Plan", frozen)]
 pub struct PyPlan {
     pub(crate) t: Py<PyArray1<f64>>,
-    lambda: Py<PyArray1<f64>>,
+    pub(crate) lambda: Py<PyArray1<f64>>,
     pub(crate) q: Py<PyArray2<f64>>,
     pub(crate) qd: Py<PyArray2<f64>>,
     pub(crate) q_m: Py<PyArray2<f64>>,
     pub(crate) tau_m: Py<PyArray2<f64>>,
-    tau_m_discrete: Option<Py<PyArray2<f64>>>,
-    q_m_naive: Py<PyArray2<f64>>,
-    f_b: Option<Py<PyArray2<f64>>>,
+    pub(crate) tau_m_discrete: Option<Py<PyArray2<f64>>>,
+    pub(crate) q_m_naive: Py<PyArray2<f64>>,
+    pub(crate) f_b: Option<Py<PyArray2<f64>>>,
     pub(crate) summary: Py<PyAny>,
 }
 

@@ -2,24 +2,20 @@
 //! `flextraj simulate` runs it, with the columns of simulation.csv as arrays and the entries of
 //! its summary.json (settings, status, metrics, health) as a dict.
 //!
-//! The calls are the library's (`sim::Simulator::run`, `sim::evaluate`) with the CLI's choices
-//! of command, initial state and settings; they become a wrapper of the library's typed
-//! simulation outcome (`flextraj::study`) when it is available.
+//! The simulation is the library's `flextraj::study::simulate`, which the CLI calls too.
 
 use crate::plan::PyPlan;
 use crate::scenario::PyScenario;
 use crate::{json_to_py, OrPy, Res};
 use anyhow::bail;
+use flextraj::plan::Plan;
 use flextraj::scenario::BaseMode;
-use flextraj::sim::{
-    evaluate, Command, Hold, Plan, Sampled, Settings, Signal, SignalPoint, SimError, Simulator,
-    State, Status, Substeps,
-};
+use flextraj::sim::Hold;
+use flextraj::study::{simulate as study_simulate, CommandKind, Drive, SimulateOptions};
 use nalgebra::DMatrix;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use serde_json::{json, Value};
 use std::path::PathBuf;
 
 /// A forward simulation: the arrays of simulation.csv and the summary.
@@ -56,17 +52,19 @@ impl PySimulation {
     }
 }
 
-/// A plan from a Python `Plan` (no file) or a folder written by `flextraj plan`/`optimize`.
-fn plan_of(py: Python<'_>, plan: &Bound<'_, PyAny>) -> PyResult<Plan> {
+/// A plan from a Python `Plan` (no file) or a folder written by `flextraj plan`/`optimize`:
+/// the plan, where it came from and the scenario it was made for.
+fn plan_of(py: Python<'_>, plan: &Bound<'_, PyAny>) -> PyResult<(Plan, PathBuf, String)> {
     if let Ok(p) = plan.cast::<PyPlan>() {
-        return p.get().to_sim_plan(py);
+        return p.get().to_lib_plan(py);
     }
     let dir: PathBuf = plan.extract().map_err(|_| {
         crate::FlextrajError::new_err(
             "plan: expected a flextraj.Plan or the folder of a plan (trajectory.csv, summary.json)",
         )
     })?;
-    py.detach(|| Plan::read(&dir)).or_py()
+    let (header, p) = py.detach(|| flextraj::io::trajectory::read(&dir)).or_py()?;
+    Ok((p, dir, header.scenario))
 }
 
 fn hold_of(s: &str) -> Res<Hold> {
@@ -96,113 +94,74 @@ fn simulate(
     base: Option<String>,
     substeps: Option<usize>,
 ) -> PyResult<PySimulation> {
-    let plan = plan_of(py, plan)?;
+    let (plan, source, plan_scenario) = plan_of(py, plan)?;
     let sc = &scenario.built;
-    type Out = (Vec<(String, Vec<f64>)>, Value);
+    type Out = (Vec<(String, Vec<f64>)>, serde_json::Value);
     let (cols, summary) = py
         .detach(|| -> Res<Out> {
-            let model = &sc.model;
-            let n = model.dof();
-            if plan.joints() != n {
-                return Err(SimError::PlanMismatch {
-                    dir: plan.dir.clone(),
-                    message: format!(
-                        "{} joints in {}, but scenario '{}' has {n}",
-                        plan.joints(),
-                        flextraj::sim::TRAJECTORY_FILE,
-                        sc.name
-                    ),
-                }
-                .into());
-            }
-            let base_arg = match base.as_deref() {
+            let base = match base.as_deref() {
                 None => None,
                 Some("fixed") => Some(BaseMode::Fixed),
                 Some("controlled") => Some(BaseMode::Controlled),
                 Some("free") => Some(BaseMode::Free),
                 Some(o) => bail!("base '{o}': expected fixed, controlled or free"),
             };
-            let (fixed_base, naive) = match command {
-                "feedforward" => (false, false),
-                "naive" => (false, true),
-                "fixed-base" => (true, false),
+            let command = match command {
+                "feedforward" => CommandKind::Feedforward,
+                "naive" => CommandKind::Naive,
+                "fixed-base" => CommandKind::FixedBase,
                 o => bail!("command '{o}': expected feedforward, naive or fixed-base"),
             };
-            let torque = match drive {
-                "position" => false,
-                "torque" => true,
+            let drive = match drive {
+                "position" => Drive::Position,
+                "torque" => Drive::Torque,
                 o => bail!("drive '{o}': expected position or torque"),
             };
-            let base = match (fixed_base, base_arg) {
-                (true, _) if plan.base_mode != BaseMode::Fixed => {
-                    return Err(SimError::PlanMismatch {
-                        dir: plan.dir.clone(),
-                        message: format!(
-                            "--command fixed-base expects a plan made with --base fixed, this one is for a {} base",
-                            plan.base_mode
-                        ),
-                    }
-                    .into())
-                }
-                (_, Some(b)) => b,
-                (true, None) => BaseMode::Free,
-                (_, None) => plan.base_mode,
-            };
-            let hold = hold_of(hold)?;
-            let gear: Vec<f64> = model.drives().iter().map(|d| d.gear_ratio).collect();
-            let signal: Sampled = match (naive, torque) {
-                (true, true) => bail!(
-                    "--command naive is a motor position (q_m = N q_d); --drive torque needs the plan's τ_m \
-                     (--command feedforward or fixed-base)"
-                ),
-                (true, false) => plan.naive_command(&gear, hold)?,
-                (false, false) => plan.motor_position_command(hold)?,
-                (false, true) => plan.motor_torque_command(hold)?,
-            };
-            let q0 = plan.q.column(0).clone_owned();
-            let q_m0 = if torque {
-                plan.q_m.column(0).clone_owned()
-            } else {
-                let mut p = SignalPoint::zeros(n);
-                signal.eval(0, 0.0, &mut p);
-                p.value
-            };
-            let initial = State::at_rest(q0, q_m0);
-            let settings = Settings {
-                base,
-                motion_end: plan.motion_end,
+            let options = SimulateOptions {
+                command,
+                drive,
+                hold: hold_of(hold)?,
                 settle,
-                substeps: substeps.map_or(Substeps::default(), Substeps::Fixed),
+                base,
+                substeps,
+                plan_source: source,
+                plan_scenario,
             };
-            let cmd = if torque {
-                Command::MotorTorque(&signal)
-            } else {
-                Command::MotorPosition(&signal)
-            };
-            let mut sim = Simulator::new(model);
-            let run = sim.run(cmd, &initial, &settings, &mut |_| {})?;
-            let desired = plan.desired()?;
-            let ev = evaluate(model, sim.workspace(), &run, &desired, plan.motion_end, base)?;
-            if let Status::Diverged { t, reason } = &run.status {
-                bail!("the simulation diverged at t = {t} s ({reason}); the outputs stop there");
+            let out = study_simulate(sc, &plan, &options, &mut |_| {})?;
+            if let Some(message) = out.divergence() {
+                bail!("{message}");
             }
-            let rec = &run.record;
+            let base = out.base;
+            let (rec, ev) = (&out.run.record, &out.evaluation);
             let rows = |m: &DMatrix<f64>, name: &str, cols: &mut Vec<(String, Vec<f64>)>| {
                 for i in 0..m.nrows() {
-                    cols.push((format!("{name}_{}", i + 1), m.row(i).iter().copied().collect()));
+                    cols.push((
+                        format!("{name}_{}", i + 1),
+                        m.row(i).iter().copied().collect(),
+                    ));
                 }
             };
             let mut cols = vec![("t".to_string(), rec.t.clone())];
             rows(&rec.q, "q", &mut cols);
             rows(&rec.qd, "qd", &mut cols);
             if base == BaseMode::Free {
-                let names = ["base_x", "base_y", "base_z", "base_qw", "base_qx", "base_qy", "base_qz"];
+                let names = [
+                    "base_x", "base_y", "base_z", "base_qw", "base_qx", "base_qy", "base_qz",
+                ];
                 let mut v: Vec<Vec<f64>> = (0..7).map(|_| Vec::with_capacity(rec.len())).collect();
                 for g in &rec.base_pose {
                     let q = g.attitude.quaternion();
-                    for (k, x) in [g.position[0], g.position[1], g.position[2], q.w, q.i, q.j, q.k]
-                        .into_iter()
-                        .enumerate()
+                    for (k, x) in [
+                        g.position[0],
+                        g.position[1],
+                        g.position[2],
+                        q.w,
+                        q.i,
+                        q.j,
+                        q.k,
+                    ]
+                    .into_iter()
+                    .enumerate()
                     {
                         v[k].push(x);
                     }
@@ -218,37 +177,7 @@ fn simulate(
                     ));
                 }
             }
-            let h = &run.health;
-            let simulated = rec.t.last().copied().unwrap_or(0.0);
-            let summary = json!({
-                "scenario": sc.name,
-                "plan_scenario": plan.scenario,
-                "plan_base_mode": plan.base_mode,
-                "joints": sc.joint_names,
-                "settings": {
-                    "command": command,
-                    "drive": drive,
-                    "hold": hold,
-                    "base_mode": base,
-                    "rate": plan.rate,
-                    "T_f": plan.motion_end,
-                    "settle": settle,
-                    "t_end": simulated,
-                    "substeps": run.substeps,
-                    "step": run.step(),
-                },
-                "status": "completed",
-                "metrics": ev.metrics,
-                "health": {
-                    "energy_residual_j": h.energy_residual,
-                    "energy_scale_j": h.energy_scale,
-                    "energy_residual_relative": h.relative_energy_residual(),
-                    "momentum_drift": h.momentum_drift.map(|d| json!({ "angular_n_m_s": d[0], "linear_n_s": d[1] })),
-                    "momentum_scale": h.momentum_scale.map(|d| json!({ "angular_n_m_s": d[0], "linear_n_s": d[1] })),
-                    "momentum_drift_relative": h.relative_momentum_drift(),
-                },
-            });
-            Ok((cols, summary))
+            Ok((cols, serde_json::to_value(&out.summary)?))
         })
         .or_py()?;
     let d = PyDict::new(py);
@@ -262,32 +191,40 @@ fn simulate(
 }
 
 impl PyPlan {
-    /// The plan as the simulator reads it (joints × samples matrices).
-    pub(crate) fn to_sim_plan(&self, py: Python<'_>) -> PyResult<Plan> {
+    /// The library's plan from the arrays (sample-major, as the library stores it).
+    pub(crate) fn to_lib_plan(&self, py: Python<'_>) -> PyResult<(Plan, PathBuf, String)> {
         use numpy::PyArrayMethods;
         let s = crate::py_to_json(self.summary.bind(py))?;
-        let get = |k: &str| s.get(k).cloned().unwrap_or(Value::Null);
+        let get = |k: &str| s.get(k).cloned().unwrap_or(serde_json::Value::Null);
         let base_mode: BaseMode = serde_json::from_value(get("base_mode"))
             .map_err(|e| crate::FlextrajError::new_err(format!("plan base_mode: {e}")))?;
-        let mat = |a: &Py<PyArray2<f64>>| -> PyResult<DMatrix<f64>> {
-            let a = a.bind(py).readonly();
-            let shape = a.as_array().shape().to_vec();
-            let data = a.as_slice()?;
-            // (samples, joints) row-major is (joints, samples) column-major.
-            Ok(DMatrix::from_column_slice(shape[1], shape[0], data))
+        let flat = |a: &Py<PyArray2<f64>>| -> PyResult<Vec<f64>> {
+            Ok(a.bind(py).readonly().as_slice()?.to_vec())
         };
-        Ok(Plan {
-            dir: PathBuf::from("(flextraj.Plan)"),
-            scenario: get("scenario").as_str().unwrap_or_default().to_owned(),
-            base_mode,
+        let opt = |a: &Option<Py<PyArray2<f64>>>| -> PyResult<Vec<f64>> {
+            a.as_ref().map_or(Ok(Vec::new()), flat)
+        };
+        let one = |a: &Py<PyArray1<f64>>| -> PyResult<Vec<f64>> {
+            Ok(a.bind(py).readonly().as_slice()?.to_vec())
+        };
+        let n = get("joints").as_array().map_or(0, |j| j.len());
+        let plan = Plan {
+            n,
             rate: get("rate").as_f64().unwrap_or(f64::NAN),
-            motion_end: get("T_f").as_f64().unwrap_or(f64::NAN),
-            t: self.t.bind(py).readonly().as_slice()?.to_vec(),
-            q: mat(&self.q)?,
-            qd: mat(&self.qd)?,
-            q_m: mat(&self.q_m)?,
-            tau_m: mat(&self.tau_m)?,
-        })
+            base_mode,
+            duration: get("T_f").as_f64().unwrap_or(f64::NAN),
+            t: one(&self.t)?,
+            lambda: one(&self.lambda)?,
+            q: flat(&self.q)?,
+            qd: flat(&self.qd)?,
+            q_m: flat(&self.q_m)?,
+            tau_m: flat(&self.tau_m)?,
+            tau_m_discrete: opt(&self.tau_m_discrete)?,
+            f_b: opt(&self.f_b)?,
+            q_m_naive: flat(&self.q_m_naive)?,
+        };
+        let scenario = get("scenario").as_str().unwrap_or_default().to_owned();
+        Ok((plan, PathBuf::from("(flextraj.Plan)"), scenario))
     }
 }
 

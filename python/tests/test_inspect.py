@@ -22,7 +22,7 @@ def test_equals_the_cli(cli_json):
     )
     assert set(py) == set(ref)
     for k, v in ref.items():
-        if k not in ("scenario", "joints"):
+        if k not in ("scenario", "joints", "warnings"):
             np.testing.assert_array_equal(py[k], np.asarray(v, dtype=float), err_msg=k)
         else:
             assert py[k] == v

@@ -129,6 +129,9 @@ pub enum SweepError {
         /// The first difference.
         message: String,
     },
+    /// The complete table could not be rewritten in point order.
+    #[error(transparent)]
+    Write(#[from] crate::io::IoError),
     /// The thread pool could not be built.
     #[error("thread pool: {0}")]
     Pool(String),
@@ -566,10 +569,7 @@ impl Sweep {
             for r in &rows {
                 text.extend_from_slice(&record_bytes(&self.record(r)));
             }
-            crate::output::write_atomic(path, &text).map_err(|e| SweepError::Io {
-                path: path.to_owned(),
-                source: e.source,
-            })?;
+            crate::io::write_atomic(path, &text)?;
         }
         Ok(Table {
             rows,

@@ -35,6 +35,7 @@ use crate::error::{non_negative, positive, Result, TestbedError};
 use crate::inversion::{
     inverse_command_into, naive_command_into, CommandGrid, HoldSample, Reference,
 };
+use crate::limits::{check, MAX_RECORD_SAMPLES, MAX_TRIAL_SAMPLES};
 use crate::moves::BoundedSnapMove;
 use crate::plant::{Coefficients, SecondOrder};
 use crate::record::Record;
@@ -126,9 +127,18 @@ pub struct MoveSettings {
     pub durations: Vec<f64>,
     /// Limit shape η₀ = [v, a, j, s] for λ ∈ [0, 1], scaled to each duration; default
     /// [0.04, 0.05, 0.02, 0.3].
+    #[serde(deserialize_with = "exactly_four")]
     pub eta_shape: [f64; 4],
     /// Settling window after the move that the RMSE also covers (s), default 10.
     pub settle: f64,
+}
+
+/// `[v, a, j, s]`, refusing a list of another length (serde's arrays drop extra elements).
+fn exactly_four<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<[f64; 4], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    <[f64; 4]>::try_from(v.as_slice()).map_err(|_| {
+        serde::de::Error::invalid_length(v.len(), &"a list of exactly 4 numbers [v, a, j, s]")
+    })
 }
 
 impl Default for MoveSettings {
@@ -315,6 +325,41 @@ pub fn run_testbed(scenario: &Scenario) -> Result<TestbedReport> {
     let discrete = plant.discretise(h)?;
     let omega_d = plant.natural_frequency() * (1.0 - plant.damping_ratio().powi(2)).max(0.0).sqrt();
 
+    // Every size from the input, checked before anything is allocated.
+    let move_samples = |duration: f64, settle: f64, rate: f64| {
+        (((duration + settle) * rate).ceil() + 1.0) as usize
+    };
+    let mut total = 0.0;
+    for &duration in &mv.durations {
+        positive("move duration T (s)", duration)?;
+        let samples = check(
+            || format!("move duration {duration} s + settling window {settle} s at {rate} Hz"),
+            "move samples",
+            ((duration + settle) * rate).ceil() + 1.0,
+            MAX_RECORD_SAMPLES as u64,
+            "MAX_RECORD_SAMPLES",
+        )?;
+        check(
+            || {
+                format!(
+                    "trials.count = {} over {samples} samples of the {duration} s move",
+                    scenario.trials.count
+                )
+            },
+            "noise samples",
+            scenario.trials.count as f64 * samples as f64,
+            MAX_TRIAL_SAMPLES,
+            "MAX_TRIAL_SAMPLES",
+        )?;
+        total += ((duration + settle) * rate).ceil() + 1.0;
+        check(
+            || format!("{} move durations at {rate} Hz", mv.durations.len()),
+            "samples over all moves",
+            total,
+            MAX_RECORD_SAMPLES as u64,
+            "MAX_RECORD_SAMPLES",
+        )?;
+    }
     let mut report = TestbedReport {
         name: scenario.name.clone(),
         plant_natural_frequency: plant.natural_frequency(),
@@ -337,7 +382,7 @@ pub fn run_testbed(scenario: &Scenario) -> Result<TestbedReport> {
             spectrum_at_mode: spectrum.ratio(plant.natural_frequency_hz()),
             main_lobe_hz: spectrum.main_lobe_hz(),
         });
-        let samples = ((duration + settle) * rate).ceil() as usize + 1;
+        let samples = move_samples(duration, settle, rate);
         let t: Vec<f64> = (0..samples).map(|k| k as f64 * h).collect();
         let q_d: Vec<f64> = t.iter().map(|&tk| reference.eval(tk)[0]).collect();
         let grid = CommandGrid {

@@ -15,8 +15,9 @@ mod robot;
 pub mod shapes;
 mod urdf;
 
-pub use base::Base;
+pub use base::{Base, BaseMode, ParseBaseModeError};
 pub use chain::{Body, Chain, Joint, MergedLink};
 pub use drive::Drive;
 pub use payload::Payload;
 pub use robot::{Model, ModelSpec};
+pub use urdf::UrdfWarning;

@@ -3,7 +3,7 @@
 //! figure.
 
 use anyhow::Context;
-use flextraj::output::{ensure_dir, write_atomic};
+use flextraj::io::{ensure_dir, write_atomic};
 use flextraj::sweep::{figure, RunOptions, Status, Sweep};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
