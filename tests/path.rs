@@ -3,7 +3,10 @@
 //!
 //! Random cases: `FLEXTRAJ_STRESS_CASES=10000 cargo test --test path` runs many more.
 
+mod common;
+
 use approx::assert_relative_eq;
+use common::{stress_cases, Q_A, Q_B};
 use flextraj::path::{
     check_limits, Jet, JointLine, Knots, LimitExit, Path, PathError, QuinticSpline,
 };
@@ -11,13 +14,6 @@ use flextraj::trajectory::{chain_rule, desired};
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-
-fn stress_cases(default: usize) -> usize {
-    std::env::var("FLEXTRAJ_STRESS_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
-}
 
 fn eval<P: Path + ?Sized>(path: &P, lambda: f64) -> Jet {
     let mut jet = Jet::new(path.dof());
@@ -39,9 +35,6 @@ fn random_waypoints(rng: &mut StdRng, count: usize, dof: usize) -> Vec<Vec<f64>>
     }
     points
 }
-
-const Q_A: [f64; 7] = [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0];
-const Q_B: [f64; 7] = [0.7, -0.85, 0.5, 1.45, -0.6, 0.85, 0.9];
 
 #[test]
 fn line_is_exact() {
@@ -566,11 +559,15 @@ fn default_scan_finds_crossing_and_extremum() {
 }
 
 #[test]
-fn invalid_input_is_an_error() {
+fn a_spline_needs_two_waypoints() {
     assert_eq!(
         QuinticSpline::new(&[[0.0]], Knots::Uniform),
         Err(PathError::TooFewWaypoints { got: 1 })
     );
+}
+
+#[test]
+fn waypoints_of_different_lengths_are_an_error() {
     assert_eq!(
         QuinticSpline::new(&[vec![0.0, 1.0], vec![1.0]], Knots::Uniform),
         Err(PathError::DofMismatch {
@@ -579,6 +576,10 @@ fn invalid_input_is_an_error() {
             expected: 2
         })
     );
+}
+
+#[test]
+fn a_non_finite_waypoint_is_an_error() {
     assert!(matches!(
         QuinticSpline::new(&[[0.0], [f64::NAN]], Knots::Uniform),
         Err(PathError::NonFinite {
@@ -587,10 +588,18 @@ fn invalid_input_is_an_error() {
             ..
         })
     ));
+}
+
+#[test]
+fn a_repeated_waypoint_is_an_error() {
     assert_eq!(
         QuinticSpline::new(&[[0.0], [1.0], [1.0]], Knots::ChordLength),
         Err(PathError::RepeatedWaypoint { index: 1 })
     );
+}
+
+#[test]
+fn given_knots_must_match_the_waypoints() {
     assert_eq!(
         QuinticSpline::new(&[[0.0], [1.0]], Knots::Given(vec![0.0, 0.5, 1.0])),
         Err(PathError::KnotCount {
@@ -598,11 +607,23 @@ fn invalid_input_is_an_error() {
             expected: 2
         })
     );
+}
+
+#[test]
+fn given_knots_must_increase() {
     assert!(matches!(
         QuinticSpline::new(&[[0.0], [1.0], [2.0]], Knots::Given(vec![0.0, 1.0, 1.0])),
         Err(PathError::KnotOrder { index: 2, .. })
     ));
+}
+
+#[test]
+fn a_line_needs_joints() {
     assert_eq!(JointLine::new(&[], &[]), Err(PathError::NoJoints));
+}
+
+#[test]
+fn limits_of_the_wrong_length_are_an_error() {
     let line = JointLine::new(&[0.0, 0.0], &[1.0, 1.0]).unwrap();
     assert!(matches!(
         check_limits(&line, &[0.0], &[1.0, 1.0], &["a", "b"]),
@@ -612,11 +633,20 @@ fn invalid_input_is_an_error() {
             expected: 2
         })
     ));
+}
+
+#[test]
+fn a_lower_limit_above_the_upper_names_the_joint() {
+    let line = JointLine::new(&[0.0, 0.0], &[1.0, 1.0]).unwrap();
     assert!(matches!(
         check_limits(&line, &[0.0, 2.0], &[1.0, 1.0], &["a", "b"]),
         Err(PathError::LimitsOrder { ref joint, .. }) if joint == "b"
     ));
-    // Infinite limits are "no limit".
+}
+
+#[test]
+fn infinite_limits_are_no_limit() {
+    let line = JointLine::new(&[0.0, 0.0], &[1.0, 1.0]).unwrap();
     assert!(check_limits(
         &line,
         &[f64::NEG_INFINITY; 2],
