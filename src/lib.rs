@@ -44,4 +44,5 @@ pub mod robustness;
 pub mod scenario;
 pub mod sim;
 pub mod study;
+pub mod sweep;
 pub mod trajectory;

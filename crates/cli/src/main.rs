@@ -14,6 +14,7 @@ mod profile;
 mod report;
 mod robustness;
 mod simulate;
+mod sweep;
 mod testbed;
 mod values;
 
@@ -43,6 +44,8 @@ enum Command {
     Robustness(robustness::Args),
     /// Figures (PNG, SVG) and a self-contained HTML report of a plan, simulate or compare folder.
     Report(report::Args),
+    /// Many optimisations or plans over a grid or random sample of scenario fields.
+    Sweep(sweep::Args),
     #[command(flatten)]
     Testbed(testbed::Command),
 }
@@ -72,6 +75,7 @@ fn main() {
         Command::Compare(args) => compare::run(args),
         Command::Robustness(args) => robustness::run(args),
         Command::Report(args) => report::run(args),
+        Command::Sweep(args) => sweep::run(args),
         Command::Testbed(cmd) => testbed::run(cmd),
     };
     if let Err(err) = result {

@@ -1,0 +1,235 @@
+//! `flextraj.simulate`: the forward simulation of a plan's command on the elastic system, as
+//! `flextraj simulate` runs it, with the columns of simulation.csv as arrays and the entries of
+//! its summary.json (settings, status, metrics, health) as a dict.
+//!
+//! The simulation is the library's `flextraj::study::simulate`, which the CLI calls too.
+
+use crate::plan::PyPlan;
+use crate::scenario::PyScenario;
+use crate::{json_to_py, OrPy, Res};
+use anyhow::bail;
+use flextraj::plan::Plan;
+use flextraj::scenario::BaseMode;
+use flextraj::sim::Hold;
+use flextraj::study::{simulate as study_simulate, CommandKind, Drive, SimulateOptions};
+use nalgebra::DMatrix;
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+
+/// A forward simulation: the arrays of simulation.csv and the summary.
+#[pyclass(module = "flextraj._native", name = "Simulation", frozen)]
+pub struct PySimulation {
+    columns: Py<PyDict>,
+    summary: Py<PyAny>,
+}
+
+#[pymethods]
+impl PySimulation {
+    /// Every column of simulation.csv by its header name (t, q_1 …, qd_1 …[, base_x …
+    /// base_qz], err_1 …[, f_b_1 … f_b_6]).
+    fn columns<'py>(&self, py: Python<'py>) -> Bound<'py, PyDict> {
+        self.columns.bind(py).clone()
+    }
+    /// The summary (settings, status, metrics, health), as in summary.json.
+    #[getter]
+    fn summary(&self, py: Python<'_>) -> Py<PyAny> {
+        self.summary.clone_ref(py)
+    }
+    /// The error metrics (summary["metrics"]).
+    #[getter]
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.summary.bind(py).get_item("metrics")
+    }
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let s = self.summary.bind(py);
+        Ok(format!(
+            "Simulation(status={}, t_end={} s)",
+            s.get_item("status")?.repr()?,
+            s.get_item("settings")?.get_item("t_end")?
+        ))
+    }
+}
+
+/// A plan from a Python `Plan` (no file) or a folder written by `flextraj plan`/`optimize`:
+/// the plan, where it came from and the scenario it was made for.
+fn plan_of(py: Python<'_>, plan: &Bound<'_, PyAny>) -> PyResult<(Plan, PathBuf, String)> {
+    if let Ok(p) = plan.cast::<PyPlan>() {
+        return p.get().to_lib_plan(py);
+    }
+    let dir: PathBuf = plan.extract().map_err(|_| {
+        crate::FlextrajError::new_err(
+            "plan: expected a flextraj.Plan or the folder of a plan (trajectory.csv, summary.json)",
+        )
+    })?;
+    let (header, p) = py.detach(|| flextraj::io::trajectory::read(&dir)).or_py()?;
+    Ok((p, dir, header.scenario))
+}
+
+fn hold_of(s: &str) -> Res<Hold> {
+    Ok(match s {
+        "zoh" => Hold::Zoh,
+        "linear" => Hold::Linear,
+        "cubic" => Hold::Cubic,
+        _ => bail!("hold '{s}': expected zoh, linear or cubic"),
+    })
+}
+
+/// Simulates the command of `plan` (a `Plan` or a plan folder) on the elastic system of
+/// `scenario`, as `flextraj simulate`: `command` "feedforward" (the plan's q_m), "naive"
+/// (q_m = N q_d) or "fixed-base" (a fixed-base plan flown on a free base); `drive` "position"
+/// or "torque"; `hold` "zoh", "linear" or "cubic"; `settle` seconds simulated after T_f.
+#[pyfunction]
+#[pyo3(signature = (scenario, plan, command="feedforward", drive="position", hold="zoh", settle=30.0, base=None, substeps=None))]
+#[allow(clippy::too_many_arguments)]
+fn simulate(
+    py: Python<'_>,
+    scenario: PyRef<'_, PyScenario>,
+    plan: &Bound<'_, PyAny>,
+    command: &str,
+    drive: &str,
+    hold: &str,
+    settle: f64,
+    base: Option<String>,
+    substeps: Option<usize>,
+) -> PyResult<PySimulation> {
+    let (plan, source, plan_scenario) = plan_of(py, plan)?;
+    let sc = &scenario.built;
+    type Out = (Vec<(String, Vec<f64>)>, serde_json::Value);
+    let (cols, summary) = py
+        .detach(|| -> Res<Out> {
+            let base = match base.as_deref() {
+                None => None,
+                Some("fixed") => Some(BaseMode::Fixed),
+                Some("controlled") => Some(BaseMode::Controlled),
+                Some("free") => Some(BaseMode::Free),
+                Some(o) => bail!("base '{o}': expected fixed, controlled or free"),
+            };
+            let command = match command {
+                "feedforward" => CommandKind::Feedforward,
+                "naive" => CommandKind::Naive,
+                "fixed-base" => CommandKind::FixedBase,
+                o => bail!("command '{o}': expected feedforward, naive or fixed-base"),
+            };
+            let drive = match drive {
+                "position" => Drive::Position,
+                "torque" => Drive::Torque,
+                o => bail!("drive '{o}': expected position or torque"),
+            };
+            let options = SimulateOptions {
+                command,
+                drive,
+                hold: hold_of(hold)?,
+                settle,
+                base,
+                substeps,
+                plan_source: source,
+                plan_scenario,
+            };
+            let out = study_simulate(sc, &plan, &options, &mut |_| {})?;
+            if let Some(message) = out.divergence() {
+                bail!("{message}");
+            }
+            let base = out.base;
+            let (rec, ev) = (&out.run.record, &out.evaluation);
+            let rows = |m: &DMatrix<f64>, name: &str, cols: &mut Vec<(String, Vec<f64>)>| {
+                for i in 0..m.nrows() {
+                    cols.push((
+                        format!("{name}_{}", i + 1),
+                        m.row(i).iter().copied().collect(),
+                    ));
+                }
+            };
+            let mut cols = vec![("t".to_string(), rec.t.clone())];
+            rows(&rec.q, "q", &mut cols);
+            rows(&rec.qd, "qd", &mut cols);
+            if base == BaseMode::Free {
+                let names = [
+                    "base_x", "base_y", "base_z", "base_qw", "base_qx", "base_qy", "base_qz",
+                ];
+                let mut v: Vec<Vec<f64>> = (0..7).map(|_| Vec::with_capacity(rec.len())).collect();
+                for g in &rec.base_pose {
+                    let q = g.attitude.quaternion();
+                    for (k, x) in [
+                        g.position[0],
+                        g.position[1],
+                        g.position[2],
+                        q.w,
+                        q.i,
+                        q.j,
+                        q.k,
+                    ]
+                    .into_iter()
+                    .enumerate()
+                    {
+                        v[k].push(x);
+                    }
+                }
+                cols.extend(names.iter().map(|s| s.to_string()).zip(v));
+            }
+            rows(&ev.link_error, "err", &mut cols);
+            if base == BaseMode::Controlled {
+                for c in 0..6 {
+                    cols.push((
+                        format!("f_b_{}", c + 1),
+                        rec.hold_wrench.iter().map(|w| w[c]).collect(),
+                    ));
+                }
+            }
+            Ok((cols, serde_json::to_value(&out.summary)?))
+        })
+        .or_py()?;
+    let d = PyDict::new(py);
+    for (name, v) in cols {
+        d.set_item(name, PyArray1::from_vec(py, v))?;
+    }
+    Ok(PySimulation {
+        columns: d.unbind(),
+        summary: json_to_py(py, &summary)?.unbind(),
+    })
+}
+
+impl PyPlan {
+    /// The library's plan from the arrays (sample-major, as the library stores it).
+    pub(crate) fn to_lib_plan(&self, py: Python<'_>) -> PyResult<(Plan, PathBuf, String)> {
+        use numpy::PyArrayMethods;
+        let s = crate::py_to_json(self.summary.bind(py))?;
+        let get = |k: &str| s.get(k).cloned().unwrap_or(serde_json::Value::Null);
+        let base_mode: BaseMode = serde_json::from_value(get("base_mode"))
+            .map_err(|e| crate::FlextrajError::new_err(format!("plan base_mode: {e}")))?;
+        let flat = |a: &Py<PyArray2<f64>>| -> PyResult<Vec<f64>> {
+            Ok(a.bind(py).readonly().as_slice()?.to_vec())
+        };
+        let opt = |a: &Option<Py<PyArray2<f64>>>| -> PyResult<Vec<f64>> {
+            a.as_ref().map_or(Ok(Vec::new()), flat)
+        };
+        let one = |a: &Py<PyArray1<f64>>| -> PyResult<Vec<f64>> {
+            Ok(a.bind(py).readonly().as_slice()?.to_vec())
+        };
+        let n = get("joints").as_array().map_or(0, |j| j.len());
+        let plan = Plan {
+            n,
+            rate: get("rate").as_f64().unwrap_or(f64::NAN),
+            base_mode,
+            duration: get("T_f").as_f64().unwrap_or(f64::NAN),
+            t: one(&self.t)?,
+            lambda: one(&self.lambda)?,
+            q: flat(&self.q)?,
+            qd: flat(&self.qd)?,
+            q_m: flat(&self.q_m)?,
+            tau_m: flat(&self.tau_m)?,
+            tau_m_discrete: opt(&self.tau_m_discrete)?,
+            f_b: opt(&self.f_b)?,
+            q_m_naive: flat(&self.q_m_naive)?,
+        };
+        let scenario = get("scenario").as_str().unwrap_or_default().to_owned();
+        Ok((plan, PathBuf::from("(flextraj.Plan)"), scenario))
+    }
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySimulation>()?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    Ok(())
+}
