@@ -115,7 +115,8 @@ fn simulate(
             let drive = match drive {
                 "position" => Drive::Position,
                 "torque" => Drive::Torque,
-                o => bail!("drive '{o}': expected position or torque"),
+                "loop" => Drive::Loop,
+                o => bail!("drive '{o}': expected position, torque or loop"),
             };
             let options = SimulateOptions {
                 command,
@@ -126,6 +127,8 @@ fn simulate(
                 substeps,
                 plan_source: source,
                 plan_scenario,
+                // the motor loop with its default gains (10 Hz), exact encoder, one-sample delay
+                control: Default::default(),
             };
             let out = study_simulate(sc, &plan, &options, &mut |_| {})?;
             if let Some(message) = out.divergence() {

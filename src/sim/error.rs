@@ -76,6 +76,9 @@ pub enum SimError {
     /// The rigid-body dynamics rejected its input.
     #[error("dynamics: {0}")]
     Dynamics(#[from] flextraj_dynamics::Error),
+    /// The run would take more integration steps than the documented limit.
+    #[error(transparent)]
+    Limit(#[from] crate::limits::LimitError),
 }
 
 fn location(line: Option<u64>, column: Option<usize>) -> String {

@@ -650,6 +650,15 @@ impl<'m> Simulator<'m> {
                 self.steps_for_phase(initial, settings.base, period, quiet)?,
             ),
         };
+        crate::limits::sim_steps(
+            intervals as u64,
+            substeps.max(quiet_substeps) as u64,
+            &format!(
+                "T_f + settle = {} s at {} Hz",
+                settings.motion_end + settings.settle,
+                1.0 / period
+            ),
+        )?;
         let steps = [period / substeps as f64, period / quiet_substeps as f64];
         let mut system = System::new(model, settings.base, command.kind(), signal);
         let mut controller = match command {

@@ -63,3 +63,32 @@ fn the_binary_reports_sizes_and_negative_numbers_with_its_own_messages() {
     assert!(code == 1 && err.contains("-0.01"), "{code}: {err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn simulation_work_is_bounded_before_it_starts() {
+    let dir = std::env::temp_dir().join(format!("flextraj-hostile-sim-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let plan = dir.join("plan");
+    let plan = plan.to_str().unwrap();
+    let (code, err) = flextraj(&["plan", "--out", plan]);
+    assert_eq!(code, 0, "{err}");
+    let out = dir.join("sim");
+    let out = out.to_str().unwrap();
+    let started = std::time::Instant::now();
+    let (code, err) = flextraj(&[
+        "simulate",
+        "--plan",
+        plan,
+        "--substeps",
+        "100000",
+        "--out",
+        out,
+    ]);
+    assert!(code == 1 && err.contains("MAX_SIM_STEPS"), "{code}: {err}");
+    let (code, err) = flextraj(&["simulate", "--plan", plan, "--settle", "1e9", "--out", out]);
+    assert!(code == 1 && !err.is_empty(), "{code}: {err}");
+    // refused at once, not after minutes of work
+    assert!(started.elapsed().as_secs() < 60);
+    assert!(!std::path::Path::new(out).exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
