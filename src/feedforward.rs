@@ -28,10 +28,12 @@
 //! keeps t_k (when the sample is applied); q, q̇ and τ_m in that row are at t_k.
 
 use crate::path::Jet;
+use crate::path::Path;
 use crate::pathdyn::{OutputJet, PathDynScratch, PathDynamics, RigidEval};
-use crate::scenario::{BaseMode, ScenarioPath};
+use crate::scenario::BaseMode;
 use flextraj_dynamics::algorithms as alg;
 use flextraj_dynamics::{Model, ModelSpec, Workspace};
+use std::sync::Arc;
 
 /// Errors of the feedforward.
 #[derive(Debug, thiserror::Error)]
@@ -128,13 +130,24 @@ impl RigidEval for Rigid<'_> {
 
 /// Everything the feedforward needs that depends on the path and the model only: built once,
 /// reused for every time law (every candidate η of the optimiser).
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct Feedforward {
     n: usize,
     mode: BaseMode,
-    path: ScenarioPath,
+    path: Arc<dyn Path>,
     pathdyn: PathDynamics,
     drives: Vec<flextraj_dynamics::Drive>,
+}
+
+impl std::fmt::Debug for Feedforward {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Feedforward")
+            .field("n", &self.n)
+            .field("mode", &self.mode)
+            .field("pathdyn", &self.pathdyn)
+            .field("drives", &self.drives)
+            .finish_non_exhaustive()
+    }
 }
 
 /// Per-thread scratch buffers of a [`Feedforward`].
@@ -186,26 +199,37 @@ impl Instant {
 }
 
 impl Feedforward {
-    /// Fits the path dynamics of `path` on `model` for base mode `mode`.
-    pub fn new(
+    /// Fits the path dynamics of `path` (any [`Path`]: the scenario's line or spline, or a
+    /// caller's own) on `model` for base mode `mode`, piece by piece between its
+    /// [`Path::breaks`].
+    pub fn new<P: Path + Clone + 'static>(
         model: &Model,
-        path: &ScenarioPath,
+        path: &P,
+        mode: BaseMode,
+    ) -> Result<Self, FeedforwardError> {
+        Self::with_path(model, Arc::new(path.clone()), mode)
+    }
+
+    /// [`Feedforward::new`] with a shared path.
+    pub fn with_path(
+        model: &Model,
+        path: Arc<dyn Path>,
         mode: BaseMode,
     ) -> Result<Self, FeedforwardError> {
         let n = model.dof();
-        if path.as_path().dof() != n {
+        if path.dof() != n {
             return Err(FeedforwardError::Dof {
-                path: path.as_path().dof(),
+                path: path.dof(),
                 model: n,
             });
         }
         let mut rigid = Rigid::new(model, mode)?;
         let gravity = mode != BaseMode::Free && model.gravity().norm() > 0.0;
-        let pathdyn = PathDynamics::fit(path.as_path(), &path.breaks(), &mut rigid, gravity);
+        let pathdyn = PathDynamics::fit(path.as_ref(), &path.breaks(), &mut rigid, gravity);
         Ok(Self {
             n,
             mode,
-            path: path.clone(),
+            path,
             pathdyn,
             drives: model.drives().to_vec(),
         })
@@ -232,8 +256,8 @@ impl Feedforward {
     }
 
     /// The path.
-    pub fn path(&self) -> &ScenarioPath {
-        &self.path
+    pub fn path(&self) -> &dyn Path {
+        self.path.as_ref()
     }
 
     /// Whether every drive has b_l = 0, so that q_m is algebraic in the trajectory.
@@ -277,7 +301,7 @@ impl Feedforward {
     pub fn eval_demand(&self, lambda: &[f64; 5], s: &mut Scratch, out: &mut Instant) {
         let n = self.n;
         out.lambda = *lambda;
-        self.path.as_path().eval(lambda[0], &mut s.path);
+        self.path.eval(lambda[0], &mut s.path);
         crate::trajectory::chain_rule(&s.path, lambda, &mut out.q);
         self.pathdyn.eval(lambda, &mut s.pd, &mut s.y);
         let [q, q1, q2, q3, _] = [0, 1, 2, 3, 4].map(|k| out.q.order(k));

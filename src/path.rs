@@ -249,6 +249,12 @@ pub trait Path: Send + Sync {
     /// Number of joints.
     fn dof(&self) -> usize;
 
+    /// The λ values that bound the path's smooth pieces, 0 and 1 included (the path dynamics
+    /// are fitted piece by piece between them). One piece by default.
+    fn breaks(&self) -> Vec<f64> {
+        vec![0.0, 1.0]
+    }
+
     /// Writes q(λ) and its first four λ-derivatives into `out` (rad; `out.dof()` must equal
     /// [`Path::dof`], which is the caller's responsibility: a mismatch panics on the slice index).
     fn eval(&self, lambda: f64, out: &mut Jet);
@@ -580,6 +586,10 @@ fn derivative_table(c: &[f64], h: f64) -> [[f64; 6]; 5] {
 }
 
 impl Path for QuinticSpline {
+    fn breaks(&self) -> Vec<f64> {
+        self.knots().to_vec()
+    }
+
     fn dof(&self) -> usize {
         self.dof
     }

@@ -639,10 +639,25 @@ impl ScenarioPath {
 
     /// The λ values that bound the path's smooth pieces, 0 and 1 included.
     pub fn breaks(&self) -> Vec<f64> {
-        match self {
-            ScenarioPath::Line(_) => vec![0.0, 1.0],
-            ScenarioPath::Spline(p) => p.knots().to_vec(),
-        }
+        self.as_path().breaks()
+    }
+}
+
+impl crate::path::Path for ScenarioPath {
+    fn dof(&self) -> usize {
+        self.as_path().dof()
+    }
+
+    fn breaks(&self) -> Vec<f64> {
+        self.as_path().breaks()
+    }
+
+    fn eval(&self, lambda: f64, out: &mut crate::path::Jet) {
+        self.as_path().eval(lambda, out)
+    }
+
+    fn first_exit(&self, lower: &[f64], upper: &[f64]) -> Option<crate::path::LimitExit> {
+        self.as_path().first_exit(lower, upper)
     }
 }
 

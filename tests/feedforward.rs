@@ -300,3 +300,52 @@ fn small_link_damping_tends_to_the_undamped_command() {
         "q_m differs by {worst:e} rad between b_l = 0 and b_l = 1e-6"
     );
 }
+
+/// A caller's own path type: the case study's straight line, written here, not the scenario's.
+#[derive(Clone)]
+struct OwnLine {
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl flextraj::path::Path for OwnLine {
+    fn dof(&self) -> usize {
+        self.a.len()
+    }
+
+    fn eval(&self, lambda: f64, out: &mut flextraj::path::Jet) {
+        let n = self.a.len();
+        for i in 0..n {
+            let d = self.b[i] - self.a[i];
+            out.order_mut(0)[i] = self.a[i] + lambda * d;
+            out.order_mut(1)[i] = d;
+            for k in 2..5 {
+                out.order_mut(k)[i] = 0.0;
+            }
+        }
+    }
+}
+
+#[test]
+fn the_feedforward_accepts_any_path() {
+    let s = Scenario::load(None).unwrap();
+    let own = OwnLine {
+        a: vec![0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0],
+        b: vec![0.7, -0.85, 0.5, 1.45, -0.6, 0.85, 0.9],
+    };
+    let theirs = Feedforward::new(&s.model, &s.path, BaseMode::Free).unwrap();
+    let mine = Feedforward::new(&s.model, &own, BaseMode::Free).unwrap();
+    let profile = Profile::recursive(s.eta, 1.0).unwrap();
+    let (a, b) = (
+        sample(&theirs, &profile, 400.0).unwrap(),
+        sample(&mine, &profile, 400.0).unwrap(),
+    );
+    let worst = a
+        .tau_m
+        .iter()
+        .zip(&b.tau_m)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "{worst:e}");
+    assert_eq!(a.t.len(), b.t.len());
+}
