@@ -1,56 +1,18 @@
 //! Tests of `flextraj::robustness`: a known parameter error against a closed form, determinism
 //! for a seed whatever the threads, and the errors of bad input.
 
-use flextraj::dynamics::{Base, Body, Chain, Drive, Inertia, Joint, Model, ModelSpec, Transform};
+mod common;
+
+use flextraj::dynamics::Model;
 use flextraj::robustness::*;
 use flextraj::scenario::BaseMode;
 use flextraj::sim::{Hold, LoopSettings, Sampled};
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector};
 
 /// One link of inertia J = 0.5 kg·m² about its joint axis (COM on the axis: no velocity
 /// products), spring K = 100 N·m/rad, gear N = 10, undamped.
 fn one_joint() -> Model {
-    let link = Inertia::from_com(
-        2.0,
-        Vector3::new(0.0, 0.0, 0.3),
-        Matrix3::from_diagonal(&Vector3::new(0.5, 0.5, 0.5)),
-    );
-    let chain = Chain::new(
-        "root",
-        vec![Body {
-            name: "link".into(),
-            inertia: link,
-            merged: vec![],
-        }],
-        vec![Joint {
-            name: "joint".into(),
-            parent: None,
-            origin: Transform::identity(),
-            axis: Vector3::z(),
-            lower: -10.0,
-            upper: 10.0,
-            velocity_limit: 100.0,
-        }],
-    )
-    .unwrap();
-    Model::new(ModelSpec {
-        chain,
-        drives: vec![Drive {
-            stiffness: 100.0,
-            link_damping: 0.0,
-            gear_ratio: 10.0,
-            motor_inertia: 1e-4,
-            motor_damping: 0.5,
-        }],
-        motor_torque_limit: vec![f64::INFINITY],
-        base: Base {
-            inertia: Inertia::from_com(50.0, Vector3::zeros(), Matrix3::identity()),
-            root_pose: Transform::identity(),
-        },
-        payload: None,
-        gravity: Vector3::zeros(),
-    })
-    .unwrap()
+    common::models::one_joint(0.5, common::models::drive(100.0, 0.0, 10.0), 1.0)
 }
 
 const PERIOD: f64 = 0.01;

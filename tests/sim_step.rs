@@ -4,6 +4,8 @@
 //! `cargo test --release --test sim_accuracy -- --ignored --nocapture` prints the table of
 //! link-angle error and run time per integrator and step that the simulator docs quote.
 
+mod common;
+
 use flextraj::profile::{Limits, Profile};
 use flextraj::scenario::{BaseMode, Scenario};
 use flextraj::sim::*;
@@ -154,51 +156,8 @@ fn modal_integrator_is_far_better_on_free_vibration() {
 
 #[test]
 fn modal_integrator_is_exact_on_a_linear_joint() {
-    use flextraj::dynamics::{
-        Base, Body, Chain, Drive, Inertia, Joint, Model, ModelSpec, Transform,
-    };
-    use nalgebra::{Matrix3, Vector3};
-    let link = Inertia::from_com(
-        2.0,
-        Vector3::new(0.0, 0.0, 0.3),
-        Matrix3::from_diagonal(&Vector3::new(0.5, 0.5, 0.5)),
-    );
-    let chain = Chain::new(
-        "root",
-        vec![Body {
-            name: "link".into(),
-            inertia: link,
-            merged: vec![],
-        }],
-        vec![Joint {
-            name: "joint".into(),
-            parent: None,
-            origin: Transform::identity(),
-            axis: Vector3::z(),
-            lower: -10.0,
-            upper: 10.0,
-            velocity_limit: 100.0,
-        }],
-    )
-    .unwrap();
-    let model = Model::new(ModelSpec {
-        chain,
-        drives: vec![Drive {
-            stiffness: 843.0,
-            link_damping: 0.0,
-            gear_ratio: 20.0,
-            motor_inertia: 1e-4,
-            motor_damping: 0.5,
-        }],
-        motor_torque_limit: vec![f64::INFINITY],
-        base: Base {
-            inertia: Inertia::from_com(50.0, Vector3::zeros(), Matrix3::identity()),
-            root_pose: Transform::identity(),
-        },
-        payload: None,
-        gravity: Vector3::zeros(),
-    })
-    .unwrap();
+    // link inertia 0.5 kg·m² about the axis, K = 843 N·m/rad, N = 20, a light damped rotor
+    let model = common::models::one_joint(0.5, common::models::drive(843.0, 0.0, 20.0), 1.0);
     let samples = DMatrix::from_fn(1, 400, |_, k| 20.0 * (k as f64 / 400.0).powi(2));
     for hold in [Hold::Zoh, Hold::Linear] {
         let cmd = Sampled::new("ramp", 1.0 / RATE, samples.clone(), hold).unwrap();

@@ -11,10 +11,13 @@ use crate::study::{Comparison, SimOutcome};
 use flextraj_profile::Profile;
 use std::path::{Path, PathBuf};
 
-/// Writes the files that describe `scenario` into `folder`.
-fn describe(folder: &OutputFolder, scenario: &Scenario) -> Result<(), IoError> {
-    for (name, bytes) in provenance::files(scenario)? {
-        folder.file(&name, &bytes)?;
+/// The files that describe a scenario (its copy, and its model file when not built in).
+type Provenance = Vec<(String, Vec<u8>)>;
+
+/// Writes the files that describe the scenario into `folder`, under `prefix`.
+fn describe(folder: &OutputFolder, prefix: &str, files: &Provenance) -> Result<(), IoError> {
+    for (name, bytes) in files {
+        folder.file(&format!("{prefix}{name}"), bytes)?;
     }
     Ok(())
 }
@@ -35,7 +38,7 @@ pub fn write_plan_folder(
     folder.file(TRAJECTORY_FILE, trajectory::write(plan).as_bytes())?;
     folder.file(SUMMARY_FILE, json_text(summary).as_bytes())?;
     folder.file(TIMELAW_FILE, json_text(&law.to_record()).as_bytes())?;
-    describe(&folder, scenario)?;
+    describe(&folder, "", &provenance::files(scenario)?)?;
     folder.commit()
 }
 
@@ -47,7 +50,7 @@ pub fn write_sim_folder(
     inputs: &[&Path],
 ) -> Result<PathBuf, IoError> {
     let folder = OutputFolder::begin(target, FolderKind::Simulate, inputs)?;
-    write_sim_files(&folder, "", outcome, scenario)?;
+    write_sim_files(&folder, "", outcome, &provenance::files(scenario)?)?;
     folder.commit()
 }
 
@@ -55,7 +58,7 @@ fn write_sim_files(
     folder: &OutputFolder,
     prefix: &str,
     outcome: &SimOutcome,
-    scenario: &Scenario,
+    provenance: &Provenance,
 ) -> Result<(), IoError> {
     folder.file(
         &format!("{prefix}{SIMULATION_FILE}"),
@@ -64,10 +67,7 @@ fn write_sim_files(
     // simulate has always written its summary without a final newline.
     let text = serde_json::to_string_pretty(&outcome.summary).unwrap_or_default();
     folder.file(&format!("{prefix}{SUMMARY_FILE}"), text.as_bytes())?;
-    for (name, bytes) in provenance::files(scenario)? {
-        folder.file(&format!("{prefix}{name}"), &bytes)?;
-    }
-    Ok(())
+    describe(folder, prefix, provenance)
 }
 
 /// A compare folder: `plan-fixed/`, `plan-free/`, one simulate folder per row and
@@ -79,6 +79,8 @@ pub fn write_compare_folder(
     inputs: &[&Path],
 ) -> Result<PathBuf, IoError> {
     let folder = OutputFolder::begin(target, FolderKind::Compare, inputs)?;
+    // read (a model file) and formatted once for the seven folders that carry it
+    let provenance = provenance::files(scenario)?;
     for (name, plan) in [
         ("plan-fixed", &comparison.plan_fixed),
         ("plan-free", &comparison.plan_free),
@@ -95,14 +97,17 @@ pub fn write_compare_folder(
             &format!("{name}/{TIMELAW_FILE}"),
             json_text(&plan.profile.to_record()).as_bytes(),
         )?;
-        for (file, bytes) in provenance::files(scenario)? {
-            folder.file(&format!("{name}/{file}"), &bytes)?;
-        }
+        describe(&folder, &format!("{name}/"), &provenance)?;
     }
     for row in &comparison.rows {
-        write_sim_files(&folder, &format!("{}/", row.folder), &row.outcome, scenario)?;
+        write_sim_files(
+            &folder,
+            &format!("{}/", row.folder),
+            &row.outcome,
+            &provenance,
+        )?;
     }
     folder.file(COMPARE_FILE, json_text(&comparison.summary).as_bytes())?;
-    describe(&folder, scenario)?;
+    describe(&folder, "", &provenance)?;
     folder.commit()
 }

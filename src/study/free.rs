@@ -3,7 +3,6 @@
 
 use super::optimize::{optimize, OptimizeOptions, OptimizeSummary, SampledSummary};
 use super::plan::{binding, peak_tables, PeakEntry, PeakTables};
-use crate::feedforward::Feedforward;
 use crate::optimize::constraints::Constraints;
 use crate::optimize::free::{optimize_free, FreeEvaluations, FreeSettings, FreeSolution};
 use crate::optimize::{Problem, Progress, Solution};
@@ -98,9 +97,6 @@ pub struct FreeOutcome {
     pub warnings: Vec<String>,
 }
 
-const SAMPLED_DESCRIPTION: &str =
-    "discrete-time motor model (paper eqs. 12-18) at the control samples, as in trajectory.csv of plan";
-
 /// The bounded-snap optimum of `scenario` ([`optimize()`]), then the shortest free-form law on
 /// `intervals` snap intervals from it.
 pub fn optimize_free_law(
@@ -115,7 +111,7 @@ pub fn optimize_free_law(
     let scenario = bounded.scenario;
     let base = bounded.summary.base_mode;
     let rate = bounded.summary.rate;
-    let ff = Feedforward::new(&scenario.model, &scenario.path, base)?;
+    let ff = bounded.feedforward;
     let problem = Problem {
         feedforward: &ff,
         constraints: &bounded.constraints,
@@ -130,7 +126,6 @@ pub fn optimize_free_law(
     let free_time_s = free_started.elapsed().as_secs_f64();
     let constraints = bounded.constraints;
     let peaks = peak_tables(&scenario.joint_names, &s.peaks, &scenario.limits);
-    let n = constraints.dof();
     let t_bs = bounded.solution.duration;
     let summary = FreeSummary {
         scenario: scenario.name.clone(),
@@ -154,14 +149,7 @@ pub fn optimize_free_law(
         worst_ratio: s.worst.ratio,
         binding: binding(&peaks),
         peaks,
-        sampled_motor_model: SampledSummary {
-            description: SAMPLED_DESCRIPTION.into(),
-            worst_ratio: s.sampled.ratio,
-            joint: scenario.joint_names.get(s.sampled.joint).cloned(),
-            time: s.sampled.time,
-            torque: s.sampled.torque,
-            limit: constraints.channels()[s.sampled.joint.min(n - 1)].limit,
-        },
+        sampled_motor_model: SampledSummary::new(&scenario, &constraints, &s.sampled),
         status: if s.converged {
             "converged"
         } else {

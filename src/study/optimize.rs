@@ -77,6 +77,25 @@ pub struct SampledSummary {
     pub limit: f64,
 }
 
+impl SampledSummary {
+    /// The check of `sampled` against the motor-torque limits of `constraints`.
+    pub(crate) fn new(
+        scenario: &Scenario,
+        constraints: &Constraints,
+        sampled: &crate::optimize::verify::SampledWorst,
+    ) -> SampledSummary {
+        let n = constraints.dof();
+        SampledSummary {
+            description: SAMPLED_DESCRIPTION.into(),
+            worst_ratio: sampled.ratio,
+            joint: scenario.joint_names.get(sampled.joint).cloned(),
+            time: sampled.time,
+            torque: sampled.torque,
+            limit: constraints.channels()[sampled.joint.min(n - 1)].limit,
+        }
+    }
+}
+
 /// Constraint evaluations, in `summary.json`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct EvaluationCounts {
@@ -162,6 +181,8 @@ pub struct OptimizeOutcome {
     pub scenario: Scenario,
     /// The constraints of the problem.
     pub constraints: Constraints,
+    /// The feedforward of the scenario's path for the optimised base mode (fitted once).
+    pub feedforward: Feedforward,
     /// The optimiser's solution, with its plan.
     pub solution: Solution,
     /// The record written as `summary.json`.
@@ -219,6 +240,7 @@ pub fn optimize(
     Ok(OptimizeOutcome {
         scenario,
         constraints,
+        feedforward: ff,
         solution,
         summary,
         warnings,
@@ -234,7 +256,6 @@ fn summary(
     started: std::time::Instant,
 ) -> OptimizeSummary {
     let peaks = peak_tables(&scenario.joint_names, &s.peaks, &scenario.limits);
-    let n = constraints.dof();
     OptimizeSummary {
         scenario: scenario.name.clone(),
         base_mode: base,
@@ -257,14 +278,7 @@ fn summary(
         worst_ratio: s.worst.ratio,
         binding: binding(&peaks),
         peaks,
-        sampled_motor_model: SampledSummary {
-            description: SAMPLED_DESCRIPTION.into(),
-            worst_ratio: s.sampled.ratio,
-            joint: scenario.joint_names.get(s.sampled.joint).cloned(),
-            time: s.sampled.time,
-            torque: s.sampled.torque,
-            limit: constraints.channels()[s.sampled.joint.min(n - 1)].limit,
-        },
+        sampled_motor_model: SampledSummary::new(scenario, constraints, &s.sampled),
         status: s.status,
         iterations: s.iterations,
         constraint_evaluations: EvaluationCounts {

@@ -257,6 +257,7 @@ pub(crate) fn check_rate(rate: f64) -> Result<(), Error> {
 pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<PlanOutcome, Error> {
     let started = std::time::Instant::now();
     let base = options.base.unwrap_or(scenario.base_mode);
+    // the rate is checked before the path dynamics are fitted, not after
     check_rate(options.rate.unwrap_or(scenario.rate))?;
     let ff = Feedforward::new(&scenario.model, &scenario.path, base)?;
     plan_with(&ff, scenario, options, started)

@@ -344,17 +344,13 @@ pub fn simulate(
         // the loop holds its feedforward per interval: the interval means of the plan's τ_m
         (_, Drive::Loop) => plan.motor_torque_command(Hold::Zoh)?,
     };
-    let reference = plan.motor_angle_reference()?;
-    let gains = match options.drive {
-        Drive::Loop => options.control.gains(model)?,
-        _ => Vec::new(),
-    };
-    let motor_loop = MotorLoop {
-        reference: &reference,
-        feedforward: &signal,
-        gains: &gains,
-        encoder: options.control.encoder,
-        delay: options.control.delay(),
+    // The loop's reference and gains, built for the loop drive only.
+    let (reference, gains) = match options.drive {
+        Drive::Loop => (
+            Some(plan.motor_angle_reference()?),
+            options.control.gains(model)?,
+        ),
+        _ => (None, Vec::new()),
     };
     let q0 = nalgebra::DVector::from_column_slice(&plan.q[..n]);
     let q_m0 = match options.drive {
@@ -374,10 +370,17 @@ pub fn simulate(
             .substeps
             .map_or(Substeps::default(), Substeps::Fixed),
     };
-    let command = match options.drive {
-        Drive::Position => Command::MotorPosition(&signal),
-        Drive::Torque => Command::MotorTorque(&signal),
-        Drive::Loop => Command::MotorLoop(&motor_loop),
+    let motor_loop = reference.as_ref().map(|reference| MotorLoop {
+        reference,
+        feedforward: &signal,
+        gains: &gains,
+        encoder: options.control.encoder,
+        delay: options.control.delay(),
+    });
+    let command = match (&motor_loop, options.drive) {
+        (Some(lp), _) => Command::MotorLoop(lp),
+        (None, Drive::Torque) => Command::MotorTorque(&signal),
+        (None, _) => Command::MotorPosition(&signal),
     };
     let mut sim = Simulator::new(model);
     let sim_started = std::time::Instant::now();
