@@ -8,8 +8,9 @@
 
 mod common;
 
+use common::optimize::Case;
 use common::{edited, stress_cases};
-use flextraj::feedforward::{Feedforward, Instant};
+use flextraj::feedforward::Instant;
 use flextraj::optimize::constraints::{Constraints, Quantity};
 use flextraj::optimize::scaling::scaled;
 use flextraj::optimize::{optimize, OptimizeError, Problem, Settings, Solution};
@@ -17,45 +18,10 @@ use flextraj::plan::{peaks, PeakScratch};
 use flextraj::profile::{Kind, Limits, Profile};
 use flextraj::scenario::{BaseMode, Scenario};
 use rand::{Rng, SeedableRng};
-use std::path::PathBuf;
-
-fn scenario_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(name)
-}
-
-/// A case: its scenario, feedforward and constraints.
-struct Case {
-    scenario: Scenario,
-    ff: Feedforward,
-    constraints: Constraints,
-}
 
 impl Case {
-    fn load(file: &str) -> Case {
-        Case::from(Scenario::load(Some(&scenario_path(file))).expect("case scenario"))
-    }
-
-    fn from(scenario: Scenario) -> Case {
-        let mode = scenario.base_mode;
-        let ff = Feedforward::new(&scenario.model, &scenario.path, mode).expect("feedforward");
-        let constraints =
-            Constraints::new(&scenario.limits, &scenario.joint_names, mode).expect("limits");
-        Case {
-            scenario,
-            ff,
-            constraints,
-        }
-    }
-
     fn solve(&self) -> Solution {
-        let problem = Problem {
-            feedforward: &self.ff,
-            constraints: &self.constraints,
-            initial: self.scenario.eta,
-        };
-        optimize(&problem, &Settings::default(), &mut |_| {}).expect("optimisation")
+        optimize(&self.problem(), &Settings::default(), &mut |_| {}).expect("optimisation")
     }
 
     /// The worst ratio of every limited channel over a dense grid of each profile segment

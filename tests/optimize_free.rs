@@ -4,58 +4,23 @@
 //! dynamics themselves, a local optimum (refining M does not lengthen it, perturbations that
 //! shorten it break a limit), tracking in simulation, and clear errors for bad input.
 
+mod common;
+
+use common::optimize::{scenario_path, Case};
 use flextraj::dynamics::algorithms as alg;
 use flextraj::dynamics::Workspace;
-use flextraj::feedforward::{Feedforward, Instant};
-use flextraj::optimize::constraints::Constraints;
+use flextraj::feedforward::Instant;
 use flextraj::optimize::free::{optimize_free, FreeSettings, FreeSolution};
-use flextraj::optimize::{optimize, OptimizeError, Problem, Settings, Solution};
+use flextraj::optimize::{optimize, OptimizeError, Settings, Solution};
 use flextraj::plan::{peaks, PeakScratch};
 use flextraj::profile::Profile;
 use flextraj::scenario::{BaseMode, Origin, Scenario, ScenarioFile, BUILTIN_SCENARIO};
 use nalgebra::{Matrix4, Vector4};
 use rand::{Rng, SeedableRng};
 use serde_json::Value;
-use std::path::PathBuf;
 use std::sync::OnceLock;
 
-fn scenario_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(name)
-}
-
-struct Case {
-    scenario: Scenario,
-    ff: Feedforward,
-    constraints: Constraints,
-}
-
 impl Case {
-    fn load(file: &str) -> Case {
-        Case::from(Scenario::load(Some(&scenario_path(file))).expect("case scenario"))
-    }
-
-    fn from(scenario: Scenario) -> Case {
-        let mode = scenario.base_mode;
-        let ff = Feedforward::new(&scenario.model, &scenario.path, mode).expect("feedforward");
-        let constraints =
-            Constraints::new(&scenario.limits, &scenario.joint_names, mode).expect("limits");
-        Case {
-            scenario,
-            ff,
-            constraints,
-        }
-    }
-
-    fn problem(&self) -> Problem<'_> {
-        Problem {
-            feedforward: &self.ff,
-            constraints: &self.constraints,
-            initial: self.scenario.eta,
-        }
-    }
-
     fn bounded_snap(&self) -> Solution {
         optimize(&self.problem(), &Settings::default(), &mut |_| {}).expect("bounded-snap")
     }

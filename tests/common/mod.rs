@@ -10,6 +10,7 @@
 
 pub mod models;
 pub mod motor;
+pub mod optimize;
 pub mod signals;
 pub mod sim;
 
