@@ -1,26 +1,35 @@
-//! Accuracy of the simulator's integrator: fourth-order self-convergence in the step, for the
-//! position and the torque drive on fixed and free bases; link angles converged at the default
-//! step; and that default step set by the fastest locked-motor mode.
+//! Accuracy of the simulator's integrators: RK4's fourth-order self-convergence in the step, for
+//! the position and the torque drive on fixed and free bases, and the sixth order of the default
+//! integrator's steps (position drive); link angles converged at the fine step; and that step
+//! set by the fastest locked-motor mode.
 
 mod common;
 
 use common::signals::Smooth;
-use common::sim::{at_rest, gear_ratios, run, settings};
+use common::sim::{at_rest, gear_ratios, run, run_with, settings};
 use common::{case_study, Q_A};
 use flextraj::dynamics::Model;
 use flextraj::scenario::BaseMode;
 use flextraj::sim::*;
 use nalgebra::DMatrix;
 
-/// Largest link-angle difference between runs at m and 2m steps per control period.
-fn self_convergence(model: &Model, command: Command<'_>, base: BaseMode, m: usize) -> f64 {
+/// Largest link-angle difference between runs at m and 2m steps per control period, with
+/// `integrator`, over a motion of 3 s followed by `settle` s.
+fn self_convergence(
+    integrator: Integrator,
+    model: &Model,
+    command: Command<'_>,
+    base: BaseMode,
+    m: usize,
+    settle: f64,
+) -> f64 {
     let initial = at_rest(model, &Q_A);
     let at = |m| {
         let s = Settings {
             substeps: Substeps::Fixed(m),
-            ..settings(base, 3.0, 1.0)
+            ..settings(base, 3.0, settle)
         };
-        run(model, command, &initial, &s).record.q
+        run_with(integrator, model, command, &initial, &s).record.q
     };
     (at(m) - at(2 * m)).abs().max()
 }
@@ -50,12 +59,12 @@ fn convergence_commands(model: &Model) -> (Sampled, Sampled) {
     (zoh, torque)
 }
 
-/// The self-convergence order between 1, 2 and 4 steps per control period is about 4.
+/// The self-convergence order of RK4 between 1, 2 and 4 steps per control period is about 4.
 fn converges_at_fourth_order(model: &Model, name: &str, command: Command<'_>) {
     for base in [BaseMode::Fixed, BaseMode::Free] {
         let (e1, e2) = (
-            self_convergence(model, command, base, 1),
-            self_convergence(model, command, base, 2),
+            self_convergence(Integrator::Rk4, model, command, base, 1, 1.0),
+            self_convergence(Integrator::Rk4, model, command, base, 2, 1.0),
         );
         let order = (e1 / e2).log2();
         assert!(
@@ -81,6 +90,32 @@ fn position_drive_converges_at_fourth_order_in_the_step() {
     let model = case_study();
     let (zoh, _) = convergence_commands(&model);
     converges_at_fourth_order(&model, "position", Command::MotorPosition(&zoh));
+}
+
+#[test]
+fn default_integrator_converges_at_sixth_order_in_the_step() {
+    // the position drive while the command moves (no settling: the quiet intervals use RK4)
+    let model = case_study();
+    let (zoh, _) = convergence_commands(&model);
+    let command = Command::MotorPosition(&zoh);
+    for base in [BaseMode::Fixed, BaseMode::Free] {
+        let (e1, e2) = (
+            self_convergence(Integrator::Rk6, &model, command, base, 1, 0.0),
+            self_convergence(Integrator::Rk6, &model, command, base, 2, 0.0),
+        );
+        let order = (e1 / e2).log2();
+        assert!(
+            order > 5.5 && order < 6.7,
+            "{base}: order {order:.2} ({e1:e}, {e2:e})"
+        );
+        // and it is far more accurate per evaluation than RK4: one step (7 evaluations) beats
+        // two RK4 steps (8)
+        let rk4 = self_convergence(Integrator::Rk4, &model, command, base, 2, 0.0);
+        assert!(
+            e1 < rk4 / 4.0,
+            "{base}: RK6 at 1 step {e1:e}, RK4 at 2 {rk4:e}"
+        );
+    }
 }
 
 #[test]

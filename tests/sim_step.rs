@@ -91,10 +91,12 @@ fn report_error_and_cost_per_step() {
         let (reference, _) = simulate(&c, Integrator::Rk4, base, Substeps::Fixed(24), settle);
         let mut cases = vec![
             (Integrator::Rk4, old),
+            (Integrator::Rk6, Substeps::default()),
+            (Integrator::Rk4, Substeps::default()),
             (Integrator::Modal, Substeps::default()),
         ];
         for m in [1, 2, 3, 4] {
-            for integrator in [Integrator::Modal, Integrator::Rk4] {
+            for integrator in [Integrator::Rk6, Integrator::Modal, Integrator::Rk4] {
                 cases.push((integrator, Substeps::Fixed(m)));
                 cases.push((
                     integrator,
@@ -194,12 +196,19 @@ fn the_default_step_meets_the_default_accuracy_on_the_case_study() {
     let c = case();
     for base in [BaseMode::Free, BaseMode::Fixed] {
         let (reference, _) = simulate(&c, Integrator::Rk4, base, Substeps::Fixed(12), 5.0);
+        let error = |run: &Run| (&run.record.q - &reference.record.q).abs().max();
+        // the default: one sixth-order step per control period while the command moves
         let (run, _) = simulate(&c, Integrator::default(), base, Substeps::default(), 5.0);
-        assert_eq!((run.substeps, run.quiet_substeps), (3, 1));
+        assert!(run.sixth_order);
+        assert_eq!((run.substeps, run.quiet_substeps), (1, 1));
         assert_eq!(run.record.len(), reference.record.len());
-        let err = (&run.record.q - &reference.record.q).abs().max();
-        assert!(err < 1e-8, "{base}: {err:e}");
-        // and two steps per control period would not
+        assert!(error(&run) < 1e-8, "{base}: default {:e}", error(&run));
+        // RK4 at its own accuracy step: three steps per period while moving, one after
+        let (rk4, _) = simulate(&c, Integrator::Rk4, base, Substeps::Accuracy, 5.0);
+        assert!(!rk4.sixth_order);
+        assert_eq!((rk4.substeps, rk4.quiet_substeps), (3, 1));
+        assert!(error(&rk4) < 1e-8, "{base}: RK4 {:e}", error(&rk4));
+        // and two RK4 steps per control period would not be accurate enough
         let (two, _) = simulate(
             &c,
             Integrator::Rk4,
@@ -210,8 +219,7 @@ fn the_default_step_meets_the_default_accuracy_on_the_case_study() {
             },
             5.0,
         );
-        let err2 = (&two.record.q - &reference.record.q).abs().max();
-        assert!(err2 > 1e-8, "{base}: {err2:e}");
+        assert!(error(&two) > 1e-8, "{base}: {:e}", error(&two));
     }
 }
 

@@ -127,8 +127,9 @@ fn simulate(
                 substeps,
                 plan_source: source,
                 plan_scenario,
-                // the motor loop with its default gains (10 Hz), exact encoder, one-sample delay
-                control: Default::default(),
+                // the default integrator, and the motor loop with its default gains (10 Hz),
+                // exact encoder, one-sample delay
+                ..Default::default()
             };
             let out = study_simulate(sc, &plan, &options, &mut |_| {})?;
             if let Some(message) = out.divergence() {

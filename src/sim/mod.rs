@@ -37,48 +37,62 @@
 //! Steps of fixed length within a control interval, h = T_c / m (T_c the control period), so
 //! that every discontinuity of a held command lies on a step boundary and the method keeps its
 //! order across it, and every control instant is a step boundary (the record needs no
-//! interpolation). m may differ between intervals: [`Substeps::Phases`] (the default) takes
-//! the fewest steps with ω_max h ≤ 0.07 rad while the command changes and ω_max h ≤ 0.25 rad
-//! over intervals where it is constant (no jump, no rate: the settling after T_f), ω_max the
-//! fastest locked-motor mode at the initial configuration ([`modes`]). On the case study
-//! (400 Hz, 13.3 Hz) that is m = 3 during the motion and m = 1 after it.
+//! interpolation). m may differ between intervals: the default [`Substeps::Accuracy`] takes the
+//! fewest steps with ω_max h within a phase bound measured for the integrator in use while the
+//! command changes, and ω_max h ≤ 0.25 rad over intervals where it is constant (no jump, no
+//! rate: the settling after T_f), ω_max the fastest locked-motor mode at the initial
+//! configuration ([`modes`]).
 //!
-//! - Links (and base twist): classical RK4 ([`Integrator::Rk4`], the default), or ETDRK4 with
-//!   the locked-motor springs as its exactly integrated linear part ([`Integrator::Modal`],
-//!   modes frozen at a reference configuration refreshed every 0.01 rad of link motion).
-//! - Motors (torque drive): eq. 6 is linear in (q_m, q̇_m) with a pole near −b_m/I_m ≈
-//!   −5·10⁴ s⁻¹ in the case study, which would force an explicit step below 5·10⁻⁵ s. The
-//!   exponential-time-differencing RK4 of [`etd`] integrates that linear part exactly and
-//!   reduces to RK4 on the link rows, so one step size serves both.
-//! - Base pose: the commutator-free Lie-group RK4 (CF4) of [`se3`] on the same stages: the
-//!   rotation stays orthonormal.
+//! - Links (and base twist), position drive: by default ([`Integrator::Rk6`]) Butcher's
+//!   seven-stage sixth-order Runge–Kutta method while the command changes (ω_max h ≤ 0.25 rad:
+//!   m = 1 on the case study, 400 Hz and 13.3 Hz) and classical RK4 where it is constant (m = 1).
+//!   Classical RK4 everywhere ([`Integrator::Rk4`]; ω_max h ≤ 0.07 rad while moving, m = 3), or
+//!   ETDRK4 with the locked-motor springs as its exactly integrated linear part
+//!   ([`Integrator::Modal`], modes frozen at a reference configuration refreshed every 0.01 rad
+//!   of link motion).
+//! - Motors (torque drive, motor loop): eq. 6 is linear in (q_m, q̇_m) with a pole near
+//!   −b_m/I_m ≈ −5·10⁴ s⁻¹ in the case study, which would force an explicit step below
+//!   5·10⁻⁵ s. The exponential-time-differencing RK4 of [`etd`] integrates that linear part
+//!   exactly and reduces to RK4 on the link rows, so one step size serves both; these drives
+//!   therefore use RK4 on the links whatever the integrator (`Rk6` included).
+//! - Base pose: the commutator-free Lie-group RK4 (CF4) of [`se3`] on the twists of the step
+//!   (RK4: its four stages; sixth-order steps: the step's start, its two middle stages and its
+//!   end): the rotation stays orthonormal. The pose does not feed back into the dynamics.
+//!
+//! Why sixth order: the error is made by the fast locked-motor modes, which the zero-order-held
+//! command excites at every sample. Per radian of their phase RK4 errs as (ω h)⁴/120, the
+//! sixth-order method as 6.6·10⁻⁴ (ω h)⁶, so one sixth-order step per period (7 evaluations)
+//! is 40 times more accurate on the case study than three RK4 steps (12). Higher orders would
+//! not pay: the step cannot be longer than the period, and the settling's RK4 already sets the
+//! floor.
 //!
 //! The step is chosen for an accuracy of 1e-8 rad in the link angles against the converged
 //! solution on the case study. Measured there (naive command, zero-order hold, 28 s motion +
 //! 30 s settling, largest link-angle difference from RK4 at m = 24 over all control instants;
-//! time per run on the shared, loaded build machine, free base):
+//! time per run on the shared, loaded build machine, fixed / free base):
 //!
-//! | steps per period (moving / quiet) | RK4 error (rad) | modal error (rad) | RK4 time |
+//! | integrator, steps per period (moving / quiet) | error, fixed base (rad) | error, free base (rad) | time, free base |
 //! |---|---|---|---|
-//! | 11 / 11 (ω_max h ≤ 0.02, the former default) | 2.2e-11 | – | 4.97 s |
-//! | 1 / 1 | 3.3e-7 | 1.2e-7 | 0.50 s |
-//! | 2 / 1 | 2.1e-8 | 7.5e-9 | 0.72 s |
-//! | **3 / 1 (default)** | **4.2e-9** | 1.6e-9 | **0.75 s** |
-//! | 3 / 3 | 4.1e-9 | 1.5e-9 | 1.27 s |
-//! | 4 / 1 | 1.3e-9 | 6.2e-10 | 0.89 s |
+//! | RK4, 11 / 11 (ω_max h ≤ 0.02, the first default) | 2.2e-11 | 2.2e-11 | 2.98 s |
+//! | RK4, 1 / 1 | 3.3e-7 | 3.3e-7 | 0.37 s |
+//! | RK4, 2 / 1 | 2.1e-8 | 2.1e-8 | 0.59 s |
+//! | RK4, 3 / 1 (`Rk4` at its accuracy step) | 4.2e-9 | 4.2e-9 | 0.55 s |
+//! | modal, 3 / 1 | 5.9e-9 | 1.6e-9 | 0.65 s |
+//! | **sixth order, 1 / RK4 1 (the default)** | **1.2e-10** | **9.9e-11** | **0.41 s** |
+//! | sixth order, 2 / 2 | 4.2e-12 | 5.7e-12 | 0.96 s |
 //!
-//! (fixed base alike: 4.2e-9 rad at 3 / 1.) The error is fourth order (a factor 16 per halving)
-//! and made while the command moves: the 30 s of settling at one step per period add 5e-11 rad
-//! with RK4. Most of it comes from the jumps of the zero-order hold: with a linear hold RK4 at
-//! m = 1 is within 1.1e-10 rad. The modal integrator is exact on linear joints (a link on its
-//! axis: 5e-14 rad at m = 1 against 8.7e-7 for RK4) and 2700 times more accurate on free
-//! vibration (0.01 rad on seven joints for 10 s: 8.2e-9 against 2.2e-5 rad at m = 1), but on
-//! the moving case study its error is only half RK4's (the inertia's dependence on q, outside
-//! its linear part, dominates there) while its modal transforms cost about 20 %, so RK4 is the
-//! default. A phase bound sets the default rather than an absolute tolerance: the error scales
-//! with how hard the command excites the springs, so a command much more violent than the case
-//! study's (e.g. the ±0.2 rad random zero-order-hold steps of the single-joint tests, 4.6e-6
-//! rad at the default) needs `Substeps::Auto` with ω_max h ≤ 0.02 or a fixed count; check with
+//! RK4's error is fourth order (a factor 16 per halving), the sixth-order steps' sixth order
+//! (`sim_accuracy`); with them the 30 s of settling at one RK4 step per period set the floor
+//! (9e-11 rad of the default's 1e-10). Most of the error comes from the jumps of the zero-order
+//! hold: with a linear hold RK4 at m = 1 is within 1.1e-10 rad. The modal integrator is exact
+//! on linear joints (a link on its axis: 5e-14 rad at m = 1 against 8.7e-7 for RK4) and 2700
+//! times more accurate on free vibration (0.01 rad on seven joints for 10 s: 8.2e-9 against
+//! 2.2e-5 rad at m = 1), but on the moving case study its error is only half RK4's (the
+//! inertia's dependence on q, outside its linear part, dominates there) while its modal
+//! transforms cost about 20 %. A phase bound sets the default rather than an absolute
+//! tolerance: the error scales with how hard the command excites the springs, so a command much
+//! more violent than the case study's (e.g. the ±0.2 rad random zero-order-hold steps of the
+//! single-joint tests) needs `Substeps::Auto` with ω_max h ≤ 0.02 or a fixed count; check with
 //! twice the steps when in doubt. An adaptive method was not chosen: the command's jumps at
 //! every sample (400 Hz) would make it restart at each, and the record is wanted at exactly
 //! those instants.
@@ -99,10 +113,6 @@
 //! ([`Health`]). On a free base the check (and the momentum check) assumes zero gravity, as in
 //! orbit: the model's gravity, given in the arm's root frame, would accelerate the whole system.
 //!
-//! An adaptive method was not chosen: the command's jumps at every sample (400 Hz) would make
-//! it restart at each, the record is wanted at exactly those instants, and the fixed step's
-//! error is measured below.
-//!
 //! # Accuracy at the fine step (measured)
 //!
 //! With ω_max h ≤ 0.02 ([`Substeps::Auto`], [`DEFAULT_MAX_PHASE`]; m = 11 on the case study):
@@ -115,16 +125,18 @@
 //!   (−0.26 s⁻¹), sets the floor.
 //!
 //! `tests/sim_*.rs` check these properties on every run: closed-form single joints
-//! (`sim_closed_forms`), fourth order (`sim_accuracy`), momentum and energy
+//! (`sim_closed_forms`), fourth and sixth order (`sim_accuracy`), momentum and energy
 //! (`sim_conservation`), torque drive against position drive, controlled base against the
 //! momentum rate, a heavy free base against a fixed one (`sim_drives`).
 //! `tests/sim_step.rs` checks the default step against the converged solution on the case
 //! study and the modal integrator's exactness (`cargo test --release --test sim_step --
 //! --ignored --nocapture` prints the table above).
 //!
-//! Cost (`benches/sim.rs`, the same run measures both steps): the default step is 5–7 times
-//! faster than the former one; see the benchmark for the real-time factors. Four-fifths of the
-//! time is in the articulated-body algorithm.
+//! Cost (`benches/sim.rs`, one run measures the default, RK4 at its accuracy step and the
+//! first default; real-time factor = simulated time / thread CPU time): the default runs the
+//! 58 s case study at about 210 times real time on a free base (280 on a fixed one), 1.4 times
+//! RK4 at its accuracy step and 7 times the first default. Four-fifths of the time is in the
+//! articulated-body algorithm.
 //!
 //! # Use
 //!
@@ -161,4 +173,5 @@ pub use signal::{Hold, Sampled, Signal, SignalPoint};
 pub use simulator::{
     Command, Health, Integrator, Progress, Record, Run, Settings, Simulator, State, Status,
     Substeps, DEFAULT_MAX_PHASE, DEFAULT_MOVING_PHASE, DEFAULT_QUIET_PHASE, MAX_INTERVALS,
+    RK6_MOVING_PHASE,
 };

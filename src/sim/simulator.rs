@@ -45,7 +45,7 @@ impl<'a> Command<'a> {
 }
 
 /// How many integration steps a control period is cut into.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum Substeps {
     /// The fewest steps with ω_max h ≤ `max_phase`, where ω_max (rad/s) is the fastest
     /// locked-motor mode at the initial configuration ([`locked_motor_frequencies`]).
@@ -72,13 +72,26 @@ pub enum Substeps {
         /// Steps per control period while it is constant.
         quiet: usize,
     },
+    /// The default: [`Phases`](Self::Phases) with the bounds measured to keep the link angles
+    /// within 1e-8 rad of the converged solution on the case study for the integrator in use —
+    /// [`RK6_MOVING_PHASE`] for the sixth-order steps of [`Integrator::Rk6`],
+    /// [`DEFAULT_MOVING_PHASE`] for RK4 (and ETDRK4), [`DEFAULT_QUIET_PHASE`] once the command
+    /// is constant.
+    #[default]
+    Accuracy,
 }
 
-/// Default phase bound of [`Substeps::Phases`] while the command changes, rad: 3 steps per
+/// Phase bound of [`Substeps::Accuracy`] while the command changes under RK4, rad: 3 steps per
 /// 400 Hz period on the case study (fastest locked-motor mode 13.3 Hz), the fewest for which its
 /// link angles stay within the default accuracy, 1e-8 rad of the converged solution, under the
 /// naive command (4.2e-9 rad measured; 2.1e-8 at 2 steps; module docs of [`super`]).
 pub const DEFAULT_MOVING_PHASE: f64 = 0.07;
+
+/// Phase bound of [`Substeps::Accuracy`] while the command changes under the sixth-order
+/// steps of [`Integrator::Rk6`], rad: one step per 400 Hz period on the case study
+/// (ω_max T_c = 0.21), 1.2e-9 rad from the converged solution under the naive command against
+/// 4.2e-9 rad for three RK4 steps (module docs of [`super`]).
+pub const RK6_MOVING_PHASE: f64 = 0.25;
 
 /// Default phase bound of [`Substeps::Phases`] while the command is constant, rad: one step per
 /// control period on the case study (ω_max T_c = 0.21), which adds 5e-11 rad to the error of the
@@ -90,15 +103,6 @@ pub const DEFAULT_QUIET_PHASE: f64 = 0.25;
 /// 2e-11 rad and the free-base momentum drifts by about 4e-10 of its scale (module docs of
 /// [`super`]).
 pub const DEFAULT_MAX_PHASE: f64 = 0.02;
-
-impl Default for Substeps {
-    fn default() -> Self {
-        Substeps::Phases {
-            moving: DEFAULT_MOVING_PHASE,
-            quiet: DEFAULT_QUIET_PHASE,
-        }
-    }
-}
 
 /// Longest run in control intervals (about 7 h at 400 Hz): the record keeps every instant,
 /// some 300 bytes each for seven joints.
@@ -363,8 +367,11 @@ pub struct Run {
     pub status: Status,
     /// Control period T_c, s.
     pub period: f64,
+    /// True when the intervals where the command changes were integrated by the sixth-order
+    /// steps of [`Integrator::Rk6`] (position drive), false for RK4 / ETDRK4.
+    pub sixth_order: bool,
     /// Integration steps per control period (while the command changes, for
-    /// [`Substeps::Split`]).
+    /// [`Substeps::Split`] and the defaults).
     pub substeps: usize,
     /// Integration steps per control period while the command is constant (equal to
     /// `substeps` unless [`Substeps::Split`]).
@@ -403,17 +410,50 @@ pub struct Simulator<'m> {
 }
 
 /// How the link rows are integrated (the motor rows of the torque drive always by ETDRK4, the
-/// base twist by RK4 on the same stages); see the [module docs](super).
+/// base twist with the link rows); see the [module docs](super).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Integrator {
-    /// Classical RK4 on the whole link right-hand side (the default: on the case study it is as
-    /// accurate per step as `Modal` within a factor 2 and 20 % cheaper).
+    /// The default. Position drive: Butcher's seven-stage sixth-order Runge–Kutta method on
+    /// the whole state over the control intervals where the command changes, classical RK4
+    /// where it is constant (four evaluations suffice there). Torque drive and motor loop: as
+    /// [`Rk4`](Self::Rk4), since the stiff motor rows need the exponential integrator. On the
+    /// case study one sixth-order step per period (7 evaluations) is more accurate than three
+    /// RK4 steps (12).
     #[default]
+    Rk6,
+    /// Classical RK4 on the whole link right-hand side (on the case study as accurate per step
+    /// as `Modal` within a factor 2 and 20 % cheaper).
     Rk4,
     /// ETDRK4 with the locked-motor springs as the exactly integrated linear part
     /// (modes frozen at a reference configuration refreshed along the motion): exact for
     /// linear joints, orders of magnitude better on free vibration.
     Modal,
+}
+
+impl Integrator {
+    /// Every integrator, in the order of the command line's help.
+    pub const ALL: [Integrator; 3] = [Integrator::Rk6, Integrator::Rk4, Integrator::Modal];
+
+    /// The name used on the command line and in files: `rk6`, `rk4` or `modal`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Integrator::Rk6 => "rk6",
+            Integrator::Rk4 => "rk4",
+            Integrator::Modal => "modal",
+        }
+    }
+}
+
+impl std::fmt::Display for Integrator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl serde::Serialize for Integrator {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.as_str())
+    }
 }
 
 /// The per-run buffers of the integrator.
@@ -426,6 +466,8 @@ struct Stages {
     n2: Vec<f64>,
     n3: Vec<f64>,
     n4: Vec<f64>,
+    /// Slopes k₅ … k₇ of the sixth-order step (k₁ … k₄ are n1 … n4).
+    k: [Vec<f64>; 3],
     aux: Aux,
     scratch: Aux,
     probe: [SignalPoint; 2],
@@ -443,6 +485,7 @@ impl Stages {
             n2: v(),
             n3: v(),
             n4: v(),
+            k: [v(), v(), v()],
             aux: Aux::new(n),
             scratch: Aux::new(n),
             probe: [SignalPoint::zeros(n), SignalPoint::zeros(n)],
@@ -638,7 +681,20 @@ impl<'m> Simulator<'m> {
                 }
             }
         }
+        // Sixth-order steps over the moving intervals (position drive only).
+        let sixth = self.integrator == Integrator::Rk6 && command.kind() == DriveKind::Position;
         let (substeps, quiet_substeps) = match settings.substeps {
+            Substeps::Accuracy => {
+                let moving = if sixth {
+                    RK6_MOVING_PHASE
+                } else {
+                    DEFAULT_MOVING_PHASE
+                };
+                (
+                    self.steps_for_phase(initial, settings.base, period, moving)?,
+                    self.steps_for_phase(initial, settings.base, period, DEFAULT_QUIET_PHASE)?,
+                )
+            }
             Substeps::Fixed(m) => (m, m),
             Substeps::Split { moving, quiet } => (moving, quiet),
             Substeps::Auto { max_phase } => {
@@ -671,7 +727,7 @@ impl<'m> Simulator<'m> {
         let layout = system.layout;
         let links = match self.integrator {
             Integrator::Modal => Some(ModalLinks::new(model, settings.base)),
-            Integrator::Rk4 => None,
+            Integrator::Rk4 | Integrator::Rk6 => None,
         };
         let mut propagator = Propagator {
             h: steps[0],
@@ -717,10 +773,12 @@ impl<'m> Simulator<'m> {
                 }
             }
             let which = usize::from(
-                quiet_substeps != substeps && command_is_constant(signal, j, &mut st.probe),
+                (sixth || quiet_substeps != substeps)
+                    && command_is_constant(signal, j, &mut st.probe),
             );
             propagator.select(which, &steps);
             let (m_j, h) = ([substeps, quiet_substeps][which], steps[which]);
+            let sixth_j = sixth && which == 0;
             for s in 0..m_j {
                 let local = s as f64 * h;
                 let t = t_j + local;
@@ -768,7 +826,12 @@ impl<'m> Simulator<'m> {
                         break 'intervals;
                     }
                 }
-                if let Err(e) = step(&system, ws, &mut propagator, j, local, &mut st, &mut pose) {
+                let stepped = if sixth_j {
+                    step_rk6(&system, ws, h, j, local, &mut st, &mut pose)
+                } else {
+                    step(&system, ws, &mut propagator, j, local, &mut st, &mut pose)
+                };
+                if let Err(e) = stepped {
                     status = Status::Diverged {
                         t,
                         reason: e.to_string(),
@@ -789,6 +852,7 @@ impl<'m> Simulator<'m> {
             record,
             status,
             period,
+            sixth_order: sixth,
             substeps,
             quiet_substeps,
             peak_motor_torque: peak,
@@ -866,6 +930,95 @@ fn step(
         pose.advance_cf4(h, [&xi[0], &xi[1], &xi[2], &xi[3]]);
     }
     prop.finish(&mut st.z, [&st.n1, &st.n2, &st.n3, &st.n4]);
+    Ok(())
+}
+
+/// Nodes, coefficients and weights of Butcher's seven-stage sixth-order Runge–Kutta method
+/// (Butcher 1964; *Numerical Methods for Ordinary Differential Equations*, §32).
+const RK6_C: [f64; 7] = [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0 / 3.0, 0.5, 0.5, 1.0];
+const RK6_A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [1.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 2.0 / 3.0, 0.0, 0.0, 0.0, 0.0],
+    [1.0 / 12.0, 1.0 / 3.0, -1.0 / 12.0, 0.0, 0.0, 0.0],
+    [-1.0 / 16.0, 9.0 / 8.0, -3.0 / 16.0, -3.0 / 8.0, 0.0, 0.0],
+    [0.0, 9.0 / 8.0, -3.0 / 8.0, -3.0 / 4.0, 0.5, 0.0],
+    [
+        9.0 / 44.0,
+        -9.0 / 11.0,
+        63.0 / 44.0,
+        18.0 / 11.0,
+        0.0,
+        -16.0 / 11.0,
+    ],
+];
+const RK6_B: [f64; 7] = [
+    11.0 / 120.0,
+    0.0,
+    27.0 / 40.0,
+    27.0 / 40.0,
+    -4.0 / 15.0,
+    -4.0 / 15.0,
+    11.0 / 120.0,
+];
+
+/// One sixth-order step of length `h` from `st.z`, whose slope k₁ is already in `st.n1`
+/// (position drive: every row is integrated by the same method, no linear part). The base pose
+/// advances by CF4 on the twists at the step's start, at the two stages at its middle and at
+/// its end.
+fn step_rk6(
+    system: &System<'_>,
+    ws: &mut Workspace,
+    h: f64,
+    interval: usize,
+    local: f64,
+    st: &mut Stages,
+    pose: &mut BasePose,
+) -> Result<(), flextraj_dynamics::Error> {
+    let Stages {
+        z,
+        a: stage,
+        n1,
+        n2,
+        n3,
+        n4,
+        k: [k5, k6, k7],
+        scratch,
+        ..
+    } = st;
+    let l = system.layout;
+    let twist0 = l.twist(z);
+    let mut twist_mid = [Vector6::zeros(); 2];
+    let mut slopes: [&mut Vec<f64>; 7] = [n1, n2, n3, n4, k5, k6, k7];
+    for s in 1..7 {
+        let (done, rest) = slopes.split_at_mut(s);
+        for (r, x) in stage.iter_mut().enumerate() {
+            let mut acc = 0.0;
+            for (kj, &a) in done.iter().zip(&RK6_A[s]) {
+                if a != 0.0 {
+                    acc += a * kj[r];
+                }
+            }
+            *x = z[r] + h * acc;
+        }
+        system.eval(ws, interval, local + RK6_C[s] * h, stage, rest[0], scratch)?;
+        if RK6_C[s] == 0.5 {
+            twist_mid[s - 4] = l.twist(stage);
+        }
+    }
+    for (r, x) in z.iter_mut().enumerate() {
+        let mut acc = 0.0;
+        for (kj, &b) in slopes.iter().zip(&RK6_B) {
+            if b != 0.0 {
+                acc += b * kj[r];
+            }
+        }
+        *x += h * acc;
+    }
+    if system.base == BaseMode::Free {
+        let twist1 = l.twist(z);
+        pose.advance_cf4(h, [&twist0, &twist_mid[0], &twist_mid[1], &twist1]);
+    }
     Ok(())
 }
 

@@ -184,10 +184,9 @@ pub fn compare(
             hold: Hold::Zoh,
             settle: options.settle,
             base: Some(base),
-            substeps: None,
             plan_source: options.out.join(plan_folder),
             plan_scenario: scenario.name.clone(),
-            control: Default::default(),
+            ..Default::default()
         };
         let outcome = simulate(scenario, &plan.plan, &sim_options, on_progress)?;
         rows.push(ComparisonRow {

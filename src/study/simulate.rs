@@ -4,8 +4,8 @@ use crate::plan::Plan;
 use crate::scenario::{BaseMode, Scenario};
 use crate::sim::{
     evaluate, frequencies_along, locked_motor_frequencies, Command, Evaluation, Gains, Hold,
-    LoopSettings, Metrics, MotorLoop, Progress, Run, Sampled, Settings, Signal, SignalPoint,
-    SimError, Simulator, State, Status, Substeps,
+    Integrator, LoopSettings, Metrics, MotorLoop, Progress, Run, Sampled, Settings, Signal,
+    SignalPoint, SimError, Simulator, State, Status, Substeps,
 };
 use crate::Error;
 use serde::Serialize;
@@ -95,6 +95,8 @@ pub struct SimulateOptions {
     pub base: Option<BaseMode>,
     /// Integration steps per control period; from the fastest locked-motor mode when `None`.
     pub substeps: Option<usize>,
+    /// The integrator ([`Integrator::Rk6`] by default).
+    pub integrator: Integrator,
     /// Where the plan came from (its folder), for the summary and messages.
     pub plan_source: PathBuf,
     /// The scenario name the plan was made for.
@@ -112,6 +114,7 @@ impl Default for SimulateOptions {
             settle: 30.0,
             base: None,
             substeps: None,
+            integrator: Integrator::default(),
             plan_source: PathBuf::new(),
             plan_scenario: String::new(),
             control: LoopSettings::default(),
@@ -142,6 +145,11 @@ pub struct SimSettingsSummary {
     pub settle: f64,
     /// Last recorded instant, s.
     pub t_end: f64,
+    /// The integrator asked for.
+    pub integrator: Integrator,
+    /// True when the intervals where the command changes were integrated by sixth-order steps
+    /// (the default integrator with the position drive), false for RK4 / ETDRK4.
+    pub sixth_order: bool,
     /// Integration steps per control period while the command changes.
     pub substeps: usize,
     /// Integration steps per control period while it is constant.
@@ -382,7 +390,7 @@ pub fn simulate(
         (None, Drive::Torque) => Command::MotorTorque(&signal),
         (None, _) => Command::MotorPosition(&signal),
     };
-    let mut sim = Simulator::new(model);
+    let mut sim = Simulator::new(model).with_integrator(options.integrator);
     let sim_started = std::time::Instant::now();
     let run = sim.run(command, &initial, &settings, on_progress)?;
     let wall = sim_started.elapsed().as_secs_f64();
@@ -419,6 +427,8 @@ pub fn simulate(
             t_f: plan.duration,
             settle: options.settle,
             t_end: simulated,
+            integrator: options.integrator,
+            sixth_order: run.sixth_order,
             substeps: run.substeps,
             quiet_substeps: run.quiet_substeps,
             step: run.step(),

@@ -3,7 +3,7 @@
 use flextraj::dynamics::Model;
 use flextraj::scenario::BaseMode;
 use flextraj::sim::{
-    Command, Run, Settings, Simulator, State, Status, Substeps, DEFAULT_MAX_PHASE,
+    Command, Integrator, Run, Settings, Simulator, State, Status, Substeps, DEFAULT_MAX_PHASE,
 };
 use nalgebra::DVector;
 
@@ -32,9 +32,20 @@ pub fn settings(base: BaseMode, motion_end: f64, settle: f64) -> Settings {
     }
 }
 
-/// Runs `command` from `initial`; the run must complete.
+/// Runs `command` from `initial` with the default integrator; the run must complete.
 pub fn run(model: &Model, command: Command<'_>, initial: &State, settings: &Settings) -> Run {
-    let mut sim = Simulator::new(model);
+    run_with(Integrator::default(), model, command, initial, settings)
+}
+
+/// Runs `command` from `initial` with `integrator`; the run must complete.
+pub fn run_with(
+    integrator: Integrator,
+    model: &Model,
+    command: Command<'_>,
+    initial: &State,
+    settings: &Settings,
+) -> Run {
+    let mut sim = Simulator::new(model).with_integrator(integrator);
     let run = sim.run(command, initial, settings, &mut |_| {}).unwrap();
     assert_eq!(run.status, Status::Completed);
     run

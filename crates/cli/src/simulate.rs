@@ -4,7 +4,7 @@
 use anyhow::bail;
 use flextraj::io::{provenance, trajectory, write_sim_folder};
 use flextraj::scenario::{BaseMode, Scenario};
-use flextraj::sim::{Encoder, Hold, LoopSettings};
+use flextraj::sim::{Encoder, Hold, Integrator, LoopSettings};
 use flextraj::study::{self, CommandKind, Drive, SimulateOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -104,11 +104,16 @@ pub struct Args {
     /// Base mode; the plan's when omitted (free for --command fixed-base).
     #[arg(long, value_parser = crate::values::base_mode())]
     pub base: Option<BaseMode>,
-    /// Integration steps per control period; by default 3 while the command changes and 1
-    /// while it is constant (link angles within 1e-8 rad of the converged solution on the
-    /// case study).
+    /// Integration steps per control period; by default chosen from the fastest locked-motor
+    /// mode for link angles within 1e-8 rad of the converged solution (on the case study one
+    /// sixth-order step while the command changes, one RK4 step while it is constant).
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub substeps: Option<usize>,
+    /// Integrator of the link rows: rk6 (sixth order while the command changes, RK4 while it is
+    /// constant; the torque and loop drives use RK4), rk4, or modal (ETDRK4 on the locked-motor
+    /// modes).
+    #[arg(long, default_value = "rk6", value_parser = crate::values::integrator())]
+    pub integrator: Integrator,
     /// The motor loop of --drive loop.
     #[command(flatten)]
     pub control: LoopArgs,
@@ -160,6 +165,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         settle: args.settle,
         base: args.base,
         substeps: args.substeps,
+        integrator: args.integrator,
         plan_source: args.plan.clone(),
         plan_scenario: header.scenario.clone(),
         control: args.control.settings(),

@@ -3,7 +3,7 @@
 
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use flextraj::scenario::BaseMode;
-use flextraj::sim::Hold;
+use flextraj::sim::{Hold, Integrator};
 use flextraj::study::{CommandKind, Drive};
 
 /// `--base fixed|controlled|free`.
@@ -43,5 +43,15 @@ pub fn drive() -> impl TypedValueParser<Value = Drive> {
             .into_iter()
             .find(|d| d.as_str() == name)
             .unwrap_or(Drive::Position)
+    })
+}
+
+/// `--integrator rk6|rk4|modal`.
+pub fn integrator() -> impl TypedValueParser<Value = Integrator> {
+    PossibleValuesParser::new(Integrator::ALL.map(Integrator::as_str)).map(|name| {
+        Integrator::ALL
+            .into_iter()
+            .find(|i| i.as_str() == name)
+            .unwrap_or_default()
     })
 }

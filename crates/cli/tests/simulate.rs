@@ -129,6 +129,34 @@ fn simulate_command_writes_the_documented_files() {
         .unwrap();
     // (at the default step: a loose bound; the conservation tests are in tests/sim_*.rs)
     assert!(drift < 1e-6, "{drift:e}");
+    assert_eq!(summary["settings"]["integrator"], "rk6");
+    assert_eq!(summary["settings"]["sixth_order"], true);
+    // RK4 on request, at its own accuracy step: more steps per period, the same motion
+    let rk4_out = dir.join("out-rk4");
+    let result = flextraj(&[
+        "simulate",
+        "--plan",
+        plan.to_str().unwrap(),
+        "--settle",
+        "1",
+        "--integrator",
+        "rk4",
+        "--out",
+        rk4_out.to_str().unwrap(),
+    ]);
+    assert!(result.status.success());
+    let rk4: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(rk4_out.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(rk4["settings"]["integrator"], "rk4");
+    assert_eq!(rk4["settings"]["sixth_order"], false);
+    assert!(
+        rk4["settings"]["substeps"].as_u64().unwrap()
+            > summary["settings"]["substeps"].as_u64().unwrap()
+    );
+    let rk4_max = rk4["metrics"]["overall"]["max_motion"].as_f64().unwrap();
+    assert!((rk4_max - max_motion).abs() < 1e-6 * max_motion);
+    std::fs::remove_dir_all(&rk4_out).unwrap();
     // exactly the documented files, and no temporary left behind, in the folder or beside it
     let mut names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()

@@ -1,7 +1,7 @@
 //! Articulated-body forward dynamics for a fixed base (Featherstone 2008, §7.3, Table 7.1).
 
 use super::kinematics::{check_inputs, joint_motion, update_joint_transforms};
-use crate::spatial::{skew, Force, Motion, Transform};
+use crate::spatial::{Force, Motion, Transform};
 use crate::{Error, Model, Workspace};
 use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
 
@@ -41,10 +41,9 @@ pub(crate) fn velocity_pass(model: &Model, ws: &mut Workspace, qd: &[f64], v_roo
         let v_p = joint.parent.map_or(*v_root, |p| b.v[p]);
         let v_joint = joint_motion(&joint.axis, qd[i]);
         let v = b.x_parent[i].inverse_apply_motion(&v_p) + v_joint;
-        let inertia = model.body_inertia(i);
         art.c[i] = v.cross_motion(&v_joint);
-        art.inertia[i] = inertia.matrix();
-        art.bias[i] = v.cross_force(&inertia.apply(&v));
+        art.inertia[i] = *model.body_inertia_matrix(i);
+        art.bias[i] = v.cross_force(&model.body_inertia(i).apply(&v));
         b.v[i] = v;
     }
 }
@@ -73,7 +72,8 @@ pub(crate) fn articulated_pass(
             });
         }
         let u_tau = tau[i] - joint.axis.dot(&art.bias[i].angular);
-        let ia_handed = ia - u * (u.transpose() / d);
+        let mut ia_handed = *ia;
+        ia_handed.ger(-1.0 / d, &u, &u, 1.0);
         let pa_handed = Force::from_vector(
             &(art.bias[i].to_vector() + ia_handed * art.c[i].to_vector() + u * (u_tau / d)),
         );
@@ -81,15 +81,14 @@ pub(crate) fn articulated_pass(
         art.d[i] = d;
         art.u_tau[i] = u_tau;
         let x = &ws.bodies.x_parent[i];
-        let ia_parent = congruence(x, &ia_handed);
         let pa_parent = x.apply_force(&pa_handed);
         match joint.parent {
             Some(p) => {
-                art.inertia[p] += ia_parent;
+                add_congruence(x, &ia_handed, &mut art.inertia[p]);
                 art.bias[p] += pa_parent;
             }
             None => {
-                root_inertia += ia_parent;
+                add_congruence(x, &ia_handed, &mut root_inertia);
                 root_bias += pa_parent;
             }
         }
@@ -112,30 +111,72 @@ pub(crate) fn acceleration_pass(model: &Model, ws: &mut Workspace, a_root: &Moti
 }
 
 /// An articulated inertia given in frame c, expressed in frame p (`x_p_c` the pose of c in p):
-/// `ᵖX_c* I ᶜX_p`. With `I = [[A, B], [Bᵀ, C]]`, first rotated (`A' = R A Rᵀ`, ...) and then
-/// shifted by p̃ (`p̃ᵀ = −p̃`):
+/// `ᵖX_c* I ᶜX_p`. With `I = [[A, B], [Bᵀ, C]]` (A, C symmetric), first rotated (`A' = R A Rᵀ`,
+/// ...) and then shifted by p̃ (`p̃ᵀ = −p̃`):
 ///
 /// ```text
-/// [ A' + p̃ B'ᵀ − B' p̃ − p̃ C' p̃    B' + p̃ C' ]
-/// [ (B' + p̃ C')ᵀ                  C'         ]
+/// [ A' + p̃ B'ᵀ − T p̃    T  ]      T = B' + p̃ C'
+/// [ Tᵀ                  C' ]
 /// ```
-#[inline]
+#[cfg(test)]
 pub(crate) fn congruence(x_p_c: &Transform, inertia: &Matrix6<f64>) -> Matrix6<f64> {
-    let r = x_p_c.rotation();
-    let p = skew(x_p_c.translation());
-    let rotate = |row: usize, col: usize| -> Matrix3<f64> {
-        r * inertia.fixed_view::<3, 3>(row, col) * r.transpose()
-    };
-    let (a, b, c) = (rotate(0, 0), rotate(0, 3), rotate(3, 3));
-    let pc = p * c;
-    let top_right = b + pc;
-    let top_left = a + p * b.transpose() - b * p - pc * p;
     let mut out = Matrix6::zeros();
-    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&top_left);
-    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&top_right);
-    out.fixed_view_mut::<3, 3>(3, 0)
-        .copy_from(&top_right.transpose());
-    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&c);
+    add_congruence(x_p_c, inertia, &mut out);
+    out
+}
+
+/// `acc += ᵖX_c* I ᶜX_p` for a symmetric `inertia` (its blocks A, B, C are read, and Bᵀ taken
+/// for the lower-left block; see [`congruence`]). The hot step of the articulated-body
+/// algorithm: the products with p̃ are cross products and the rotated A and C are formed by
+/// their upper triangles, about 200 multiplications in place of the 270 of the matrix form.
+#[inline]
+pub(crate) fn add_congruence(x_p_c: &Transform, inertia: &Matrix6<f64>, acc: &mut Matrix6<f64>) {
+    let r = x_p_c.rotation();
+    let p = x_p_c.translation();
+    let a = rotate_symmetric(r, &inertia.fixed_view::<3, 3>(0, 0).into_owned());
+    let c = rotate_symmetric(r, &inertia.fixed_view::<3, 3>(3, 3).into_owned());
+    let b = r * inertia.fixed_view::<3, 3>(0, 3) * r.transpose();
+    // T = B' + p̃ C' (columns: b_j + p × c_j).
+    let t = b + cross_columns(p, &c);
+    // A' + p̃ B'ᵀ − T p̃; (T p̃) row i = −(p × t_row_i)ᵀ, (p̃ B'ᵀ) column j = p × (row j of B').
+    let pbt = cross_columns(p, &b.transpose());
+    let tp = -cross_columns(p, &t.transpose()).transpose();
+    let tl = a + pbt - tp;
+    for j in 0..3 {
+        for i in 0..3 {
+            acc[(i, j)] += tl[(i, j)];
+            acc[(i, j + 3)] += t[(i, j)];
+            acc[(j + 3, i)] += t[(i, j)];
+            acc[(i + 3, j + 3)] += c[(i, j)];
+        }
+    }
+}
+
+/// `R S Rᵀ` for a symmetric S, formed by its upper triangle and mirrored.
+#[inline]
+fn rotate_symmetric(r: &Matrix3<f64>, s: &Matrix3<f64>) -> Matrix3<f64> {
+    let rs = r * s;
+    let mut out = Matrix3::zeros();
+    for i in 0..3 {
+        for j in i..3 {
+            let v = rs.row(i).dot(&r.row(j));
+            out[(i, j)] = v;
+            out[(j, i)] = v;
+        }
+    }
+    out
+}
+
+/// The matrix whose columns are `p × m_j`, i.e. `p̃ M`.
+#[inline]
+fn cross_columns(p: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
+    let mut out = Matrix3::zeros();
+    for j in 0..3 {
+        let col = m.column(j);
+        out[(0, j)] = p.y * col[2] - p.z * col[1];
+        out[(1, j)] = p.z * col[0] - p.x * col[2];
+        out[(2, j)] = p.x * col[1] - p.y * col[0];
+    }
     out
 }
 

@@ -1,7 +1,7 @@
 //! Articulated-body forward dynamics with a free-floating base (Featherstone 2008, §9.2,
 //! Table 9.6, with no base actuation).
 
-use super::aba::{acceleration_pass, articulated_pass, congruence, velocity_pass};
+use super::aba::{acceleration_pass, add_congruence, articulated_pass, velocity_pass};
 use super::kinematics::{check_inputs, update_joint_transforms};
 use crate::spatial::Motion;
 use crate::{Error, Model, Workspace};
@@ -36,7 +36,8 @@ pub fn free_forward_dynamics<'w>(
     velocity_pass(model, ws, qd, &x_b_a.inverse_apply_motion(base_twist));
     let (arm_inertia_a, arm_bias_a) = articulated_pass(model, ws, tau)?;
     let base = &model.base().inertia;
-    let inertia_b = base.matrix() + congruence(x_b_a, &arm_inertia_a);
+    let mut inertia_b = *model.base_inertia_matrix();
+    add_congruence(x_b_a, &arm_inertia_a, &mut inertia_b);
     let bias_b = base_twist.cross_force(&base.apply(base_twist)) + x_b_a.apply_force(&arm_bias_a);
     // Fictitious base acceleration (true minus gravity's) from I^A_B a' + p^A_B = 0.
     let chol = inertia_b

@@ -4,7 +4,7 @@ use super::{Base, Chain, Drive, Payload};
 use crate::spatial::inertia::{check_finite_positive, validate_rotational_inertia};
 use crate::spatial::{Inertia, Transform};
 use crate::Error;
-use nalgebra::Vector3;
+use nalgebra::{Matrix6, Vector3};
 
 /// What a user states about the robot; [`Model::new`] checks it and turns it into a [`Model`].
 #[derive(Clone, Debug, PartialEq)]
@@ -32,6 +32,10 @@ pub struct Model {
     spec: ModelSpec,
     /// Body inertias with the payload folded into its body, body frames.
     inertias: Vec<Inertia>,
+    /// The same as 6×6 matrices, and the base's: formed once for the articulated-body
+    /// algorithms, which start every pass from them.
+    inertia_matrices: Vec<Matrix6<f64>>,
+    base_inertia_matrix: Matrix6<f64>,
 }
 
 impl Model {
@@ -100,7 +104,14 @@ impl Model {
         if let Some(p) = &spec.payload {
             inertias[p.body] += p.inertia();
         }
-        Ok(Model { spec, inertias })
+        let inertia_matrices = inertias.iter().map(Inertia::matrix).collect();
+        let base_inertia_matrix = spec.base.inertia.matrix();
+        Ok(Model {
+            spec,
+            inertias,
+            inertia_matrices,
+            base_inertia_matrix,
+        })
     }
 
     /// What the model was built from.
@@ -153,6 +164,18 @@ impl Model {
     #[inline]
     pub fn body_inertia(&self, i: usize) -> &Inertia {
         &self.inertias[i]
+    }
+
+    /// Body i's inertia (payload included) as the 6×6 matrix of [`Inertia::matrix`].
+    #[inline]
+    pub(crate) fn body_inertia_matrix(&self, i: usize) -> &Matrix6<f64> {
+        &self.inertia_matrices[i]
+    }
+
+    /// The base body's inertia as the 6×6 matrix of [`Inertia::matrix`].
+    #[inline]
+    pub(crate) fn base_inertia_matrix(&self) -> &Matrix6<f64> {
+        &self.base_inertia_matrix
     }
 
     /// Inertias of all bodies, payload included, body frames.
