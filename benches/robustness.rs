@@ -11,12 +11,11 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use flextraj::plan::Plan;
-use flextraj::robustness::{monte_carlo, robustness, Case, CaseCommand, Execution, Uncertainty};
+use flextraj::robustness::{monte_carlo, robustness, Case, CaseOptions, Execution, Uncertainty};
 use flextraj::scenario::BaseMode as Mode;
 use flextraj::scenario::{BaseMode, Scenario};
-use flextraj::sim::{Hold, Sampled};
 use flextraj::study::{self, PlanOptions};
-use nalgebra::DMatrix;
+use std::path::Path;
 
 const UNCERTAINTY: &str = "\
 [stiffness]\nspread = 0.1\n\
@@ -36,46 +35,23 @@ fn plan(base: Mode) -> Plan {
         .plan
 }
 
-fn command(name: &str, plan: &Plan) -> CaseCommand {
-    CaseCommand {
-        name: name.into(),
-        q_m: plan.motor_position_command(Hold::Zoh).unwrap(),
-        reference: plan.motor_angle_reference().unwrap(),
-        feedforward: plan.motor_torque_command(Hold::Zoh).unwrap(),
-        q_m0: nalgebra::DVector::from_column_slice(&plan.q_m[..plan.n]),
-    }
-}
-
 fn case() -> Case {
     let model = Scenario::load(None).expect("built-in scenario").model;
     let (free, fixed) = (plan(Mode::Free), plan(Mode::Fixed));
-    let gear: Vec<f64> = model.drives().iter().map(|d| d.gear_ratio).collect();
-    let naive = free.naive_command(&gear, Hold::Zoh).unwrap();
-    let zero = Sampled::new("zero", free.period(), DMatrix::zeros(7, 1), Hold::Zoh).unwrap();
-    let mut q_m0 = nalgebra::DVector::from_column_slice(&free.q[..free.n]);
-    for (x, n) in q_m0.iter_mut().zip(&gear) {
-        *x *= n;
-    }
-    Case {
-        commands: vec![
-            command("feedforward", &free),
-            CaseCommand {
-                name: "naive".into(),
-                q_m: naive.clone(),
-                reference: naive,
-                feedforward: zero,
-                q_m0,
-            },
-            command("fixed-base", &fixed),
-        ],
-        desired: free.matrix(&free.q),
-        q0: nalgebra::DVector::from_column_slice(&free.q[..free.n]),
-        motion_end: free.duration,
+    let options = CaseOptions {
+        base: Some(BaseMode::Free),
         settle: 10.0,
-        base: BaseMode::Free,
         execution: Execution::Position,
+    };
+    let fixed_dir = Path::new("fixed-base plan");
+    Case::from_plans(
         model,
-    }
+        &free,
+        Path::new("plan"),
+        Some((&fixed, fixed_dir)),
+        options,
+    )
+    .expect("the case study's commands")
 }
 
 fn bench(c: &mut Criterion) {

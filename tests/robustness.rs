@@ -172,3 +172,55 @@ fn bad_input_is_named() {
         "{msg}"
     );
 }
+
+#[test]
+fn a_case_is_built_from_plan_folders_and_refuses_mismatched_plans() {
+    use flextraj::scenario::Scenario;
+    use flextraj::study::{self, PlanOptions};
+    use std::path::Path;
+    let scenario = Scenario::load(None).unwrap();
+    let plan = study::plan(&scenario, &PlanOptions::default())
+        .unwrap()
+        .plan;
+    let options = CaseOptions::default();
+    // the plan's feedforward and its naive command, N q_d, from N q_d(0)
+    let case =
+        Case::from_plans(scenario.model.clone(), &plan, Path::new("p"), None, options).unwrap();
+    let names: Vec<&str> = case.commands.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, ["feedforward", "naive"]);
+    assert_eq!(case.base, plan.base_mode);
+    let gear: Vec<f64> = scenario
+        .model
+        .drives()
+        .iter()
+        .map(|d| d.gear_ratio)
+        .collect();
+    for i in 0..plan.n {
+        assert_eq!(case.commands[1].q_m0[i], gear[i] * plan.q[i]);
+        assert_eq!(case.commands[0].q_m0[i], plan.q_m[i]);
+    }
+    // a plan of another robot
+    let err = Case::from_plans(one_joint(), &plan, Path::new("plan-dir"), None, options)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("plan-dir") && err.contains("7 joints"),
+        "{err}"
+    );
+    // a "fixed-base" plan that was made for a free base
+    let err = Case::from_plans(
+        scenario.model.clone(),
+        &plan,
+        Path::new("p"),
+        Some((&plan, Path::new("not-fixed"))),
+        options,
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(
+        err.contains("not-fixed") && err.contains("--base fixed"),
+        "{err}"
+    );
+}

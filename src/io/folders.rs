@@ -6,6 +6,7 @@ use super::{
     SIMULATION_FILE, SUMMARY_FILE, TIMELAW_FILE, TRAJECTORY_FILE,
 };
 use crate::plan::Plan;
+use crate::robustness::{figures, trials_csv, RobustnessOutcome};
 use crate::scenario::Scenario;
 use crate::study::{Comparison, SimOutcome};
 use flextraj_profile::Profile;
@@ -110,4 +111,25 @@ pub fn write_compare_folder(
     folder.file(COMPARE_FILE, json_text(&comparison.summary).as_bytes())?;
     describe(&folder, "", &provenance)?;
     folder.commit()
+}
+
+/// A robustness folder: `robustness.json` (the outcome), `trials.csv`
+/// ([`trials_csv`]), `histograms.svg` and `envelope.svg`, the scenario copy and the manifest.
+pub fn write_robustness_folder(
+    target: &Path,
+    outcome: &RobustnessOutcome,
+    scenario: &Scenario,
+    inputs: &[&Path],
+) -> Result<PathBuf, crate::Error> {
+    let folder = OutputFolder::begin(target, FolderKind::Robustness, inputs)?;
+    folder.file("robustness.json", json_text(outcome).as_bytes())?;
+    folder.file("trials.csv", trials_csv(outcome).as_bytes())?;
+    for (name, figure) in figures(outcome) {
+        folder.file(
+            &format!("{name}.svg"),
+            flextraj_plot::to_svg_string(&figure)?.as_bytes(),
+        )?;
+    }
+    describe(&folder, "", &provenance::files(scenario)?)?;
+    Ok(folder.commit()?)
 }

@@ -31,7 +31,9 @@ pub mod record;
 pub mod simulation;
 pub mod trajectory;
 
-pub use folders::{write_compare_folder, write_plan_folder, write_sim_folder};
+pub use folders::{
+    write_compare_folder, write_plan_folder, write_robustness_folder, write_sim_folder,
+};
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -56,10 +56,11 @@
 //! three commands (3 × 38 s simulated at the default step), so 1,000 trials take about 9 min on
 //! two idle cores (`benches/robustness.rs`; 40–50 min measured on the shared, loaded machine).
 
+use crate::plan::Plan;
 use crate::scenario::BaseMode;
 use crate::sim::{
-    Command, Encoder, Gains, LoopSettings, MotorLoop, Run, Sampled, Settings, Signal, SimError,
-    Simulator, State, Status, Substeps,
+    Command, Encoder, Gains, Hold, LoopSettings, MotorLoop, Run, Sampled, Settings, Signal,
+    SimError, Simulator, State, Status, Substeps,
 };
 use flextraj_dynamics::{Inertia, Model, Transform};
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
@@ -596,6 +597,151 @@ pub struct Envelope {
     pub t: Vec<f64>,
     /// Per command: (median, 95th percentile) per time, rad.
     pub bands: Vec<(Vec<f64>, Vec<f64>)>,
+}
+
+/// How [`Case::from_plans`] runs the commands.
+#[derive(Clone, Copy, Debug)]
+pub struct CaseOptions {
+    /// Base mode of the runs; the plan's when `None`.
+    pub base: Option<BaseMode>,
+    /// Time simulated after T_f, s.
+    pub settle: f64,
+    /// Position drive or loop.
+    pub execution: Execution,
+}
+
+impl Default for CaseOptions {
+    fn default() -> Self {
+        CaseOptions {
+            base: None,
+            settle: 10.0,
+            execution: Execution::Position,
+        }
+    }
+}
+
+impl CaseCommand {
+    /// A plan's own command: its q_m (zero-order held), motor angle reference and feedforward
+    /// torque, starting at its first q_m.
+    pub fn of_plan(name: &str, plan: &Plan) -> Result<CaseCommand, SimError> {
+        Ok(CaseCommand {
+            name: name.into(),
+            q_m: plan.motor_position_command(Hold::Zoh)?,
+            reference: plan.motor_angle_reference()?,
+            feedforward: plan.motor_torque_command(Hold::Zoh)?,
+            q_m0: DVector::from_column_slice(&plan.q_m[..plan.n]),
+        })
+    }
+
+    /// The naive command of a plan, q_m = N q_d, without feedforward torque, starting at
+    /// N q_d(0).
+    pub fn naive(plan: &Plan, gear: &[f64]) -> Result<CaseCommand, SimError> {
+        let naive = plan.naive_command(gear, Hold::Zoh)?;
+        let zero = Sampled::new(
+            "no feedforward",
+            plan.period(),
+            DMatrix::zeros(plan.n, 1),
+            Hold::Zoh,
+        )?;
+        let q_m0 = DVector::from_iterator(
+            plan.n,
+            plan.q[..plan.n].iter().zip(gear).map(|(q, n)| q * n),
+        );
+        Ok(CaseCommand {
+            name: "naive".into(),
+            q_m: naive.clone(),
+            reference: naive,
+            feedforward: zero,
+            q_m0,
+        })
+    }
+}
+
+impl Case {
+    /// The comparison of `flextraj robustness`: the feedforward of `plan` (read from
+    /// `plan_dir`), its naive command and, given `fixed_base` (a plan of the same motion made
+    /// for a fixed base, and its folder), that plan's command as the base-unaware one, all on
+    /// `model`.
+    ///
+    /// Errors: a plan with another number of joints than the model, a fixed-base plan that is
+    /// not one or not of the same motion (each naming the folder).
+    pub fn from_plans(
+        model: Model,
+        plan: &Plan,
+        plan_dir: &Path,
+        fixed_base: Option<(&Plan, &Path)>,
+        options: CaseOptions,
+    ) -> Result<Case, SimError> {
+        let n = model.dof();
+        if plan.n != n {
+            return Err(SimError::PlanMismatch {
+                dir: plan_dir.to_path_buf(),
+                message: format!("{} joints, but the model has {n}", plan.n),
+            });
+        }
+        let gear: Vec<f64> = model.drives().iter().map(|d| d.gear_ratio).collect();
+        let mut commands = vec![
+            CaseCommand::of_plan("feedforward", plan)?,
+            CaseCommand::naive(plan, &gear)?,
+        ];
+        if let Some((fixed, dir)) = fixed_base {
+            if fixed.base_mode != BaseMode::Fixed || fixed.q.len() != plan.q.len() {
+                return Err(SimError::PlanMismatch {
+                    dir: dir.to_path_buf(),
+                    message:
+                        "--fixed-base-plan expects a plan of the same motion made with --base fixed"
+                            .into(),
+                });
+            }
+            commands.push(CaseCommand::of_plan("fixed-base", fixed)?);
+        }
+        Ok(Case {
+            model,
+            base: options.base.unwrap_or(plan.base_mode),
+            commands,
+            desired: plan.matrix(&plan.q),
+            q0: DVector::from_column_slice(&plan.q[..n]),
+            motion_end: plan.duration,
+            settle: options.settle,
+            execution: options.execution,
+        })
+    }
+}
+
+/// `trials.csv`: one row per trial and command (trial, command index, tracking, residual,
+/// peak torque, base drift), the command indices named in a comment line.
+pub fn trials_csv(outcome: &RobustnessOutcome) -> String {
+    let header: Vec<String> = [
+        "trial",
+        "command",
+        "tracking",
+        "residual",
+        "peak_torque",
+        "base_drift",
+    ]
+    .map(String::from)
+    .to_vec();
+    let rows = outcome.per_trial.iter().enumerate().flat_map(|(k, r)| {
+        r.iter().enumerate().map(move |(ci, m)| {
+            vec![
+                k as f64,
+                ci as f64,
+                m.tracking,
+                m.residual,
+                m.peak_torque,
+                m.base_drift,
+            ]
+        })
+    });
+    let names: Vec<String> = outcome
+        .commands
+        .iter()
+        .enumerate()
+        .map(|(i, c)| format!("{i} = {}", c.name))
+        .collect();
+    let mut csv = format!("# command index: {}\n", names.join(", "));
+    csv.push_str(&crate::io::csv_text(&header, rows));
+    csv
 }
 
 /// Control instants per point of the error envelope.

@@ -2,13 +2,10 @@
 //! the planning model, written as `robustness.json`, `trials.csv` and figures.
 
 use crate::simulate::LoopArgs;
-use flextraj::io::{csv_text, json_text, trajectory, FolderKind, OutputFolder};
-use flextraj::plan::Plan;
-use flextraj::robustness::{figures, robustness, Case, CaseCommand, Execution, Uncertainty};
+use flextraj::io::{trajectory, write_robustness_folder};
+use flextraj::robustness::{robustness, Case, CaseOptions, Execution, Uncertainty};
 use flextraj::scenario::{BaseMode, Scenario};
-use flextraj::sim::{Hold, Sampled, SimError};
 use indicatif::{ProgressBar, ProgressStyle};
-use nalgebra::DMatrix;
 use std::path::PathBuf;
 
 /// How the commands are executed.
@@ -68,92 +65,30 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-fn command(
-    name: &str,
-    q_m: Sampled,
-    reference: Sampled,
-    feedforward: Sampled,
-    plan: &Plan,
-) -> CaseCommand {
-    CaseCommand {
-        name: name.into(),
-        q_m0: nalgebra::DVector::from_column_slice(&plan.q_m[..plan.n]),
-        q_m,
-        reference,
-        feedforward,
-    }
-}
-
 /// Runs `flextraj robustness`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scenario = Scenario::load(args.scenario.as_deref())?;
-    let model = scenario.model.clone();
     let (_, plan) = trajectory::read(&args.plan)?;
-    let n = model.dof();
-    if plan.n != n {
-        return Err(SimError::PlanMismatch {
-            dir: args.plan.clone(),
-            message: format!(
-                "{} joints, but scenario '{}' has {n}",
-                plan.n, scenario.name
-            ),
-        }
-        .into());
-    }
     let uncertainty = Uncertainty::read(&args.uncertainty)?;
-    let gear: Vec<f64> = model.drives().iter().map(|d| d.gear_ratio).collect();
-    let zero = Sampled::new(
-        "no feedforward",
-        plan.period(),
-        DMatrix::zeros(n, 1),
-        Hold::Zoh,
-    )?;
-    let naive = plan.naive_command(&gear, Hold::Zoh)?;
-    let mut commands = vec![
-        command(
-            "feedforward",
-            plan.motor_position_command(Hold::Zoh)?,
-            plan.motor_angle_reference()?,
-            plan.motor_torque_command(Hold::Zoh)?,
-            &plan,
-        ),
-        CaseCommand {
-            q_m0: naive_start(&plan, &gear),
-            ..command("naive", naive.clone(), naive, zero, &plan)
-        },
-    ];
-    if let Some(dir) = &args.fixed_base_plan {
-        let (_, fixed) = trajectory::read(dir)?;
-        if fixed.base_mode != BaseMode::Fixed || fixed.q.len() != plan.q.len() {
-            return Err(SimError::PlanMismatch {
-                dir: dir.clone(),
-                message:
-                    "--fixed-base-plan expects a plan of the same motion made with --base fixed"
-                        .into(),
-            }
-            .into());
-        }
-        commands.push(command(
-            "fixed-base",
-            fixed.motor_position_command(Hold::Zoh)?,
-            fixed.motor_angle_reference()?,
-            fixed.motor_torque_command(Hold::Zoh)?,
-            &fixed,
-        ));
-    }
-    let case = Case {
-        model,
-        base: args.base.unwrap_or(plan.base_mode),
-        commands,
-        desired: plan.matrix(&plan.q),
-        q0: nalgebra::DVector::from_column_slice(&plan.q[..n]),
-        motion_end: plan.duration,
+    let fixed = match &args.fixed_base_plan {
+        Some(dir) => Some((trajectory::read(dir)?.1, dir.as_path())),
+        None => None,
+    };
+    let options = CaseOptions {
+        base: args.base,
         settle: args.settle,
         execution: match args.drive {
             RobustDrive::Position => Execution::Position,
             RobustDrive::Loop => Execution::Loop(args.control.settings()),
         },
     };
+    let case = Case::from_plans(
+        scenario.model.clone(),
+        &plan,
+        &args.plan,
+        fixed.as_ref().map(|(p, dir)| (p, *dir)),
+        options,
+    )?;
     let bar = ProgressBar::new(args.trials as u64);
     bar.set_style(
         ProgressStyle::with_template("robustness {bar:40} {pos}/{len} trials (eta {eta})")
@@ -165,53 +100,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut inputs = vec![args.plan.as_path(), args.uncertainty.as_path()];
     inputs.extend(args.fixed_base_plan.as_deref());
     inputs.extend(args.scenario.as_deref());
-    let folder = OutputFolder::begin(&args.out, FolderKind::Robustness, &inputs)?;
-    folder.file("robustness.json", json_text(&outcome).as_bytes())?;
-    let header: Vec<String> = [
-        "trial",
-        "command",
-        "tracking",
-        "residual",
-        "peak_torque",
-        "base_drift",
-    ]
-    .map(String::from)
-    .to_vec();
-    let names: Vec<&str> = outcome.commands.iter().map(|c| c.name.as_str()).collect();
-    let mut rows = Vec::new();
-    for (k, r) in outcome.per_trial.iter().enumerate() {
-        for (ci, m) in r.iter().enumerate() {
-            rows.push(vec![
-                k as f64,
-                ci as f64,
-                m.tracking,
-                m.residual,
-                m.peak_torque,
-                m.base_drift,
-            ]);
-        }
-    }
-    let mut csv = format!(
-        "# command index: {}\n",
-        names
-            .iter()
-            .enumerate()
-            .map(|(i, n)| format!("{i} = {n}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    csv.push_str(&csv_text(&header, rows.into_iter()));
-    folder.file("trials.csv", csv.as_bytes())?;
-    for (name, figure) in figures(&outcome) {
-        folder.file(
-            &format!("{name}.svg"),
-            flextraj::plot::to_svg_string(&figure)?.as_bytes(),
-        )?;
-    }
-    for (name, bytes) in flextraj::io::provenance::files(&scenario)? {
-        folder.file(&name, &bytes)?;
-    }
-    folder.commit()?;
+    write_robustness_folder(&args.out, &outcome, &scenario, &inputs)?;
     eprintln!(
         "robustness: {} trials in {:.1} s ({} base, seed {})",
         outcome.trials, outcome.wall_time_s, outcome.base, outcome.seed
@@ -244,13 +133,4 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     Ok(())
-}
-
-/// The naive command's motor angles at t = 0: N q_d(0).
-fn naive_start(plan: &Plan, gear: &[f64]) -> nalgebra::DVector<f64> {
-    let mut q = nalgebra::DVector::from_column_slice(&plan.q[..plan.n]);
-    for (x, n) in q.iter_mut().zip(gear) {
-        *x *= n;
-    }
-    q
 }
