@@ -195,8 +195,8 @@ fn a_case_is_built_from_plan_folders_and_refuses_mismatched_plans() {
         .iter()
         .map(|d| d.gear_ratio)
         .collect();
-    for i in 0..plan.n {
-        assert_eq!(case.commands[1].q_m0[i], gear[i] * plan.q[i]);
+    for (i, n) in gear.iter().enumerate() {
+        assert_eq!(case.commands[1].q_m0[i], n * plan.q[i]);
         assert_eq!(case.commands[0].q_m0[i], plan.q_m[i]);
     }
     // a plan of another robot
