@@ -10,6 +10,11 @@
 //!    [`PathDynamics`] fitted once per path: fixed base (eq. 7), controlled base (the same, plus
 //!    f_b from the top row of eq. 3 with α_B = 0), free base started at rest (eqs. 10–11, base
 //!    twist from zero momentum).
+//!
+//!    Gravity (the model's, see [`crate::scenario`]): G(λ) loads a fixed base's joints, and a
+//!    controlled base's f_b carries the weight of base, arm and payload. A free base in uniform
+//!    gravity falls freely: its joint torques are those of zero gravity (equivalence
+//!    principle), so no G is fitted for it.
 //! 3. **Inversion of the joint elasticity** (eq. 8). With v = τ + K q + b_l q̇ the spring law
 //!    gives (K/N) q_m + (b_l/N) q̇_m = v. For b_l = 0 this is algebraic, q_m = N v / K, and
 //!    q̇_m, q̈_m follow from v̇, v̈ exactly (they need q⃛ and q⁗: the profile's jerk and snap).

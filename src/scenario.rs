@@ -14,7 +14,7 @@
 //! model = "builtin:baxter_left_arm"   # or a model file (TOML, relative to the scenario),
 //! # urdf = "robot.urdf", root = "left_arm_mount", tip = "left_hand"   # or a URDF chain
 //! # frozen = { finger_joint1 = 0.02 }   # URDF joints below the tip, frozen (default 0)
-//! gravity = [0.0, 0.0, 0.0]           # m/s², in the arm's root frame (fixed/controlled base)
+//! gravity = [0.0, 0.0, 0.0]           # m/s², in the arm's root frame (every base; below)
 //! [drives]                            # one value for every joint, or one per joint
 //! stiffness = [843.0, …]              # K, N·m/rad
 //! link_damping = 0.0                  # b_l, N·m·s/rad
@@ -44,6 +44,12 @@
 //! base_force = 200.0                  # N per component (controlled base)
 //! margin = 0.0                        # percent of every limit kept in reserve
 //! ```
+//!
+//! `gravity` is uniform, given in the arm's root frame at t = 0 and fixed in the inertial frame.
+//! On a fixed base it loads the links; a controlled base is held against it (its wrench f_b
+//! carries the weight of base, arm and payload); a free base falls freely, which leaves the
+//! joint torques and the joint motion those of zero gravity and adds ½ g t² to the path of
+//! every point (ground tests; zero in orbit).
 //!
 //! A body is `{ cylinder = { mass, radius, length } }` (uniform, axis z), `{ box = { mass, size =
 //! [x, y, z] } }` or `{ inertia = { mass, com = [x, y, z], inertia = [ixx, iyy, izz, ixy, ixz,
@@ -387,7 +393,8 @@ pub struct RobotSpec {
     pub root: Option<String>,
     /// Tip link of the chain in the URDF.
     pub tip: Option<String>,
-    /// Gravity in the arm's root frame, m/s².
+    /// Gravity in the arm's root frame at t = 0 (fixed in the inertial frame), m/s²; on a free
+    /// base the system falls freely (module docs).
     #[serde(default, deserialize_with = "exact::xyz")]
     pub gravity: [f64; 3],
     /// Positions of the URDF's moving joints below the tip (a gripper's fingers), which are

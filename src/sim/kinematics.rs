@@ -50,3 +50,29 @@ pub fn gravity_potential(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result
         })
         .sum())
 }
+
+/// Total mass (kg) of base, arm and payload and their centre of mass in B (m), at joint
+/// angles `q` (rad).
+pub fn system_com(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &[f64],
+) -> Result<(f64, Vector3<f64>), Error> {
+    forward_kinematics(model, ws, q)?;
+    let base = &model.base().inertia;
+    let (mut mass, mut moment) = (base.mass(), base.mass() * base.com());
+    let x_b_a = &model.base().root_pose;
+    for i in 0..model.dof() {
+        let inertia = model.body_inertia(i);
+        let com = x_b_a.apply_point(&ws.body_pose(i).apply_point(&inertia.com()));
+        mass += inertia.mass();
+        moment += inertia.mass() * com;
+    }
+    Ok((mass, moment / mass))
+}
+
+/// The model's gravity in the inertial frame I (m/s²): the vector given in the arm's root
+/// frame A at t = 0, when I coincides with B, fixed in I thereafter.
+pub fn inertial_gravity(model: &Model) -> Vector3<f64> {
+    model.base().root_pose.rotation() * model.gravity()
+}

@@ -96,8 +96,27 @@
 //! (a controlled base is held still, so its wrench does no work). The simulator integrates the
 //! right-hand side as an extra state w with the same stages, adds the spring energy
 //! Σ ½ K (δ₊² − δ₋²) a held command injects at each jump, and reports max |E − E(0) − w|
-//! ([`Health`]). On a free base the check (and the momentum check) assumes zero gravity, as in
-//! orbit: the model's gravity, given in the arm's root frame, would accelerate the whole system.
+//! ([`Health`]).
+//!
+//! # Gravity
+//!
+//! The model's gravity g is given in the arm's root frame A; on a free base it is that vector
+//! at t = 0 (when I coincides with B), fixed in the inertial frame I thereafter
+//! ([`kinematics::inertial_gravity`]).
+//!
+//! - Fixed or controlled base: the links move under gravity; a controlled base is held against
+//!   it, so its recorded hold wrench carries the weight (−m_total [c × g; g] for an arm at
+//!   rest), and the energy balance includes the gravity potential.
+//! - Free base: uniform gravity accelerates every body alike, so the motion relative to a frame
+//!   falling freely with g is exactly the zero-gravity motion (equivalence principle). The
+//!   simulator integrates that motion (the model without gravity) and records the inertial
+//!   one: every point ½ g t² lower, every body velocity g t faster, the attitude and the joint
+//!   motion unchanged; linear momentum grows by m_total g t. The health checks are taken in the
+//!   falling frame, where they are the zero-gravity ones: the momentum drift there is
+//!   h_I(t) − h_I(0) − ∫ gravity wrench (the wrench [c × m g; m g] integrated along the COM's
+//!   path), and the energy balance is E = T + U_g less the terms of the fall, which cancel in
+//!   closed form. Taken in I instead, a momentum drift δP would show up as δP × ½ g t² and
+//!   δP·g t, growing with the fall without any new integration error.
 //!
 //! An adaptive method was not chosen: the command's jumps at every sample (400 Hz) would make
 //! it restart at each, the record is wanted at exactly those instants, and the fixed step's

@@ -660,7 +660,26 @@ impl<'m> Simulator<'m> {
             ),
         )?;
         let steps = [period / substeps as f64, period / quiet_substeps as f64];
-        let mut system = System::new(model, settings.base, command.kind(), signal);
+        // A free base in uniform gravity falls freely: its internal motion is the zero-gravity
+        // one (equivalence principle), integrated here; the fall is added in the record.
+        let falling = match settings.base {
+            BaseMode::Free if *model.gravity() != Vector3::zeros() => {
+                Some(Model::new(flextraj_dynamics::ModelSpec {
+                    gravity: Vector3::zeros(),
+                    ..model.spec().clone()
+                })?)
+            }
+            _ => None,
+        };
+        let fall_gravity = falling
+            .as_ref()
+            .map(|_| initial.base_pose.attitude * super::kinematics::inertial_gravity(model));
+        let mut system = System::new(
+            falling.as_ref().unwrap_or(model),
+            settings.base,
+            command.kind(),
+            signal,
+        );
         let mut controller = match command {
             Command::MotorLoop(lp) => {
                 system.held_torque = Some(DVector::zeros(n));
@@ -691,7 +710,10 @@ impl<'m> Simulator<'m> {
         let mut pose = initial.base_pose;
         let mut record = Record::with_capacity(n, intervals + 1, settings.base);
         let mut health = Health::default();
-        let mut monitor = Monitor::default();
+        let mut monitor = Monitor {
+            gravity: fall_gravity,
+            ..Monitor::default()
+        };
         let mut peak = DVector::zeros(n);
         let end = intervals as f64 * period;
         let mut status = Status::Completed;
@@ -874,6 +896,28 @@ fn step(
 struct Monitor {
     energy0: Option<f64>,
     momentum0: Option<Vector6<f64>>,
+    /// Free base in gravity: g in I (m/s²), the fall added to the integrated zero-g motion.
+    gravity: Option<Vector3<f64>>,
+}
+
+/// The free fall of a free base in uniform gravity g (in I), added to the zero-gravity motion
+/// the simulator integrates: after t seconds every point has moved by ½ g t² more and every
+/// velocity grown by g t, the attitude and the joint motion are unchanged. Returns the pose and
+/// the body twist (in B) of the falling base.
+fn add_fall(
+    pose: &BasePose,
+    twist: &Vector6<f64>,
+    g: &Vector3<f64>,
+    t: f64,
+) -> (BasePose, Vector6<f64>) {
+    let mut fallen = *pose;
+    fallen.position += 0.5 * t * t * g;
+    let mut v = *twist;
+    let dv = pose.attitude.inverse() * (g * t);
+    for k in 0..3 {
+        v[3 + k] += dv[k];
+    }
+    (fallen, v)
 }
 
 /// Appends instant t_j to the record and updates the health checks; `aux` holds the
@@ -902,12 +946,20 @@ fn record_instant(
     match system.base {
         BaseMode::Free => {
             let twist = l.twist(z);
-            record.base_pose.push(*pose);
-            record.base_twist.push(twist);
             let h_b = momentum(model, ws, q, qd, &Motion::from_vector(&twist))?;
             let h_i = inertial_momentum(&h_b, pose);
             let h0 = *monitor.momentum0.get_or_insert(h_i);
             let d = h_i - h0;
+            if let Some(g) = monitor.gravity {
+                // The checks are taken on the integrated motion, in the freely falling frame:
+                // there its momentum must stay h(0) (module docs, gravity).
+                let (fallen, fallen_twist) = add_fall(pose, &twist, &g, t);
+                record.base_pose.push(fallen);
+                record.base_twist.push(fallen_twist);
+            } else {
+                record.base_pose.push(*pose);
+                record.base_twist.push(twist);
+            }
             let drift = health.momentum_drift.get_or_insert([0.0; 2]);
             drift[0] = drift[0].max(d.fixed_rows::<3>(0).norm());
             drift[1] = drift[1].max(d.fixed_rows::<3>(3).norm());
