@@ -142,6 +142,8 @@ pub struct Feedforward {
     path: Arc<dyn Path>,
     pathdyn: PathDynamics,
     drives: Vec<flextraj_dynamics::Drive>,
+    /// A free base moving at t = 0: its momentum along one time law ([`Self::with_base_motion`]).
+    moving: Option<Arc<crate::moving_base::BaseMotion>>,
 }
 
 impl std::fmt::Debug for Feedforward {
@@ -151,6 +153,7 @@ impl std::fmt::Debug for Feedforward {
             .field("mode", &self.mode)
             .field("pathdyn", &self.pathdyn)
             .field("drives", &self.drives)
+            .field("moving", &self.moving)
             .finish_non_exhaustive()
     }
 }
@@ -161,6 +164,7 @@ pub struct Scratch {
     path: Jet,
     pd: PathDynScratch,
     y: OutputJet,
+    moving: Option<(crate::moving_base::MovingScratch, Vec<[f64; 3]>)>,
 }
 
 /// The feedforward state at one instant (all vectors one entry per joint, except `f_b`).
@@ -237,7 +241,50 @@ impl Feedforward {
             path,
             pathdyn,
             drives: model.drives().to_vec(),
+            moving: None,
         })
+    }
+
+    /// This feedforward for a free base that moves at t = 0 with body twist `initial_twist`
+    /// ([ω; v] in B, rad/s and m/s) along the time law `profile`: the base's momentum and pose
+    /// are integrated on a grid of `step` seconds up to `horizon` seconds
+    /// ([`crate::moving_base`]), and [`Self::eval_at`] adds the torques the momentum causes.
+    /// The path dynamics are shared, not refitted.
+    ///
+    /// Errors: a base mode other than free, a step or horizon that is not finite and positive,
+    /// a dynamics failure.
+    pub fn with_base_motion(
+        &self,
+        model: &Model,
+        profile: &flextraj_profile::Profile,
+        initial_twist: [f64; 6],
+        step: f64,
+        horizon: f64,
+    ) -> Result<Self, FeedforwardError> {
+        if self.mode != BaseMode::Free {
+            return Err(FeedforwardError::Setting {
+                name: "initial base twist (largest component)",
+                value: initial_twist.iter().fold(0.0, |m, x| f64::max(m, x.abs())),
+                expected: "zero unless the base is free (a fixed or controlled base is held still)",
+            });
+        }
+        let motion = crate::moving_base::BaseMotion::new(
+            model,
+            self.path.clone(),
+            profile,
+            initial_twist,
+            step,
+            horizon,
+        )?;
+        Ok(Self {
+            moving: Some(Arc::new(motion)),
+            ..self.clone()
+        })
+    }
+
+    /// The moving base's motion, when [`Self::with_base_motion`] built one.
+    pub fn base_motion(&self) -> Option<&crate::moving_base::BaseMotion> {
+        self.moving.as_deref()
     }
 
     /// Number of joints.
@@ -276,6 +323,10 @@ impl Feedforward {
             path: Jet::new(self.n),
             pd: self.pathdyn.scratch(),
             y: OutputJet::new(self.pathdyn.dim()),
+            moving: self
+                .moving
+                .as_ref()
+                .map(|m| (m.scratch(), vec![[0.0; 3]; self.n])),
         }
     }
 
@@ -283,8 +334,42 @@ impl Feedforward {
     /// The motor quantities are exact for b_l = 0; with b_l > 0 `q_m`, `q_m_d1`, `q_m_d2` and
     /// `tau_m` hold the b_l = 0 values and the caller filters (see [`crate::motor`]).
     /// Allocation-free.
+    ///
+    /// A moving base's torques need the time: see [`Self::eval_at`]; `eval` leaves them out.
     pub fn eval(&self, lambda: &[f64; 5], s: &mut Scratch, out: &mut Instant) {
         self.eval_demand(lambda, s, out);
+        self.motor(out);
+    }
+
+    /// [`Self::eval`] at time `t` (s) of the time law, `lambda` = λ(t) and its derivatives: for a
+    /// base moving at t = 0 ([`Self::with_base_motion`]) the torques its momentum causes are
+    /// added. Allocation-free.
+    pub fn eval_at(&self, t: f64, lambda: &[f64; 5], s: &mut Scratch, out: &mut Instant) {
+        self.eval_demand_at(t, lambda, s, out);
+        self.motor(out);
+    }
+
+    /// [`Self::eval_demand`] at time `t` (see [`Self::eval_at`]). Allocation-free.
+    pub fn eval_demand_at(&self, t: f64, lambda: &[f64; 5], s: &mut Scratch, out: &mut Instant) {
+        self.eval_demand(lambda, s, out);
+        if let (Some(m), Some((ms, extra))) = (&self.moving, &mut s.moving) {
+            m.torque(t, ms, extra);
+            for ((tau, d), e) in out
+                .tau
+                .iter_mut()
+                .zip(out.demand.iter_mut())
+                .zip(extra.iter())
+            {
+                *tau += e[0];
+                for (dk, ek) in d.iter_mut().zip(e) {
+                    *dk += ek;
+                }
+            }
+        }
+    }
+
+    /// The motor quantities of `out` from its demand (b_l = 0 values).
+    fn motor(&self, out: &mut Instant) {
         let q = out.q.order(0);
         let q1 = out.q.order(1);
         for (i, d) in self.drives.iter().enumerate() {

@@ -35,6 +35,7 @@ pub mod inspect;
 pub mod io;
 pub mod limits;
 pub mod motor;
+pub mod moving_base;
 pub mod optimize;
 pub mod path;
 pub mod pathdyn;

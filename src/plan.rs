@@ -159,7 +159,7 @@ pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, Pl
     let mut k = 0;
     loop {
         let t = k as f64 * h;
-        ff.eval_demand(&profile.eval(t), &mut s, &mut at);
+        ff.eval_demand_at(t, &profile.eval(t), &mut s, &mut at);
         for (l, (q, qd)) in link.iter_mut().zip(at.q.order(0).iter().zip(at.q.order(1))) {
             *l = [*q, *qd];
         }
@@ -308,7 +308,7 @@ pub fn discrete_peaks(plan: &Plan) -> Vec<Peak> {
 /// b_l > 0 ends.
 const SETTLE_TOL: f64 = 1e-9;
 /// The longest a plan goes on after the motion for the motors to settle, s.
-const MAX_SETTLE_S: f64 = 60.0;
+pub(crate) const MAX_SETTLE_S: f64 = 60.0;
 
 /// Scratch for [`peaks`]: reuse across calls (the optimiser calls it per candidate).
 pub struct PeakScratch {
@@ -339,9 +339,9 @@ fn channels(ff: &Feedforward) -> usize {
 }
 
 /// All constrained quantities at the profile state `lam`: [τ_m; q̇; f_b].
-fn quantities(ff: &Feedforward, lam: &[f64; 5], ps: &mut PeakScratch) {
+fn quantities(ff: &Feedforward, t: f64, lam: &[f64; 5], ps: &mut PeakScratch) {
     let n = ff.dof();
-    ff.eval(lam, &mut ps.s, &mut ps.at);
+    ff.eval_at(t, lam, &mut ps.s, &mut ps.at);
     ps.values[..n].copy_from_slice(&ps.at.tau_m);
     ps.values[n..2 * n].copy_from_slice(ps.at.q.order(1));
     if ff.base_mode() == BaseMode::Controlled {
@@ -381,7 +381,7 @@ pub fn peaks(ff: &Feedforward, profile: &Profile, ps: &mut PeakScratch) -> Peaks
         for g in 0..=pts {
             let tau = seg.duration * g as f64 / pts as f64;
             let lam = seg.state_at(tau);
-            quantities(ff, &lam, ps);
+            quantities(ff, seg.t0 + tau, &lam, ps);
             for c in 0..m {
                 let y = ps.values[c];
                 let sb = &mut seg_best[c * segments.len() + si];
@@ -413,7 +413,7 @@ pub fn peaks(ff: &Feedforward, profile: &Profile, ps: &mut PeakScratch) -> Peaks
             let tau = row[si].1;
             let (lo, hi) = ((tau - h).max(0.0), (tau + h).min(seg.duration));
             let (tau_star, y_star) = golden_max(lo, hi, |x| {
-                quantities(ff, &seg.state_at(x), ps);
+                quantities(ff, seg.t0 + x, &seg.state_at(x), ps);
                 ps.values[c]
             });
             if y_star.abs() > best[c].abs {

@@ -26,6 +26,8 @@
 //! body = { cylinder = { mass = 6600.0, radius = 1.5, length = 5.0 } }
 //! mount = { xyz = [1.0, 0.0, 2.5], rpy = [0.0, 0.0, 0.0] }   # root link in B
 //! include_root_link = false           # add the root link's inertia to the base
+//! initial_twist = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]   # [ωx, ωy, ωz, vx, vy, vz] of B at t = 0,
+//!                                     # body frame of the base, rad/s and m/s (free base)
 //! [payload]                           # optional
 //! link = "left_hand"
 //! body = { cylinder = { mass = 2200.0, radius = 0.7, length = 4.3 } }
@@ -44,6 +46,11 @@
 //! base_force = 200.0                  # N per component (controlled base)
 //! margin = 0.0                        # percent of every limit kept in reserve
 //! ```
+//!
+//! `initial_twist` starts a free base moving (a tumbling target, a drifting servicer): the
+//! system's momentum is then non-zero and conserved in the inertial frame, the plan propagates
+//! the base's pose with it ([`crate::moving_base`]) and the simulation starts from that twist.
+//! Fixed and controlled bases ignore it; `optimize` refuses it (see [`crate::study`]).
 //!
 //! `gravity` is uniform, given in the arm's root frame at t = 0 and fixed in the inertial frame.
 //! On a fixed base it loads the links; a controlled base is held against it (its wrench f_b
@@ -435,6 +442,14 @@ pub struct BaseSpec {
     /// (default false: the base is exactly `body`, and B's origin stays at its COM).
     #[serde(default)]
     pub include_root_link: bool,
+    /// Body twist [ωx, ωy, ωz, vx, vy, vz] of B in B at t = 0 (rad/s, m/s): a free base that
+    /// is already moving (default at rest; fixed and controlled bases ignore it).
+    #[serde(default, skip_serializing_if = "is_zero_twist")]
+    pub initial_twist: [f64; 6],
+}
+
+fn is_zero_twist(v: &[f64; 6]) -> bool {
+    v.iter().all(|&x| x == 0.0)
 }
 
 fn default_mode() -> BaseMode {
@@ -698,6 +713,18 @@ pub struct Scenario {
     /// What building the scenario decided on its own and the user should be told (a URDF's
     /// moving joints below the tip frozen, moving branches left out), one sentence each.
     pub warnings: Vec<String>,
+}
+
+impl Scenario {
+    /// The free base's body twist at t = 0, [ω; v] in B (rad/s, m/s): `base.initial_twist`.
+    pub fn initial_twist(&self) -> [f64; 6] {
+        self.file.base.initial_twist
+    }
+
+    /// Whether a free base starts moving (a non-zero `base.initial_twist`).
+    pub fn base_moves(&self) -> bool {
+        !is_zero_twist(&self.file.base.initial_twist)
+    }
 }
 
 /// The project's own model files, compiled in.
@@ -989,6 +1016,9 @@ impl Scenario {
         // which are rigidly attached to it. By default the root link is left out: in URDFs it
         // is often a placeholder (Baxter's mount weighs 1e-4 kg), and B's origin must stay at
         // the base COM.
+        for (i, x) in file.base.initial_twist.iter().enumerate() {
+            check_finite(&format!("base.initial_twist[{i}]"), *x)?;
+        }
         let (bm, bcom, bi) = body("base.body", &file.base.body)?;
         positive("base.body.mass", bm)?;
         let root_pose = pose("base.mount", &file.base.mount)?;

@@ -184,7 +184,18 @@ pub fn evaluate(
     };
 
     let desired_poses = match base {
-        BaseMode::Free => desired_base_poses(model, ws, desired, &rec.t, run.period)?,
+        BaseMode::Free => {
+            let v0 = rec.base_twist.first().copied().unwrap_or_default();
+            let mut poses = desired_base_poses(model, ws, desired, &rec.t, run.period, &v0)?;
+            // a free base in gravity falls freely: ½ g t² on top of the zero-g path
+            let g = super::kinematics::inertial_gravity(model);
+            if g != nalgebra::Vector3::zeros() {
+                for (p, &t) in poses.iter_mut().zip(&rec.t) {
+                    p.position += 0.5 * t * t * g;
+                }
+            }
+            poses
+        }
         _ => vec![BasePose::identity(); rows],
     };
     let mut end_point_error = Vec::with_capacity(rows);
@@ -281,8 +292,12 @@ fn desired_base_poses(
     desired: &dyn Signal,
     t: &[f64],
     period: f64,
+    initial_twist: &Vector6<f64>,
 ) -> Result<Vec<BasePose>, SimError> {
     let n = model.dof();
+    if *initial_twist != Vector6::zeros() {
+        return moving_base_poses(model, ws, desired, t, period, initial_twist);
+    }
     let mut point = SignalPoint::zeros(n);
     let zero = DVector::zeros(n);
     let mut twist_at = |time: f64| -> Result<Vector6<f64>, SimError> {
@@ -306,6 +321,57 @@ fn desired_base_poses(
             let end = twist_at(tj)?;
             pose.advance_cf4(period, [&start, &mid, &mid, &end]);
             start = end;
+        }
+        poses.push(pose);
+    }
+    Ok(poses)
+}
+
+/// [`desired_base_poses`] for a base moving at t = 0 with `initial_twist`: the system momentum,
+/// constant in I, integrated in B by RK4 (dh_B/dt = −V_B ×* h_B) with the pose on the same
+/// stages (see [`crate::moving_base`]).
+fn moving_base_poses(
+    model: &Model,
+    ws: &mut Workspace,
+    desired: &dyn Signal,
+    t: &[f64],
+    period: f64,
+    initial_twist: &Vector6<f64>,
+) -> Result<Vec<BasePose>, SimError> {
+    use flextraj_dynamics::algorithms::{free_inverse_dynamics, momentum};
+    use flextraj_dynamics::{Force, Motion};
+    let n = model.dof();
+    let mut point = SignalPoint::zeros(n);
+    let zero = DVector::zeros(n);
+    super::signal::eval_at(desired, 0.0, &mut point);
+    let v0 = Motion::from_vector(initial_twist);
+    let q0 = (point.value.as_slice(), point.rate.as_slice());
+    let mut h = momentum(model, ws, q0.0, q0.1, &v0)?.to_vector();
+    let mut rhs = |time: f64, h: &Vector6<f64>| -> Result<(Vector6<f64>, Vector6<f64>), SimError> {
+        super::signal::eval_at(desired, time, &mut point);
+        let hf = Force::from_vector(h);
+        let r = free_inverse_dynamics(
+            model,
+            ws,
+            point.value.as_slice(),
+            point.rate.as_slice(),
+            zero.as_slice(),
+            &hf,
+        )?;
+        let v = r.base_twist;
+        Ok((-v.cross_force(&hf).to_vector(), v.to_vector()))
+    };
+    let mut poses = Vec::with_capacity(t.len());
+    let mut pose = BasePose::identity();
+    for (j, &tj) in t.iter().enumerate() {
+        if j > 0 {
+            let t0 = tj - period;
+            let (k1, v1) = rhs(t0, &h)?;
+            let (k2, v2) = rhs(t0 + 0.5 * period, &(h + k1 * (0.5 * period)))?;
+            let (k3, v3) = rhs(t0 + 0.5 * period, &(h + k2 * (0.5 * period)))?;
+            let (k4, v4) = rhs(tj, &(h + k3 * period))?;
+            pose.advance_cf4(period, [&v1, &v2, &v3, &v4]);
+            h += (k1 + (k2 + k3) * 2.0 + k4) * (period / 6.0);
         }
         poses.push(pose);
     }

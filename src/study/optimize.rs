@@ -206,6 +206,17 @@ pub fn optimize(
         None => scenario.clone(),
     };
     let base = options.base.unwrap_or(scenario.base_mode);
+    if base == BaseMode::Free && scenario.base_moves() {
+        // The search evaluates its constraints on path dynamics fitted once per path, which
+        // holds for a base that starts at rest only: a moving base's torques depend on its
+        // pose, propagated along each candidate time law (crate::moving_base).
+        return Err(Error::Invalid {
+            item: "base.initial_twist".into(),
+            value: format!("{:?}", scenario.initial_twist()),
+            expected: "zero for optimize: the optimiser's constraints are fitted once per path for                        a base that starts at rest, while a moving base's torques depend on its                        pose along each time law; plan the moving base with `flextraj plan` at a                        chosen η, or optimise with the base at rest"
+                .into(),
+        });
+    }
     let kind = options.kind.unwrap_or(scenario.profile_kind);
     let rate = options.rate.unwrap_or(scenario.rate);
     check_rate(rate)?;

@@ -302,6 +302,30 @@ pub fn plan_law(
     plan_along(ff, scenario, law, None, rate, started)
 }
 
+/// `ff` for the scenario's moving free base along `profile`: the base's momentum and pose on a
+/// grid of one control period, up to T_f plus a second (plus the motors' settling time when
+/// b_l > 0).
+pub fn moving_feedforward(
+    ff: &Feedforward,
+    scenario: &Scenario,
+    profile: &Profile,
+    rate: f64,
+) -> Result<Feedforward, Error> {
+    let settle = if ff.algebraic() {
+        0.0
+    } else {
+        crate::plan::MAX_SETTLE_S
+    };
+    let horizon = profile.duration() + 1.0 + settle;
+    Ok(ff.with_base_motion(
+        &scenario.model,
+        profile,
+        scenario.initial_twist(),
+        1.0 / rate,
+        horizon,
+    )?)
+}
+
 fn plan_along(
     ff: &Feedforward,
     scenario: &Scenario,
@@ -311,6 +335,14 @@ fn plan_along(
     started: std::time::Instant,
 ) -> Result<PlanOutcome, Error> {
     let kind = profile.kind();
+    // A free base moving at t = 0: its momentum along this time law.
+    let moving;
+    let ff = if ff.base_mode() == BaseMode::Free && scenario.base_moves() {
+        moving = moving_feedforward(ff, scenario, &profile, rate)?;
+        &moving
+    } else {
+        ff
+    };
     let plan = sample(ff, &profile, rate)?;
     let exact_peaks = ff.algebraic();
     let peaks = if exact_peaks {

@@ -361,7 +361,11 @@ pub fn simulate(
         }
         Drive::Torque | Drive::Loop => nalgebra::DVector::from_column_slice(&plan.q_m[..n]),
     };
-    let initial = State::at_rest(q0, q_m0);
+    let mut initial = State::at_rest(q0, q_m0);
+    if base == BaseMode::Free {
+        // a free base that moves at t = 0 (the plan was made from the same twist)
+        initial.base_twist = nalgebra::Vector6::from_row_slice(&scenario.initial_twist());
+    }
     let settings = Settings {
         base,
         motion_end: plan.duration,

@@ -33,7 +33,7 @@
 //! | [`floating_mass_matrix`] | the (6+n)×(6+n) matrix above | composite rigid body |
 //! | [`floating_rnea`], [`hold_wrench`] | (f_b, τ) for a given base motion | Newton–Euler |
 //! | [`free_forward_dynamics`] | (α_B, q̈) for f_b = 0 | floating-base ABA |
-//! | [`free_inverse_dynamics_zero_momentum`] | (τ, V_B, α_B) with zero momentum, f_b = 0 | CRB + RNEA |
+//! | [`free_inverse_dynamics_zero_momentum`], [`free_inverse_dynamics`] | (τ, V_B, α_B) with zero or given momentum, f_b = 0 | CRB + RNEA |
 //! | [`momentum`], [`kinetic_energy`] | system momentum in B, ½ νᵀ M ν | velocity propagation |
 //!
 //! # Recursions
@@ -90,4 +90,6 @@ pub use jacobian::{frame_jacobian, payload_com_jacobian};
 pub use kinematics::forward_kinematics;
 pub use momentum::{kinetic_energy, momentum};
 pub use rnea::rnea;
-pub use zero_momentum::{free_inverse_dynamics_zero_momentum, ZeroMomentumDynamics};
+pub use zero_momentum::{
+    free_inverse_dynamics, free_inverse_dynamics_zero_momentum, ZeroMomentumDynamics,
+};

@@ -6,7 +6,7 @@ use super::floating_crba::system_inertia;
 use super::floating_rnea::floating_newton_euler;
 use super::kinematics::{check_inputs, update_joint_transforms};
 use super::momentum::system_momentum;
-use crate::spatial::Motion;
+use crate::spatial::{Force, Motion};
 use crate::{Error, Model, Workspace};
 use nalgebra::DVector;
 
@@ -44,6 +44,25 @@ pub fn free_inverse_dynamics_zero_momentum<'w>(
     qd: &[f64],
     qdd: &[f64],
 ) -> Result<ZeroMomentumDynamics<'w>, Error> {
+    free_inverse_dynamics(model, ws, q, qd, qdd, &Force::zero())
+}
+
+/// Free-floating inverse dynamics for a system of momentum `momentum` = h (in B, angular part
+/// about the base COM; kg·m²/s, kg·m/s) and no external wrench: as
+/// [`free_inverse_dynamics_zero_momentum`] with the base twist V_B = M_b⁻¹ (h − M_br q̇).
+///
+/// A base that was moving when the motion started keeps the system's momentum in the inertial
+/// frame; in B it turns with the base (see `flextraj::moving_base`).
+///
+/// Errors: as [`free_inverse_dynamics_zero_momentum`].
+pub fn free_inverse_dynamics<'w>(
+    model: &Model,
+    ws: &'w mut Workspace,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    momentum: &Force,
+) -> Result<ZeroMomentumDynamics<'w>, Error> {
     check_inputs(model, ws, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
     update_joint_transforms(model, ws, q);
     composite_inertias(model, ws);
@@ -54,7 +73,11 @@ pub fn free_inverse_dynamics_zero_momentum<'w>(
         value: m_b.symmetric_eigenvalues().min(),
     })?;
     let h_joints = system_momentum(model, ws, qd, &Motion::zero());
-    let base_twist = Motion::from_vector(&(-chol.solve(&h_joints.to_vector())));
+    let base_twist = if momentum.to_vector() == nalgebra::Vector6::zeros() {
+        Motion::from_vector(&(-chol.solve(&h_joints.to_vector())))
+    } else {
+        Motion::from_vector(&chol.solve(&(momentum.to_vector() - h_joints.to_vector())))
+    };
     let f_no_base_acc = floating_newton_euler(model, ws, qd, qdd, &base_twist, &Motion::zero());
     let base_acc = Motion::from_vector(&(-chol.solve(&f_no_base_acc.to_vector())));
     floating_newton_euler(model, ws, qd, qdd, &base_twist, &base_acc);
