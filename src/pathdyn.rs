@@ -14,6 +14,8 @@
 //! For a free-floating base that starts at rest the same holds with ID the free-floating
 //! inverse dynamics at zero system momentum, whose base twist −M_b⁻¹ M_br q̇ is linear in q̇
 //! (gravity has no effect on the internal motion of a free-falling system, so G = 0 there).
+//! A base that moves at t = 0 adds torques that depend on its pose, hence on the time law:
+//! [`crate::moving_base`].
 //!
 //! A, B and G depend on the path only, not on the time law, so they are computed once per path
 //! and reused for every candidate η of the optimiser. They are stored as adaptive piecewise

@@ -98,6 +98,13 @@
 //! Σ ½ K (δ₊² − δ₋²) a held command injects at each jump, and reports max |E − E(0) − w|
 //! ([`Health`]).
 //!
+//! # A base moving at t = 0
+//!
+//! [`State::base_twist`] may be non-zero: the simulator integrates a free base from any twist.
+//! A plan made for such a base ([`crate::moving_base`]) is simulated from the scenario's
+//! `base.initial_twist` ([`crate::study::simulate`]), and the metrics' desired base path is
+//! propagated from the recorded initial twist.
+//!
 //! # Gravity
 //!
 //! The model's gravity g is given in the arm's root frame A; on a free base it is that vector

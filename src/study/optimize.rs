@@ -195,6 +195,10 @@ const SAMPLED_DESCRIPTION: &str =
     "discrete-time motor model (paper eqs. 12-18) at the control samples, as in trajectory.csv of plan";
 
 /// Finds the shortest η of `scenario` under its limits; `on_progress` hears about the search.
+///
+/// A free base that moves at t = 0 (`base.initial_twist`) is refused with an error that says
+/// why: the search's constraints are fitted once per path for a base at rest, while a moving
+/// base's torques depend on its pose along each candidate time law ([`crate::moving_base`]).
 pub fn optimize(
     scenario: &Scenario,
     options: &OptimizeOptions,
