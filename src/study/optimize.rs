@@ -195,6 +195,10 @@ const SAMPLED_DESCRIPTION: &str =
     "discrete-time motor model (paper eqs. 12-18) at the control samples, as in trajectory.csv of plan";
 
 /// Finds the shortest η of `scenario` under its limits; `on_progress` hears about the search.
+///
+/// A free base that moves at t = 0 (`base.initial_twist`) is refused with an error that says
+/// why: the search's constraints are fitted once per path for a base at rest, while a moving
+/// base's torques depend on its pose along each candidate time law ([`crate::moving_base`]).
 pub fn optimize(
     scenario: &Scenario,
     options: &OptimizeOptions,
@@ -206,6 +210,17 @@ pub fn optimize(
         None => scenario.clone(),
     };
     let base = options.base.unwrap_or(scenario.base_mode);
+    if base == BaseMode::Free && scenario.base_moves() {
+        // The search evaluates its constraints on path dynamics fitted once per path, which
+        // holds for a base that starts at rest only: a moving base's torques depend on its
+        // pose, propagated along each candidate time law (crate::moving_base).
+        return Err(Error::Invalid {
+            item: "base.initial_twist".into(),
+            value: format!("{:?}", scenario.initial_twist()),
+            expected: "zero for optimize: the optimiser's constraints are fitted once per path for                        a base that starts at rest, while a moving base's torques depend on its                        pose along each time law; plan the moving base with `flextraj plan` at a                        chosen η, or optimise with the base at rest"
+                .into(),
+        });
+    }
     let kind = options.kind.unwrap_or(scenario.profile_kind);
     let rate = options.rate.unwrap_or(scenario.rate);
     check_rate(rate)?;
