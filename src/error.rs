@@ -92,4 +92,14 @@ impl Error {
             inner: Box::new(self),
         }
     }
+
+    /// The optimiser's error inside this one (through any context), if it is one: how a
+    /// caller tells an infeasible problem ([`OptimizeError::Infeasible`]) from bad input.
+    pub fn optimize_error(&self) -> Option<&OptimizeError> {
+        match self {
+            Error::Optimize(e) => Some(e),
+            Error::Context { inner, .. } => inner.optimize_error(),
+            _ => None,
+        }
+    }
 }

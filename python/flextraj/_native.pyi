@@ -1,6 +1,6 @@
 """Type stubs of the native module flextraj._native (built from python/src with PyO3)."""
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -71,6 +71,9 @@ class Profile:
     """A bounded-snap time law λ(t)."""
 
     @property
+    def time_law(self) -> Dict[str, Any]:
+        """The exact time law, as timelaw.json: kind, distance, duration, breakpoints, pieces."""
+    @property
     def duration(self) -> float:
         """T_f, s."""
     @property
@@ -132,6 +135,9 @@ class Plan:
     def summary(self) -> Dict[str, Any]:
         """The entries of summary.json."""
     @property
+    def time_law(self) -> Dict[str, Any]:
+        """The exact time law, as timelaw.json: kind, distance, duration, breakpoints, pieces."""
+    @property
     def duration(self) -> float:
         """T_f, s."""
     @property
@@ -160,8 +166,20 @@ def optimize(
     kind: Optional[str] = None,
     starts: Optional[int] = None,
     seed: int = 0,
+    time_law: Literal["bounded-snap", "free"] = "bounded-snap",
+    intervals: int = 300,
+    min_snap_periods: float = 0.0,
 ) -> Plan:
-    """The shortest η under the limits (eq. 19) and its plan, as `flextraj optimize`."""
+    """The shortest time law under the limits and its plan, as `flextraj optimize`.
+
+    ``time_law="bounded-snap"``: the shortest η (eq. 19); the summary has T_f, η, the initial
+    guess and the gain. ``time_law="free"``: piecewise-constant snap on ``intervals`` equal
+    intervals (none shorter than a control period), warm-started from the bounded-snap
+    optimum; the summary has T_f, ``gain_over_bounded_snap_percent``, the warm start and the
+    bounded-snap summary under ``"bounded_snap"``, and ``Plan.time_law`` the law itself. Both
+    have the peaks, the binding constraints, the status and the iterations.
+    ``min_snap_periods``: shortest snap phase of the bounded-snap optimum, in control periods.
+    """
 
 class Simulation:
     """A forward simulation of a plan's command on the elastic system."""

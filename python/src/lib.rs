@@ -47,11 +47,13 @@ pub(crate) fn message(e: &anyhow::Error) -> String {
 
 /// An anyhow error as a Python exception.
 pub(crate) fn to_py(e: anyhow::Error) -> PyErr {
+    use flextraj::optimize::OptimizeError;
     let infeasible = e.chain().any(|c| {
-        matches!(
-            c.downcast_ref::<flextraj::optimize::OptimizeError>(),
-            Some(flextraj::optimize::OptimizeError::Infeasible { .. })
-        )
+        let optimize = c
+            .downcast_ref::<flextraj::Error>()
+            .and_then(flextraj::Error::optimize_error)
+            .or_else(|| c.downcast_ref::<OptimizeError>());
+        matches!(optimize, Some(OptimizeError::Infeasible { .. }))
     });
     if infeasible {
         InfeasibleError::new_err(message(&e))

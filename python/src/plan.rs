@@ -12,13 +12,12 @@ use crate::scenario::PyScenario;
 use crate::{json_to_py, OrPy, Res};
 use anyhow::{bail, Context};
 use flextraj::feedforward::Feedforward;
-use flextraj::optimize::constraints::Constraints;
-use flextraj::optimize::{optimize as run_optimize, Problem, Settings};
 use flextraj::plan::{
     discrete_peaks, peaks, sample, sampled_peaks, Peak, PeakScratch, Peaks, Plan,
 };
 use flextraj::profile::{Kind, Limits, Profile};
-use flextraj::scenario::{BaseMode, PlanLimits, Scenario, ScenarioFile};
+use flextraj::scenario::{BaseMode, PlanLimits, Scenario};
+use flextraj::study::{self, OptimizeOptions, TimeLawFamily};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -37,11 +36,13 @@ pub struct PyPlan {
     pub(crate) q_m_naive: Py<PyArray2<f64>>,
     pub(crate) f_b: Option<Py<PyArray2<f64>>>,
     pub(crate) summary: Py<PyAny>,
+    pub(crate) time_law: Py<PyAny>,
 }
 
 impl PyPlan {
     /// Moves the plan's vectors into NumPy arrays (no copy).
-    fn new(py: Python<'_>, plan: Plan, summary: &Value) -> PyResult<Self> {
+    fn new(py: Python<'_>, plan: Plan, summary: &Value, law: &Profile) -> PyResult<Self> {
+        let record = serde_json::to_value(law.to_record()).or_py()?;
         let (n, k) = (plan.n, plan.t.len());
         let m = |v: Vec<f64>, cols: usize| -> PyResult<Py<PyArray2<f64>>> {
             Ok(matrix(py, v, k, cols)?.unbind())
@@ -64,6 +65,7 @@ impl PyPlan {
             q_m_naive: m(plan.q_m_naive, n)?,
             f_b: opt(plan.f_b, 6)?,
             summary: json_to_py(py, summary)?.unbind(),
+            time_law: json_to_py(py, &record)?.unbind(),
         })
     }
 }
@@ -120,6 +122,13 @@ impl PyPlan {
     #[getter]
     fn summary(&self, py: Python<'_>) -> Py<PyAny> {
         self.summary.clone_ref(py)
+    }
+    /// The exact time law of the plan, as timelaw.json records it: `kind`, `distance`,
+    /// `duration`, `breakpoints` and, per piece, `start` ([λ, λ̇, λ̈, λ⃛] at its start) and
+    /// `snap`. For a free-form optimum, its piecewise-constant snap on the M intervals.
+    #[getter]
+    fn time_law(&self, py: Python<'_>) -> Py<PyAny> {
+        self.time_law.clone_ref(py)
     }
     /// Duration of the motion T_f, s.
     #[getter]
@@ -248,6 +257,17 @@ fn base_of(base: Option<&str>, scenario: &Scenario) -> Res<BaseMode> {
     })
 }
 
+/// The base mode named by `base` (`None`: the scenario's).
+fn base_opt(base: Option<&str>) -> Res<Option<BaseMode>> {
+    Ok(match base {
+        None => None,
+        Some("fixed") => Some(BaseMode::Fixed),
+        Some("controlled") => Some(BaseMode::Controlled),
+        Some("free") => Some(BaseMode::Free),
+        Some(other) => bail!("base '{other}': expected fixed, controlled or free"),
+    })
+}
+
 fn check_rate(rate: f64) -> Res<()> {
     if !(rate.is_finite() && rate > 0.0) {
         bail!("--rate {rate}: expected a finite rate > 0 Hz");
@@ -289,8 +309,8 @@ fn plan(
     kind: Option<String>,
 ) -> PyResult<PyPlan> {
     let sc = &scenario.built;
-    let (plan, summary) = py
-        .detach(|| -> Res<(Plan, Value)> {
+    let (plan, profile, summary) = py
+        .detach(|| -> Res<(Plan, Profile, Value)> {
             let eta = match &eta {
                 Some(e) => eta_of(e, true)?,
                 None => sc.eta,
@@ -328,19 +348,22 @@ fn plan(
                 "binding": binding,
                 "limits": sc.limits,
             });
-            Ok((plan, summary))
+            Ok((plan, profile, summary))
         })
         .or_py()?;
-    PyPlan::new(py, plan, &summary)
+    PyPlan::new(py, plan, &summary, &profile)
 }
 
-/// The shortest η of `scenario` under its limits (paper eq. 19), as `flextraj optimize`:
-/// returns the `Plan` at that η, whose summary has T_f, η, the initial guess and the gain, the
-/// binding constraints, the peaks, the status and the iterations. `margin` (percent of every
-/// limit kept in reserve) replaces the scenario's. Raises `InfeasibleError` when no time law
-/// satisfies the limits.
+/// The shortest time law of `scenario` under its limits, as `flextraj optimize`
+/// (`flextraj::study::optimize` or `optimize_free_law`): returns its `Plan`, whose summary is
+/// the optimize folder's summary.json. `time_law` "bounded-snap" (paper eq. 19: T_f, η, the
+/// initial guess and the gain) or "free" (piecewise-constant snap on `intervals` equal
+/// intervals, warm-started from the bounded-snap optimum: T_f, the gain over bounded snap, the
+/// bounded-snap summary under "bounded_snap"); both with the peaks, the binding constraints,
+/// the status and the iterations. `margin` (percent of every limit kept in reserve) replaces
+/// the scenario's. Raises `InfeasibleError` when no time law satisfies the limits.
 #[pyfunction]
-#[pyo3(signature = (scenario, base=None, rate=None, margin=None, kind=None, starts=None, seed=0))]
+#[pyo3(signature = (scenario, base=None, rate=None, margin=None, kind=None, starts=None, seed=0, time_law="bounded-snap", intervals=300, min_snap_periods=0.0))]
 #[allow(clippy::too_many_arguments)]
 fn optimize(
     py: Python<'_>,
@@ -351,81 +374,38 @@ fn optimize(
     kind: Option<String>,
     starts: Option<usize>,
     seed: u64,
+    time_law: &str,
+    intervals: usize,
+    min_snap_periods: f64,
 ) -> PyResult<PyPlan> {
-    let (file, origin) = (scenario.file.clone(), scenario.origin.clone());
-    let built = &scenario.built;
-    let (plan, summary) = py
-        .detach(|| -> Res<(Plan, Value)> {
-            let rebuilt;
-            let sc = match margin {
-                None => built,
-                Some(m) => {
-                    if !(m.is_finite() && (0.0..100.0).contains(&m)) {
-                        bail!("--margin {m}: expected a percentage in [0, 100)");
-                    }
-                    let mut f: ScenarioFile = file;
-                    f.limits.margin = m;
-                    rebuilt = Scenario::build(f, origin)?;
-                    &rebuilt
-                }
-            };
-            let base = base_of(base.as_deref(), sc)?;
-            let kind = match &kind {
-                Some(k) => parse_kind(k)?,
-                None => sc.profile_kind,
-            };
-            let rate = rate.unwrap_or(sc.rate);
-            check_rate(rate)?;
-            let constraints = Constraints::new(&sc.limits, &sc.joint_names, base)
-                .with_context(|| format!("scenario '{}'", sc.name))?;
-            let ff = Feedforward::new(&sc.model, &sc.path, base)?;
-            let mut settings = Settings {
-                kind,
+    let sc = &scenario.built;
+    let (plan, law, summary) = py
+        .detach(|| -> Res<(Plan, Profile, Value)> {
+            let family: TimeLawFamily = time_law.parse()?;
+            let options = OptimizeOptions {
+                base: base_opt(base.as_deref())?,
                 rate,
+                margin,
+                kind: kind.as_deref().map(parse_kind).transpose()?,
+                starts,
                 seed,
-                ..Settings::default()
+                min_snap_periods,
             };
-            if let Some(s) = starts {
-                settings.starts = s;
-            }
-            let problem = Problem {
-                feedforward: &ff,
-                constraints: &constraints,
-                initial: sc.eta,
-            };
-            let s = run_optimize(&problem, &settings, &mut |_| {})?;
-            let (peaks_v, binding) = peaks_json(sc, &s.peaks, &sc.limits);
-            let eta = |e: Limits| json!([e.v, e.a, e.j, e.s]);
-            let summary = json!({
-                "scenario": sc.name,
-                "base_mode": base,
-                "joints": sc.joint_names,
-                "profile_kind": settings.kind,
-                "rate": settings.rate,
-                "T_f": s.duration,
-                "eta": eta(s.eta),
-                "shape_space": s.shape.space,
-                "shape": s.shape.x,
-                "reached": s.profile.reached(),
-                "initial": {
-                    "eta": eta(s.initial.eta),
-                    "profile_kind": s.initial.kind,
-                    "T_f": s.initial.duration,
-                    "worst_ratio": s.initial.worst.ratio,
-                    "within_limits": s.initial.worst.ratio <= 1.0,
-                },
-                "gain_percent": s.gain_percent,
-                "worst_ratio": s.worst.ratio,
-                "binding": binding,
-                "peaks": peaks_v,
-                "status": s.status,
-                "iterations": s.iterations,
-                "limits": sc.limits,
-            });
-            Ok((s.plan, summary))
+            Ok(match family {
+                TimeLawFamily::BoundedSnap => {
+                    let o = study::optimize(sc, &options, &mut |_| {})?;
+                    let summary = serde_json::to_value(&o.summary)?;
+                    (o.solution.plan, o.solution.profile, summary)
+                }
+                TimeLawFamily::Free => {
+                    let o = study::optimize_free_law(sc, &options, intervals, &mut |_| {})?;
+                    let summary = serde_json::to_value(&o.summary)?;
+                    (o.solution.plan, o.solution.profile, summary)
+                }
+            })
         })
         .or_py()?;
-    PyPlan::new(py, plan, &summary)
+    PyPlan::new(py, plan, &summary, &law)
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -66,6 +66,55 @@ def test_optimize_equals_the_cli(cli, tmp_path, name):
     assert s["worst_ratio"] <= 1.0
 
 
+def test_free_form_optimize_equals_the_cli(cli, tmp_path):
+    """The free-form law of `optimize --time-law free`: T_f, peaks, binding and status of
+    summary.json exactly, the law record of timelaw.json exactly, the trajectory to 1e-12."""
+    path = SCENARIOS / "case1_free.toml"
+    summary, ref = cli_outputs(cli, tmp_path, "optimize", path, "--time-law", "free",
+                               "--intervals", "60")
+    p = flextraj.optimize(flextraj.Scenario.load(path), time_law="free", intervals=60)
+    s = p.summary
+    assert p.duration == summary["T_f"]
+    assert p.peaks == summary["peaks"] and p.binding == summary["binding"]
+    assert p.status == summary["status"]
+    for k in ("time_law", "profile_kind", "intervals", "interval_s", "warm_start",
+              "gain_over_bounded_snap_percent", "worst_ratio", "sampled_motor_model",
+              "iterations", "accepted_steps", "constraint_evaluations", "limits"):
+        assert s[k] == summary[k], k
+    bs = dict(s["bounded_snap"]), dict(summary["bounded_snap"])
+    for d in bs:
+        d.pop("wall_time_s")
+    assert bs[0] == bs[1]
+    law = json.loads((tmp_path / "out" / "timelaw.json").read_text())
+    assert p.time_law == law
+    assert len(law["pieces"]) == 60 and law["duration"] == p.duration
+    same_trajectory(p, ref)
+    # Shorter than the bounded-snap optimum it starts from, within the limits.
+    assert p.duration < s["bounded_snap"]["T_f"] and s["worst_ratio"] <= 1.0
+
+
+@pytest.mark.parametrize(
+    "kwargs, args",
+    [
+        ({"intervals": 0}, ["--intervals", "0"]),
+        ({"intervals": 100000}, ["--intervals", "100000"]),
+    ],
+)
+def test_free_form_bad_intervals_have_the_cli_message(cli, tmp_path, kwargs, args):
+    path = SCENARIOS / "case1_free.toml"
+    with pytest.raises(flextraj.FlextrajError) as e:
+        flextraj.optimize(flextraj.Scenario.load(path), time_law="free", **kwargs)
+    cmd = ["optimize", path, "--time-law", "free", *args, "--out", tmp_path / "o"]
+    assert str(e.value) == cli_error(cli(*cmd, check=False))
+
+
+def test_unknown_time_law_is_an_error():
+    sc = flextraj.Scenario.load(SCENARIOS / "case1_free.toml")
+    with pytest.raises(flextraj.FlextrajError) as e:
+        flextraj.optimize(sc, time_law="bang-bang")
+    assert str(e.value) == "time law 'bang-bang': expected bounded-snap or free"
+
+
 def test_optimize_margin_and_kind(cli, tmp_path):
     summary, _ = cli_outputs(cli, tmp_path, "optimize", SCENARIOS / "case1_free.toml",
                              "--margin", "20", "--kind", "optimal")

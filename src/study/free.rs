@@ -11,6 +11,52 @@ use crate::Error;
 use flextraj_profile::Kind;
 use serde::Serialize;
 
+/// Which family of time laws an optimisation searches.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TimeLawFamily {
+    /// The bounded-snap profile of η = [v, a, j, s] (paper eq. 19): [`optimize()`].
+    #[default]
+    BoundedSnap,
+    /// A free-form law, piecewise-constant snap on M equal intervals, warm-started from the
+    /// bounded-snap optimum: [`optimize_free_law`].
+    Free,
+}
+
+impl TimeLawFamily {
+    /// Every family, in the order of the command line's help.
+    pub const ALL: [TimeLawFamily; 2] = [TimeLawFamily::BoundedSnap, TimeLawFamily::Free];
+
+    /// The name used on the command line, in sweep files and in Python.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TimeLawFamily::BoundedSnap => "bounded-snap",
+            TimeLawFamily::Free => "free",
+        }
+    }
+}
+
+impl std::fmt::Display for TimeLawFamily {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for TimeLawFamily {
+    type Err = Error;
+
+    fn from_str(text: &str) -> Result<TimeLawFamily, Error> {
+        TimeLawFamily::ALL
+            .into_iter()
+            .find(|f| f.as_str() == text)
+            .ok_or_else(|| Error::Invalid {
+                item: "time law".into(),
+                value: format!("'{text}'"),
+                expected: "bounded-snap or free".into(),
+            })
+    }
+}
+
 /// The warm start, in `summary.json`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct WarmStartSummary {
@@ -106,6 +152,13 @@ pub fn optimize_free_law(
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<FreeOutcome, Error> {
     let started = std::time::Instant::now();
+    // M is checked before the bounded-snap search, not after it (whether an interval is
+    // shorter than a control period depends on the warm start's duration: checked later).
+    FreeSettings {
+        intervals,
+        ..FreeSettings::default()
+    }
+    .validate()?;
     let bounded = optimize(scenario, options, on_progress)?;
     let free_started = std::time::Instant::now();
     let scenario = bounded.scenario;

@@ -33,7 +33,7 @@ mod plan;
 mod simulate;
 
 pub use compare::{compare, CompareOptions, CompareSummary, Comparison, ComparisonRow, RowSummary};
-pub use free::{optimize_free_law, FreeOutcome, FreeSummary, WarmStartSummary};
+pub use free::{optimize_free_law, FreeOutcome, FreeSummary, TimeLawFamily, WarmStartSummary};
 pub use optimize::{optimize, OptimizeOptions, OptimizeOutcome, OptimizeSummary, SampledSummary};
 pub use plan::{
     binding, peak_tables, plan, plan_law, plan_with, PeakEntry, PeakTables, PlanOptions,

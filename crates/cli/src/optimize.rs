@@ -5,7 +5,7 @@ use flextraj::io::{write_plan_folder, FolderKind};
 use flextraj::optimize::{Progress, Solution, Stage};
 use flextraj::profile::Kind;
 use flextraj::scenario::{BaseMode, Scenario};
-use flextraj::study::{self, OptimizeOptions};
+use flextraj::study::{self, OptimizeOptions, TimeLawFamily};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 
@@ -48,7 +48,7 @@ pub struct Args {
     pub seed: u64,
     /// Time-law family: the bounded-snap profile of η, or a free-form law (piecewise-constant
     /// snap on --intervals equal intervals) warm-started from the bounded-snap optimum.
-    #[arg(long, value_enum, default_value_t = TimeLawFamily::BoundedSnap)]
+    #[arg(long, value_parser = crate::values::time_law_family(), default_value = "bounded-snap")]
     pub time_law: TimeLawFamily,
     /// Snap intervals M of the free-form law; none may be shorter than one control period.
     #[arg(long, value_name = "M", default_value_t = 300)]
@@ -64,15 +64,6 @@ pub struct Args {
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-}
-
-/// Which family of time laws to optimise.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum TimeLawFamily {
-    /// The bounded-snap profile of η = [v, a, j, s] (paper eq. 19).
-    BoundedSnap,
-    /// A free-form law: piecewise-constant snap on M equal intervals.
-    Free,
 }
 
 /// Runs `flextraj optimize`.

@@ -4,7 +4,7 @@
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use flextraj::scenario::BaseMode;
 use flextraj::sim::Hold;
-use flextraj::study::{CommandKind, Drive};
+use flextraj::study::{CommandKind, Drive, TimeLawFamily};
 
 /// `--base fixed|controlled|free`.
 pub fn base_mode() -> impl TypedValueParser<Value = BaseMode> {
@@ -43,5 +43,15 @@ pub fn drive() -> impl TypedValueParser<Value = Drive> {
             .into_iter()
             .find(|d| d.as_str() == name)
             .unwrap_or(Drive::Position)
+    })
+}
+
+/// `--time-law bounded-snap|free`.
+pub fn time_law_family() -> impl TypedValueParser<Value = TimeLawFamily> {
+    PossibleValuesParser::new(TimeLawFamily::ALL.map(TimeLawFamily::as_str)).map(|name| {
+        TimeLawFamily::ALL
+            .into_iter()
+            .find(|f| f.as_str() == name)
+            .unwrap_or(TimeLawFamily::BoundedSnap)
     })
 }
