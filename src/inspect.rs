@@ -78,6 +78,20 @@ pub struct Inspection {
     pub kinetic_energy: f64,
 }
 
+/// One input of [`inspect`] (`q`, `qd`, `qdd`, `tau`, `base_twist`) as given (`None`: zeros),
+/// checked: `len` finite values, or an
+/// error naming `input` with the count or the entry and what was expected. The command line
+/// and the Python package both take their inputs through here.
+pub fn input(
+    input: &'static str,
+    values: Option<Vec<f64>>,
+    len: usize,
+) -> Result<Vec<f64>, InspectError> {
+    let values = values.unwrap_or_else(|| vec![0.0; len]);
+    check_input(input, &values, len)?;
+    Ok(values)
+}
+
 fn check_input(input: &'static str, v: &[f64], len: usize) -> Result<(), InspectError> {
     if v.len() != len {
         return Err(InspectError::Input {

@@ -4,6 +4,7 @@
 use crate::scenario::PyScenario;
 use crate::{json_to_py, OrPy, Res};
 use anyhow::bail;
+use flextraj::inspect::input;
 use flextraj::profile::{Kind, Limits, Profile};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -21,18 +22,17 @@ pub(crate) fn parse_kind(kind: &str) -> Res<Kind> {
         .map_err(|e| anyhow::anyhow!("kind '{kind}': {e}"))
 }
 
-/// η from four values, with the messages of `flextraj profile` (`plan_style` false) or of
-/// `flextraj plan` (true).
+/// η from four values, with the message of `flextraj profile` (`plan_style` false) or of
+/// `flextraj plan` (true: the library's, `study::eta_from_values`).
 pub(crate) fn eta_of(eta: &[f64], plan_style: bool) -> Res<Limits> {
+    if plan_style {
+        return Ok(flextraj::study::eta_from_values(eta)?);
+    }
     let [v, a, j, s] = <[f64; 4]>::try_from(eta).map_err(|_| {
-        if plan_style {
-            anyhow::anyhow!("--eta: {} values given, expected 4 (V,A,J,S)", eta.len())
-        } else {
-            anyhow::anyhow!(
-                "--eta: {} value(s) given, expected 4 comma-separated values V,A,J,S",
-                eta.len()
-            )
-        }
+        anyhow::anyhow!(
+            "--eta: {} value(s) given, expected 4 comma-separated values V,A,J,S",
+            eta.len()
+        )
     })?;
     Ok(Limits { v, a, j, s })
 }
@@ -225,19 +225,6 @@ fn profile(py: Python<'_>, eta: Vec<f64>, distance: f64, kind: &str) -> PyResult
     .or_py()
 }
 
-fn state(name: &str, v: Option<Vec<f64>>, n: usize) -> Res<Vec<f64>> {
-    let Some(v) = v else {
-        return Ok(vec![0.0; n]);
-    };
-    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-        bail!("--{name}: entry {i} is {x}, expected a finite number");
-    }
-    if v.len() != n {
-        bail!("--{name}: {} values given, expected {n}", v.len());
-    }
-    Ok(v)
-}
-
 fn dmatrix(m: &nalgebra::DMatrix<f64>) -> Value {
     Value::from(
         m.row_iter()
@@ -264,11 +251,11 @@ fn _inspect<'py>(
         .detach(|| -> Res<Value> {
             let model = &sc.model;
             let n = model.dof();
-            let q = state("q", q, n)?;
-            let qd = state("qd", qd, n)?;
-            let qdd = state("qdd", qdd, n)?;
-            let tau_in = state("tau", tau, n)?;
-            let w = state("base-twist", base_twist, 6)?;
+            let q = input("q", q, n)?;
+            let qd = input("qd", qd, n)?;
+            let qdd = input("qdd", qdd, n)?;
+            let tau_in = input("tau", tau, n)?;
+            let w = input("base_twist", base_twist, 6)?;
             let r = flextraj::inspect::inspect(model, &q, &qd, &qdd, &tau_in, &w)?;
             Ok(json!({
                 "scenario": sc.name,

@@ -2,26 +2,22 @@
 //! optimize`, with the columns of trajectory.csv as NumPy arrays and the entries of
 //! summary.json (peaks, binding constraints, status) as dicts.
 //!
-//! The calls below are the library's (`Feedforward::new`, `plan::sample`, `plan::peaks`,
-//! `optimize::optimize`) with the CLI's settings; the summary entries are built as the CLI
-//! builds them. When the library's typed outcomes (`flextraj::study`) are available these
-//! functions become thin wrappers of them.
+//! Both are thin wrappers of `flextraj::study` (`plan`, `optimize`, `optimize_free_law`), the
+//! calls the command line makes: the summary is the study's record, serialised as the CLI
+//! writes it, so that the peaks, the binding constraints and the status cannot drift apart.
 
-use crate::compute::{eta_of, matrix, parse_kind};
+use crate::compute::{matrix, parse_kind};
 use crate::scenario::PyScenario;
 use crate::{json_to_py, OrPy, Res};
-use anyhow::{bail, Context};
-use flextraj::feedforward::Feedforward;
-use flextraj::plan::{
-    discrete_peaks, peaks, sample, sampled_peaks, Peak, PeakScratch, Peaks, Plan,
-};
-use flextraj::profile::{Kind, Limits, Profile};
-use flextraj::scenario::{BaseMode, PlanLimits, Scenario};
-use flextraj::study::{self, OptimizeOptions, TimeLawFamily};
+use anyhow::bail;
+use flextraj::plan::Plan;
+use flextraj::profile::Profile;
+use flextraj::scenario::BaseMode;
+use flextraj::study::{self, OptimizeOptions, PlanOptions, TimeLawFamily};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use serde_json::{json, Value};
+use serde_json::Value;
 
 /// A sampled plan: the columns of trajectory.csv as arrays, and its summary.
 #[pyclass(module = "flextraj._native", name = "Plan", frozen)]
@@ -188,75 +184,6 @@ impl PyPlan {
     }
 }
 
-/// One peak with its limit, as summary.json writes it.
-fn peak_json(name: &str, p: &Peak, limit: Option<f64>) -> Value {
-    json!({
-        "name": name,
-        "peak": p.abs,
-        "value": p.value,
-        "time": p.time,
-        "lambda": p.lambda,
-        "limit": limit,
-        "ratio": limit.map(|l| p.abs / l),
-    })
-}
-
-/// Peaks with their limits, and the binding constraints (the largest ratio, and every ratio
-/// within 0.5 % of it or above 1), as summary.json writes them.
-fn peaks_json(scenario: &Scenario, peaks: &Peaks, limits: &PlanLimits) -> (Value, Value) {
-    let names = &scenario.joint_names;
-    let wrench: Vec<String> = ["n_x", "n_y", "n_z", "f_x", "f_y", "f_z"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    let mut all = Vec::new();
-    let mut entries = |kind: &str, list: &[Peak], names: &[String], lim: Option<Vec<f64>>| {
-        let mut out = Vec::new();
-        for (i, p) in list.iter().enumerate() {
-            let l = lim.as_ref().map(|l| l[i]);
-            let v = peak_json(&names[i], p, l);
-            if let Some(r) = l.map(|l| p.abs / l) {
-                all.push((r, kind.to_string(), v.clone()));
-            }
-            out.push(v);
-        }
-        Value::from(out)
-    };
-    let base_lim = match (limits.base_torque, limits.base_force) {
-        (None, None) => None,
-        (t, f) => {
-            let t = t.unwrap_or([f64::INFINITY; 3]);
-            let f = f.unwrap_or([f64::INFINITY; 3]);
-            Some(vec![t[0], t[1], t[2], f[0], f[1], f[2]])
-        }
-    };
-    let peaks_v = json!({
-        "tau_m": entries("motor_torque", &peaks.tau_m, names, limits.motor_torque.clone()),
-        "qd": entries("joint_speed", &peaks.qd, names, limits.joint_speed.clone()),
-        "f_b": entries("base_wrench", &peaks.f_b, &wrench, base_lim),
-    });
-    let max = all.iter().map(|(r, _, _)| *r).fold(0.0, f64::max);
-    let binding: Vec<Value> = all
-        .into_iter()
-        .filter(|(r, _, _)| *r >= 0.995 * max || *r > 1.0)
-        .map(|(_, kind, mut v)| {
-            v["constraint"] = Value::from(kind);
-            v
-        })
-        .collect();
-    (peaks_v, Value::from(binding))
-}
-
-fn base_of(base: Option<&str>, scenario: &Scenario) -> Res<BaseMode> {
-    Ok(match base {
-        None => scenario.base_mode,
-        Some("fixed") => BaseMode::Fixed,
-        Some("controlled") => BaseMode::Controlled,
-        Some("free") => BaseMode::Free,
-        Some(other) => bail!("base '{other}': expected fixed, controlled or free"),
-    })
-}
-
 /// The base mode named by `base` (`None`: the scenario's).
 fn base_opt(base: Option<&str>) -> Res<Option<BaseMode>> {
     Ok(match base {
@@ -268,36 +195,9 @@ fn base_opt(base: Option<&str>) -> Res<Option<BaseMode>> {
     })
 }
 
-fn check_rate(rate: f64) -> Res<()> {
-    if !(rate.is_finite() && rate > 0.0) {
-        bail!("--rate {rate}: expected a finite rate > 0 Hz");
-    }
-    Ok(())
-}
-
-/// The plan of a scenario at η, as `flextraj plan` computes it: (profile, plan, peaks, exact).
-fn compute(
-    scenario: &Scenario,
-    base: BaseMode,
-    eta: Limits,
-    kind: Kind,
-    rate: f64,
-) -> Res<(Profile, Plan, Peaks, bool)> {
-    check_rate(rate)?;
-    let profile = Profile::new(kind, eta, 1.0).context("time law")?;
-    let ff = Feedforward::new(&scenario.model, &scenario.path, base)?;
-    let plan = sample(&ff, &profile, rate)?;
-    let exact = ff.algebraic();
-    let pk = if exact {
-        peaks(&ff, &profile, &mut PeakScratch::new(&ff))
-    } else {
-        sampled_peaks(&plan)
-    };
-    Ok((profile, plan, pk, exact))
-}
-
-/// The feedforward of `scenario` at η (the scenario's when omitted), as `flextraj plan`:
-/// returns a `Plan` (arrays of trajectory.csv, summary of summary.json).
+/// The feedforward of `scenario` at η (the scenario's when omitted), as `flextraj plan`
+/// (`flextraj::study::plan`): returns a `Plan` (arrays of trajectory.csv, summary of
+/// summary.json).
 #[pyfunction]
 #[pyo3(signature = (scenario, eta=None, base=None, rate=None, kind=None))]
 fn plan(
@@ -309,49 +209,20 @@ fn plan(
     kind: Option<String>,
 ) -> PyResult<PyPlan> {
     let sc = &scenario.built;
-    let (plan, profile, summary) = py
+    let (plan, law, summary) = py
         .detach(|| -> Res<(Plan, Profile, Value)> {
-            let eta = match &eta {
-                Some(e) => eta_of(e, true)?,
-                None => sc.eta,
+            let options = PlanOptions {
+                eta: eta.as_deref().map(study::eta_from_values).transpose()?,
+                base: base_opt(base.as_deref())?,
+                rate,
+                kind: kind.as_deref().map(parse_kind).transpose()?,
             };
-            let base = base_of(base.as_deref(), sc)?;
-            let kind = match &kind {
-                Some(k) => parse_kind(k)?,
-                None => sc.profile_kind,
-            };
-            let rate = rate.unwrap_or(sc.rate);
-            let (profile, plan, pk, exact) = compute(sc, base, eta, kind, rate)?;
-            let (peaks_v, binding) = peaks_json(sc, &pk, &sc.limits);
-            let within = binding
-                .as_array()
-                .is_none_or(|b| b.iter().all(|v| v["ratio"].as_f64().unwrap_or(0.0) <= 1.0));
-            let lim = sc.limits.motor_torque.as_ref();
-            let discrete: Vec<Value> = discrete_peaks(&plan)
-                .iter()
-                .enumerate()
-                .map(|(i, p)| peak_json(&sc.joint_names[i], p, lim.map(|l| l[i])))
-                .collect();
-            let summary = json!({
-                "scenario": sc.name,
-                "base_mode": base,
-                "joints": sc.joint_names,
-                "eta": [eta.v, eta.a, eta.j, eta.s],
-                "profile_kind": kind,
-                "T_f": profile.duration(),
-                "rate": rate,
-                "samples": plan.t.len(),
-                "status": if within { "within_limits" } else { "limits_exceeded" },
-                "exact_peaks": exact,
-                "peaks": peaks_v,
-                "discrete_motor_torque_peaks": discrete,
-                "binding": binding,
-                "limits": sc.limits,
-            });
-            Ok((plan, profile, summary))
+            let o = study::plan(sc, &options)?;
+            let summary = serde_json::to_value(&o.summary)?;
+            Ok((o.plan, o.profile, summary))
         })
         .or_py()?;
-    PyPlan::new(py, plan, &summary, &profile)
+    PyPlan::new(py, plan, &summary, &law)
 }
 
 /// The shortest time law of `scenario` under its limits, as `flextraj optimize`

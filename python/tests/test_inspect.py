@@ -32,8 +32,19 @@ def test_equals_the_cli(cli_json):
     assert np.all(np.linalg.eigvalsh(m) > 0)
 
 
-def test_wrong_length_has_the_cli_message(cli):
+@pytest.mark.parametrize(
+    "kwargs, args, message",
+    [
+        ({"q": [0.0, 1.0]}, ["--q=0,1"], "q: 2 values given, expected 7"),
+        ({"base_twist": [0.0] * 3}, ["--base-twist=0,0,0"], "base_twist: 3 values given, expected 6"),
+        ({"tau": [0, 0, 0, float("nan"), 0, 0, 0]}, ["--tau=0,0,0,NaN,0,0,0"],
+         "tau: entry 3 is NaN, expected a finite number"),
+    ],
+)
+def test_bad_inputs_have_the_library_message(cli, kwargs, args, message):
+    """The checks of inputs are the library's (flextraj::inspect::input), for both faces."""
     sc = flextraj.Scenario.builtin()
     with pytest.raises(flextraj.FlextrajError) as e:
-        flextraj.inspect(sc, q=[0.0, 1.0])
-    assert str(e.value) == cli_error(cli("inspect", "--q=0,1", check=False))
+        flextraj.inspect(sc, **kwargs)
+    assert str(e.value) == message
+    assert cli_error(cli("inspect", *args, check=False)) == message

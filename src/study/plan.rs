@@ -239,6 +239,17 @@ const EXACT_PEAKS: &str =
     "continuous time: every profile segment scanned and refined, both sides of each snap switch";
 const SAMPLED_PEAKS: &str = "at the samples (b_l > 0)";
 
+/// η = [v, a, j, s] from a list of values (as `--eta V,A,J,S` or a Python list gives it): four
+/// values, or an error naming the count; the values themselves are checked with the profile.
+pub fn eta_from_values(values: &[f64]) -> Result<Limits, Error> {
+    let [v, a, j, s] = <[f64; 4]>::try_from(values).map_err(|_| Error::Invalid {
+        item: "--eta".into(),
+        value: format!("({} values given)", values.len()),
+        expected: "4 values V,A,J,S".into(),
+    })?;
+    Ok(Limits { v, a, j, s })
+}
+
 /// Checks a control rate.
 pub(crate) fn check_rate(rate: f64) -> Result<(), Error> {
     if rate.is_finite() && rate > 0.0 {

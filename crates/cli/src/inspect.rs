@@ -1,8 +1,8 @@
 //! `flextraj inspect`: the rigid-body dynamics of a scenario's robot at one state, as one JSON
 //! object on standard output.
 
-use anyhow::{bail, Context};
-use flextraj::inspect::inspect;
+use anyhow::Context;
+use flextraj::inspect::{input, inspect};
 use flextraj::scenario::Scenario;
 use nalgebra::DMatrix;
 use serde_json::{json, Value};
@@ -43,29 +43,21 @@ pub struct Args {
     pub base_twist: Option<String>,
 }
 
-/// Parses a comma-separated vector of `len` finite numbers; `None` gives zeros.
-pub fn parse_vector(name: &str, text: Option<&str>, len: usize) -> anyhow::Result<Vec<f64>> {
+/// Parses a comma-separated list of numbers (`None` when the option is not given); their
+/// count and finiteness are checked by the library ([`flextraj::inspect::input`]).
+pub fn parse_vector(name: &str, text: Option<&str>) -> anyhow::Result<Option<Vec<f64>>> {
     let Some(text) = text else {
-        return Ok(vec![0.0; len]);
+        return Ok(None);
     };
-    let values = text
-        .split(',')
+    text.split(',')
         .enumerate()
         .map(|(i, s)| {
             let s = s.trim();
-            let v: f64 = s
-                .parse()
-                .with_context(|| format!("--{name}: entry {i} is '{s}', expected a number"))?;
-            if !v.is_finite() {
-                bail!("--{name}: entry {i} is {v}, expected a finite number");
-            }
-            Ok(v)
+            s.parse()
+                .with_context(|| format!("--{name}: entry {i} is '{s}', expected a number"))
         })
-        .collect::<anyhow::Result<Vec<f64>>>()?;
-    if values.len() != len {
-        bail!("--{name}: {} values given, expected {len}", values.len());
-    }
-    Ok(values)
+        .collect::<anyhow::Result<Vec<f64>>>()
+        .map(Some)
 }
 
 fn matrix(m: &DMatrix<f64>) -> Value {
@@ -84,11 +76,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let model = &scenario.model;
     let n = model.dof();
-    let q = parse_vector("q", args.q.as_deref(), n)?;
-    let qd = parse_vector("qd", args.qd.as_deref(), n)?;
-    let qdd = parse_vector("qdd", args.qdd.as_deref(), n)?;
-    let tau_in = parse_vector("tau", args.tau.as_deref(), n)?;
-    let w = parse_vector("base-twist", args.base_twist.as_deref(), 6)?;
+    let q = input("q", parse_vector("q", args.q.as_deref())?, n)?;
+    let qd = input("qd", parse_vector("qd", args.qd.as_deref())?, n)?;
+    let qdd = input("qdd", parse_vector("qdd", args.qdd.as_deref())?, n)?;
+    let tau_in = input("tau", parse_vector("tau", args.tau.as_deref())?, n)?;
+    let w = input(
+        "base_twist",
+        parse_vector("base-twist", args.base_twist.as_deref())?,
+        6,
+    )?;
     let r = inspect(model, &q, &qd, &qdd, &tau_in, &w)?;
 
     let out = json!({

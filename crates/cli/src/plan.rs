@@ -1,7 +1,7 @@
 //! `flextraj plan`: the feedforward of a scenario for one η, written as `trajectory.csv` and
 //! `summary.json`.
 
-use anyhow::{bail, Context};
+use anyhow::Context;
 use flextraj::io::{write_plan_folder, FolderKind};
 use flextraj::profile::{Kind, Limits};
 use flextraj::scenario::{BaseMode, Scenario};
@@ -48,7 +48,7 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-/// Parses `V,A,J,S`.
+/// Parses `V,A,J,S` (the count is checked by [`study::eta_from_values`]).
 pub fn parse_eta(text: &str) -> anyhow::Result<Limits> {
     let v: Vec<f64> = text
         .split(',')
@@ -58,10 +58,7 @@ pub fn parse_eta(text: &str) -> anyhow::Result<Limits> {
                 .with_context(|| format!("--eta: '{s}' is not a number"))
         })
         .collect::<anyhow::Result<_>>()?;
-    let [v, a, j, s] = v[..] else {
-        bail!("--eta: {} values given, expected 4 (V,A,J,S)", v.len());
-    };
-    Ok(Limits { v, a, j, s })
+    Ok(study::eta_from_values(&v)?)
 }
 
 /// Runs `flextraj plan`.
