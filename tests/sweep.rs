@@ -379,8 +379,13 @@ fn a_sweep_cut_short_resumes_to_the_straight_table() {
                 threads: Some(1),
                 limit: None,
             },
-            &|_| {
-                count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            &|p| {
+                // Only the points of this run are counted: 5 missing of 9, 4 read back.
+                assert_eq!((p.resumed, p.to_run), (4, 5));
+                if p.row.is_some() {
+                    let n = count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    assert_eq!(p.finished, n + 1);
+                }
             },
         )
         .unwrap();
@@ -391,8 +396,8 @@ fn a_sweep_cut_short_resumes_to_the_straight_table() {
     assert_eq!(table_without_time(&resumed), table_without_time(&straight));
     // Rows read back equal the rows computed, bit for bit.
     let again = s
-        .run(Some(&straight), &RunOptions::default(), &|_| {
-            panic!("nothing left to run")
+        .run(Some(&straight), &RunOptions::default(), &|p| {
+            assert!(p.row.is_none() && p.to_run == 0, "nothing left to run")
         })
         .unwrap();
     assert_eq!(again.resumed, 9);
@@ -408,4 +413,141 @@ fn a_sweep_cut_short_resumes_to_the_straight_table() {
         "{e}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn free_sweep() -> Sweep {
+    let (base, origin) = case1();
+    Sweep::new(
+        base,
+        origin,
+        &spec(
+            r#"
+            scenario = "unused"
+            [[field]]
+            path = "payload.body.cylinder.mass"
+            values = [2200.0, 800.0, 4000.0]
+            [optimize]
+            time_law = "free"
+            intervals = 60
+            "#,
+        ),
+    )
+    .unwrap()
+}
+
+#[test]
+fn free_form_rows_equal_the_study_calls_and_resume_without_loss() {
+    let s = free_sweep();
+    assert!(s.free_form());
+    let header = s.header();
+    let t = header.iter().position(|h| h == "T_f").unwrap();
+    assert_eq!(header[t + 1], "T_f_bounded_snap");
+    let dir = tmp("free");
+    let table = dir.join("sweep.csv");
+    // One point, then the rest: the resumed run computes only the two missing points.
+    let first = s
+        .run(
+            Some(&table),
+            &RunOptions {
+                threads: Some(2),
+                limit: Some(1),
+            },
+            &|_| {},
+        )
+        .unwrap();
+    assert!(!first.complete && first.rows.len() == 1);
+    let ran = std::sync::atomic::AtomicUsize::new(0);
+    let all = s
+        .run(Some(&table), &RunOptions::default(), &|p| {
+            assert_eq!((p.resumed, p.to_run), (1, 2));
+            if p.row.is_some() {
+                ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            }
+        })
+        .unwrap();
+    assert!(all.complete && all.resumed == 1);
+    assert_eq!(ran.into_inner(), 2);
+    assert_eq!(
+        all.rows.iter().map(|r| r.point).collect::<Vec<_>>(),
+        [0, 1, 2]
+    );
+    // The table read back holds the same rows, bit for bit.
+    let again = s
+        .run(Some(&table), &RunOptions::default(), &|_| {})
+        .unwrap();
+    assert_eq!(again.resumed, 3);
+    assert_eq!(again.rows, all.rows);
+    for row in &all.rows {
+        let file = s.scenario_of(row.point).unwrap();
+        let sc = flextraj::scenario::Scenario::build(file, s.origin().clone()).unwrap();
+        let o = flextraj::study::optimize_free_law(
+            &sc,
+            &flextraj::study::OptimizeOptions {
+                starts: Some(s.optimize_spec().starts),
+                ..Default::default()
+            },
+            60,
+            &mut |_| {},
+        )
+        .unwrap();
+        assert_eq!(row.duration, Some(o.summary.t_f), "point {}", row.point);
+        assert_eq!(row.bounded_snap_duration, Some(o.bounded_snap.duration));
+        assert_eq!(row.bounded_snap_duration, Some(o.summary.bounded_snap.t_f));
+        assert_eq!(row.eta, Some(o.summary.bounded_snap.eta));
+        assert_eq!(row.worst_ratio, Some(o.summary.worst_ratio));
+        assert_eq!(row.status.key(), o.summary.status);
+        let c = &o.constraints.channels()[o.solution.worst.channel];
+        assert_eq!(row.binding, format!("{}:{}", c.quantity.key(), c.name));
+        // The free-form law is shorter than the bounded-snap optimum it started from.
+        assert!(row.duration < row.bounded_snap_duration, "{row:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_plan_row_equals_the_study_plan() {
+    let s = plan_sweep(3);
+    let row = s.run_point(2).unwrap();
+    let file = s.scenario_of(2).unwrap();
+    let sc = flextraj::scenario::Scenario::build(file, s.origin().clone()).unwrap();
+    let o = flextraj::study::plan(&sc, &Default::default()).unwrap();
+    assert_eq!(row.duration, Some(o.summary.t_f));
+    let worst = o
+        .summary
+        .binding
+        .iter()
+        .max_by(|a, b| a.ratio.unwrap().total_cmp(&b.ratio.unwrap()))
+        .unwrap();
+    assert_eq!(row.worst_ratio, worst.ratio);
+    assert_eq!(
+        row.binding,
+        format!("{}:{}", worst.constraint.as_deref().unwrap(), worst.name)
+    );
+    assert_eq!(
+        row.status.key(),
+        serde_json::to_value(o.summary.status).unwrap()
+    );
+    // A free-form law is an optimisation setting: a plan sweep refuses it.
+    let (base, origin) = case1();
+    let e = Sweep::new(
+        base,
+        origin,
+        &spec(
+            r#"
+            scenario = "unused"
+            run = "plan"
+            [[field]]
+            path = "payload.body.cylinder.mass"
+            values = [800.0]
+            [optimize]
+            time_law = "free"
+            "#,
+        ),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("optimize.time_law") && e.contains("run = \"optimize\""),
+        "{e}"
+    );
 }

@@ -171,6 +171,10 @@ class Sweep:
     ``run()`` runs every point on all cores and returns the table (a dict of columns, see
     :func:`table`); ``run_points(ids)`` runs some points and returns their rows, the unit of
     work for Dask, Ray or a process pool (sweeps pickle).
+
+    ``"optimize": {"time_law": "free", "intervals": 60}`` optimises a free-form law at every
+    point (as :func:`optimize` with ``time_law="free"``): ``T_f`` is then the free-form law's
+    and the column ``T_f_bounded_snap`` holds the bounded-snap optimum it started from.
     """
 
     __slots__ = ("_inner",)

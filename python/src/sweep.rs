@@ -15,7 +15,8 @@ use std::path::PathBuf;
 /// `Sweep.load("SWEEP.toml")` reads a sweep file (the format of `flextraj sweep`);
 /// `Sweep(scenario, spec)` builds one from a `Scenario` and a dict with the keys of that file
 /// (`field` a list of dicts with `path`, `from`/`to`/`steps` or `values`, `scale`; `sample`,
-/// `points`, `seed`, `run`, `optimize`). `run()` runs the points on all cores and returns the
+/// `points`, `seed`, `run`, `optimize` with `starts`, `seed`, `time_law` ("bounded-snap" or
+/// "free") and `intervals`). `run()` runs the points on all cores and returns the
 /// table; `run_points(ids)` runs some points and returns their rows, the unit of work for a
 /// distributed scheduler. Sweeps pickle (as their scenario's TOML and their spec).
 #[pyclass(module = "flextraj._native", name = "Sweep", frozen)]
@@ -34,6 +35,9 @@ fn row_dict<'py>(py: Python<'py>, sweep: &Sweep, r: &Row) -> PyResult<Bound<'py,
     d.set_item("status", r.status.key())?;
     let nan = f64::NAN;
     d.set_item("T_f", r.duration.unwrap_or(nan))?;
+    if sweep.free_form() {
+        d.set_item("T_f_bounded_snap", r.bounded_snap_duration.unwrap_or(nan))?;
+    }
     let eta = r.eta.unwrap_or([nan; 4]);
     for (k, name) in ["eta_v", "eta_a", "eta_j", "eta_s"].iter().enumerate() {
         d.set_item(*name, eta[k])?;

@@ -108,3 +108,34 @@ def test_bad_sweeps():
         flextraj.Sweep(sc, {"fields": []})
     with pytest.raises(flextraj.FlextrajError, match="cannot read sweep file"):
         flextraj.Sweep.load("no/such/sweep.toml")
+
+
+def test_free_form_sweep_equals_the_cli_and_optimize(cli, tmp_path):
+    """A sweep of free-form laws: the CLI's table, and each row the free-form optimum of its
+    point's scenario (T_f and the bounded-snap warm start's T_f)."""
+    spec = tmp_path / "free.toml"
+    spec.write_text(
+        f'scenario = "{SCENARIOS / "case1_free.toml"}"\n'
+        '[[field]]\npath = "payload.body.cylinder.mass"\nvalues = [800.0, 3000.0]\n'
+        '[optimize]\ntime_law = "free"\nintervals = 60\n'
+    )
+    cli("sweep", spec, "--out", tmp_path / "out")
+    ref = read_csv(tmp_path / "out" / "sweep.csv")
+    s = flextraj.Sweep.load(spec)
+    assert "T_f_bounded_snap" in s.header and s.spec()["optimize"]["time_law"] == "free"
+    t = s.run(threads=2)
+    same_rows(t, ref)
+    for i in range(len(s)):
+        p = flextraj.optimize(s.scenario_of(i), time_law="free", intervals=60)
+        assert t["T_f"][i] == p.duration
+        assert t["T_f_bounded_snap"][i] == p.summary["bounded_snap"]["T_f"]
+        assert t["T_f"][i] < t["T_f_bounded_snap"][i]
+    # The same sweep from a dict, and a bad time law named.
+    sc = flextraj.Scenario.load(SCENARIOS / "case1_free.toml")
+    d = {"field": [{"path": "payload.body.cylinder.mass", "values": [800.0]}],
+         "optimize": {"time_law": "free", "intervals": 60}}
+    assert flextraj.Sweep(sc, d).run_points([0])[0]["T_f"] == t["T_f"][0]
+    d["optimize"]["time_law"] = "bang-bang"
+    with pytest.raises(flextraj.FlextrajError) as e:
+        flextraj.Sweep(sc, d)
+    assert "bang-bang" in str(e.value) and "bounded-snap" in str(e.value)

@@ -6,7 +6,7 @@
 //!
 //! ```toml
 //! scenario = "case1_free.toml"   # relative to this file; "builtin" for the built-in case study
-//! run = "optimize"               # per point: "optimize" (eq. 19, bounded snap) or "plan" (η₀)
+//! run = "optimize"               # per point: "optimize" (the shortest time law) or "plan" (η₀)
 //! sample = "grid"                # "grid": every combination of the fields' values
 //!                                # "random": `points` points, each field uniform in [from, to]
 //! # points = 200                 # random only
@@ -23,7 +23,14 @@
 //! [optimize]                     # optional: the settings of `flextraj optimize`
 //! starts = 1
 //! seed = 0
+//! # time_law = "free"            # "bounded-snap" (eq. 19, the default) or "free"
+//! # intervals = 300              # free: snap intervals M of the free-form law
 //! ```
+//!
+//! With `time_law = "free"` every point is optimised as `flextraj optimize --time-law free`
+//! ([`crate::study::optimize_free_law`]): T_f is the free-form law's, and the table gets a
+//! column `T_f_bounded_snap`, the bounded-snap optimum the free-form optimiser started from
+//! (computed anyway as its warm start); η, in that sweep, is that optimum's.
 //!
 //! A field path names a number of the scenario file: `base.body.cylinder.mass`,
 //! `base.mount.xyz[0]`, `drives.stiffness[4]`, `drives.gear_ratio` (a single number for every
@@ -37,7 +44,9 @@
 //! Points are numbered in a fixed order (grid: row-major over the fields as listed, the last one
 //! fastest; random: draw order, the draws of point i depending only on the seed and i), so a
 //! point's id names its inputs. Each point gives one [`Row`]: its inputs, T_f, η, the worst
-//! constraint ratio and the binding constraint, a status and the wall time. A point that cannot
+//! constraint ratio and the binding constraint, a status and the wall time. A point is one
+//! call of [`crate::study`] (`optimize`, `optimize_free_law` or `plan`, with the scenario's
+//! base mode, profile kind and rate), so its row holds that call's numbers. A point that cannot
 //! be planned (a value out of range, limits that no motion satisfies) is a row with its status
 //! and the reason, never an error of the sweep.
 //!
@@ -47,6 +56,8 @@
 //! line cut short by the interruption is dropped), checked against the points of this sweep
 //! (same header, same inputs for each id, or an error naming the first mismatch) and only the
 //! missing points are run. When every point is done the file is rewritten in point order.
+//! Progress ([`SweepProgress`]) counts the points computed in this run only: a resumed sweep
+//! reports how many rows it read back, and then counts from 0 to the number of missing points.
 //! Numbers are written in Rust's shortest round-trip form, so a row read back is bit-identical
 //! to the row written.
 //!
@@ -70,6 +81,7 @@ pub use field::{get_field, set_field, FieldPath};
 pub use run::{evaluate, Outcome};
 
 use crate::scenario::{Origin, ScenarioError, ScenarioFile};
+use crate::study::TimeLawFamily;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -200,10 +212,20 @@ pub struct OptimizeSpec {
     /// Offset into the sequence of screened shapes.
     #[serde(default)]
     pub seed: u64,
+    /// The family of time laws optimised at every point (`--time-law`).
+    #[serde(default)]
+    pub time_law: TimeLawFamily,
+    /// Snap intervals M of the free-form law (`--intervals`).
+    #[serde(default = "default_intervals")]
+    pub intervals: usize,
 }
 
 fn default_starts() -> usize {
     crate::optimize::Settings::default().starts
+}
+
+fn default_intervals() -> usize {
+    crate::optimize::free::FreeSettings::default().intervals
 }
 
 impl Default for OptimizeSpec {
@@ -211,6 +233,8 @@ impl Default for OptimizeSpec {
         Self {
             starts: default_starts(),
             seed: 0,
+            time_law: TimeLawFamily::BoundedSnap,
+            intervals: default_intervals(),
         }
     }
 }
@@ -321,9 +345,13 @@ pub struct Row {
     pub inputs: Vec<f64>,
     /// Status.
     pub status: Status,
-    /// Duration of the motion T_f, s (planned points).
+    /// Duration of the motion T_f, s (planned points): the free-form law's in a free-form sweep.
     pub duration: Option<f64>,
-    /// η = [v, a, j, s] of the plan (planned points).
+    /// A free-form sweep's only: T_f of the bounded-snap optimum the free-form law started from,
+    /// s (the column `T_f_bounded_snap`).
+    pub bounded_snap_duration: Option<f64>,
+    /// η = [v, a, j, s] of the plan (planned points); in a free-form sweep, of the bounded-snap
+    /// optimum it started from.
     pub eta: Option<[f64; 4]>,
     /// Largest |y| / y_max over the constrained quantities (when the scenario has limits).
     pub worst_ratio: Option<f64>,
@@ -333,6 +361,21 @@ pub struct Row {
     pub wall_time: f64,
     /// Why the point has no plan (empty otherwise).
     pub reason: String,
+}
+
+/// What [`Sweep::run`] reports to its caller: once before the first point (no row), then after
+/// each row of this run is written. Only the points computed in this run are counted: a
+/// resumed sweep's rows read back are in `resumed`, not in `to_run` or `finished`.
+#[derive(Clone, Copy, Debug)]
+pub struct SweepProgress<'a> {
+    /// Rows read back from the table file.
+    pub resumed: usize,
+    /// Points this run computes (the missing ones, at most [`RunOptions::limit`]).
+    pub to_run: usize,
+    /// Points of this run finished so far.
+    pub finished: usize,
+    /// The row just written.
+    pub row: Option<&'a Row>,
 }
 
 /// Options of [`Sweep::run`].
@@ -404,6 +447,16 @@ impl Sweep {
             }
             fields.push(path);
         }
+        if spec.run == RunKind::Plan && spec.optimize.time_law != TimeLawFamily::BoundedSnap {
+            return Err(invalid(
+                "optimize.time_law",
+                format!(
+                    "'{}' with run = \"plan\", expected run = \"optimize\" (a plan sweep \
+                     plans the scenario's η)",
+                    spec.optimize.time_law
+                ),
+            ));
+        }
         let points = match spec.sample {
             SampleKind::Grid => grid(&spec.fields)?,
             SampleKind::Random => random(&spec.fields, spec.points, spec.seed)?,
@@ -432,6 +485,16 @@ impl Sweep {
     /// What each point runs.
     pub fn run_kind(&self) -> RunKind {
         self.run
+    }
+
+    /// The optimiser settings of each point.
+    pub fn optimize_spec(&self) -> OptimizeSpec {
+        self.optimize
+    }
+
+    /// True for a sweep of free-form optimisations (its table has `T_f_bounded_snap`).
+    pub fn free_form(&self) -> bool {
+        self.run == RunKind::Optimize && self.optimize.time_law == TimeLawFamily::Free
     }
 
     /// The base scenario.
@@ -470,14 +533,17 @@ impl Sweep {
         Ok(outcome.into_row(id, self.points[id].clone(), started.elapsed().as_secs_f64()))
     }
 
-    /// The header of the table.
+    /// The header of the table (`T_f_bounded_snap` after `T_f` in a free-form sweep only).
     pub fn header(&self) -> Vec<String> {
         let mut h = vec!["point".to_string()];
         h.extend(self.fields());
+        h.push("status".into());
+        h.push("T_f".into());
+        if self.free_form() {
+            h.push("T_f_bounded_snap".into());
+        }
         h.extend(
             [
-                "status",
-                "T_f",
                 "eta_v",
                 "eta_a",
                 "eta_j",
@@ -493,13 +559,14 @@ impl Sweep {
     }
 
     /// Runs every point that `table` (a CSV file, if given) does not hold yet, appending each
-    /// row as its point finishes; `on_row` is called after each row is written (for a progress
-    /// display; it may be called from any thread). Returns all rows in point order.
+    /// row as its point finishes; `on_progress` hears once before the first point and after
+    /// each row is written (for a progress display; it may be called from any thread). Returns
+    /// all rows in point order.
     pub fn run(
         &self,
         table: Option<&Path>,
         options: &RunOptions,
-        on_row: &(dyn Fn(&Row) + Sync),
+        on_progress: &(dyn Fn(&SweepProgress<'_>) + Sync),
     ) -> Result<Table, SweepError> {
         use rayon::prelude::*;
         let (done, mut file) = match table {
@@ -528,7 +595,14 @@ impl Sweep {
         let pool = builder
             .build()
             .map_err(|e| SweepError::Pool(e.to_string()))?;
-        let writer = Mutex::new((file.as_mut(), None::<SweepError>));
+        let to_run = todo.len();
+        on_progress(&SweepProgress {
+            resumed,
+            to_run,
+            finished: 0,
+            row: None,
+        });
+        let writer = Mutex::new((file.as_mut(), None::<SweepError>, 0usize));
         let new_rows: Vec<Row> = pool.install(|| {
             todo.par_iter()
                 .map(|&id| {
@@ -542,19 +616,26 @@ impl Sweep {
                         ),
                     };
                     let mut guard = writer.lock().unwrap_or_else(|p| p.into_inner());
-                    let (file, error) = &mut *guard;
+                    let (file, error, finished) = &mut *guard;
                     if let (Some(f), None) = (file.as_deref_mut(), error.as_ref()) {
                         if let Err(e) = f.append(&self.record(&row)) {
                             *error = Some(e);
                         }
                     }
+                    *finished += 1;
+                    let finished = *finished;
                     drop(guard);
-                    on_row(&row);
+                    on_progress(&SweepProgress {
+                        resumed,
+                        to_run,
+                        finished,
+                        row: Some(&row),
+                    });
                     row
                 })
                 .collect()
         });
-        let (_, error) = writer.into_inner().unwrap_or_else(|p| p.into_inner());
+        let (_, error, _) = writer.into_inner().unwrap_or_else(|p| p.into_inner());
         if let Some(e) = error {
             return Err(e);
         }
@@ -585,6 +666,9 @@ impl Sweep {
         rec.extend(r.inputs.iter().map(|v| v.to_string()));
         rec.push(r.status.key().to_string());
         rec.push(opt(r.duration));
+        if self.free_form() {
+            rec.push(opt(r.bounded_snap_duration));
+        }
         for k in 0..4 {
             rec.push(opt(r.eta.map(|e| e[k])));
         }
@@ -598,8 +682,9 @@ impl Sweep {
     /// Parses one record of the table (the inverse of [`Sweep::record`]).
     fn parse_record(&self, rec: &csv::StringRecord) -> Result<Row, String> {
         let m = self.fields.len();
-        if rec.len() != m + 11 {
-            return Err(format!("{} columns, expected {}", rec.len(), m + 11));
+        let columns = self.header().len();
+        if rec.len() != columns {
+            return Err(format!("{} columns, expected {columns}", rec.len()));
         }
         let num = |i: usize| -> Result<f64, String> {
             rec[i]
@@ -619,7 +704,12 @@ impl Sweep {
         let inputs = (1..=m).map(num).collect::<Result<Vec<_>, _>>()?;
         let status = Status::parse(&rec[m + 1])
             .ok_or_else(|| format!("status '{}' is not known", &rec[m + 1]))?;
-        let eta = match (opt(m + 3)?, opt(m + 4)?, opt(m + 5)?, opt(m + 6)?) {
+        let (bounded_snap_duration, e) = if self.free_form() {
+            (opt(m + 3)?, m + 4)
+        } else {
+            (None, m + 3)
+        };
+        let eta = match (opt(e)?, opt(e + 1)?, opt(e + 2)?, opt(e + 3)?) {
             (Some(v), Some(a), Some(j), Some(s)) => Some([v, a, j, s]),
             _ => None,
         };
@@ -628,11 +718,12 @@ impl Sweep {
             inputs,
             status,
             duration: opt(m + 2)?,
+            bounded_snap_duration,
             eta,
-            worst_ratio: opt(m + 7)?,
-            binding: rec[m + 8].to_string(),
-            wall_time: num(m + 9)?,
-            reason: rec[m + 10].to_string(),
+            worst_ratio: opt(e + 4)?,
+            binding: rec[e + 5].to_string(),
+            wall_time: num(e + 6)?,
+            reason: rec[e + 7].to_string(),
         })
     }
 
@@ -938,6 +1029,8 @@ pub fn figure(sweep: &Sweep, rows: &[Row]) -> crate::plot::Figure {
             rows.len(),
             if plan_run {
                 "planned at η₀"
+            } else if sweep.free_form() {
+                "optimised, free-form law"
             } else {
                 "optimised"
             }

@@ -1,23 +1,24 @@
-//! One point of a sweep: build the edited scenario, then optimise or plan it exactly as
-//! `flextraj optimize` and `flextraj plan` do (same settings, same peaks), keeping only the
-//! numbers of a table row.
+//! One point of a sweep: build the edited scenario, then call [`crate::study`] as
+//! `flextraj optimize` (either time law) or `flextraj plan` does, keeping only the numbers of a
+//! table row.
 
 use super::{OptimizeSpec, Row, RunKind, Status};
-use crate::feedforward::Feedforward;
 use crate::optimize::constraints::Constraints;
-use crate::optimize::{optimize, OptimizeError, Problem, Settings};
-use crate::plan::{peaks, sample, sampled_peaks, PeakScratch};
-use crate::profile::Profile;
+use crate::optimize::OptimizeError;
 use crate::scenario::{Origin, Scenario, ScenarioFile};
+use crate::study::{self, OptimizeOptions, PlanOptions, PlanStatus, TimeLawFamily};
+use crate::Error;
 
 /// What one point gave.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Outcome {
     /// Status.
     pub status: Status,
-    /// T_f, s.
+    /// T_f, s (the free-form law's in a free-form sweep).
     pub duration: Option<f64>,
-    /// η of the plan.
+    /// T_f of the bounded-snap optimum a free-form law started from, s.
+    pub bounded_snap_duration: Option<f64>,
+    /// η of the plan (of the bounded-snap optimum in a free-form sweep).
     pub eta: Option<[f64; 4]>,
     /// Worst constraint ratio.
     pub worst_ratio: Option<f64>,
@@ -33,6 +34,7 @@ impl Outcome {
         Outcome {
             status,
             duration: None,
+            bounded_snap_duration: None,
             eta: None,
             worst_ratio: None,
             binding: String::new(),
@@ -47,6 +49,7 @@ impl Outcome {
             inputs,
             status: self.status,
             duration: self.duration,
+            bounded_snap_duration: self.bounded_snap_duration,
             eta: self.eta,
             worst_ratio: self.worst_ratio,
             binding: self.binding,
@@ -74,14 +77,32 @@ pub fn evaluate(file: ScenarioFile, origin: Origin, run: RunKind, opt: OptimizeS
         Ok(s) => s,
         Err(e) => return Outcome::failed(Status::Invalid, &e),
     };
-    match run {
-        RunKind::Optimize => optimize_point(&scenario, opt),
-        RunKind::Plan => plan_point(&scenario),
+    let outcome = match (run, opt.time_law) {
+        (RunKind::Optimize, TimeLawFamily::BoundedSnap) => optimize_point(&scenario, opt),
+        (RunKind::Optimize, TimeLawFamily::Free) => free_point(&scenario, opt),
+        (RunKind::Plan, _) => plan_point(&scenario),
+    };
+    outcome.unwrap_or_else(|e| Outcome::failed(status_of(&e), &e))
+}
+
+/// The status of a point whose call failed.
+fn status_of(e: &Error) -> Status {
+    match e.optimize_error() {
+        Some(OptimizeError::Infeasible { .. }) => Status::Infeasible,
+        Some(OptimizeError::Limit { .. } | OptimizeError::NothingToOptimise { .. }) => {
+            Status::Invalid
+        }
+        _ => Status::Failed,
     }
 }
 
-fn eta_array(e: crate::profile::Limits) -> [f64; 4] {
-    [e.v, e.a, e.j, e.s]
+/// The settings of `flextraj optimize` with the scenario's base mode, kind and rate.
+fn options(opt: OptimizeSpec) -> OptimizeOptions {
+    OptimizeOptions {
+        starts: Some(opt.starts),
+        seed: opt.seed,
+        ..OptimizeOptions::default()
+    }
 }
 
 fn binding(constraints: &Constraints, channel: usize) -> String {
@@ -89,87 +110,76 @@ fn binding(constraints: &Constraints, channel: usize) -> String {
     format!("{}:{}", c.quantity.key(), c.name)
 }
 
-/// The optimisation of `flextraj optimize` with the scenario's base mode, kind and rate.
-fn optimize_point(scenario: &Scenario, opt: OptimizeSpec) -> Outcome {
-    let base = scenario.base_mode;
-    let result = (|| {
-        let constraints = Constraints::new(&scenario.limits, &scenario.joint_names, base)?;
-        let ff = Feedforward::new(&scenario.model, &scenario.path, base)
-            .map_err(|e| Box::new(e) as Box<dyn std::error::Error + Send + Sync>)?;
-        let settings = Settings {
-            kind: scenario.profile_kind,
-            rate: scenario.rate,
-            seed: opt.seed,
-            starts: opt.starts,
-            ..Settings::default()
-        };
-        let problem = Problem {
-            feedforward: &ff,
-            constraints: &constraints,
-            initial: scenario.eta,
-        };
-        let s = optimize(&problem, &settings, &mut |_| {})?;
-        Ok::<_, Box<dyn std::error::Error + Send + Sync>>(Outcome {
-            status: match s.status {
-                crate::optimize::Status::Converged => Status::Converged,
-                crate::optimize::Status::BudgetExhausted => Status::BudgetExhausted,
-            },
-            duration: Some(s.duration),
-            eta: Some(eta_array(s.eta)),
-            worst_ratio: Some(s.worst.ratio),
-            binding: binding(&constraints, s.worst.channel),
-            reason: String::new(),
-        })
-    })();
-    result.unwrap_or_else(|e| {
-        let status = match e.downcast_ref::<OptimizeError>() {
-            Some(OptimizeError::Infeasible { .. }) => Status::Infeasible,
-            Some(OptimizeError::Limit { .. } | OptimizeError::NothingToOptimise { .. }) => {
-                Status::Invalid
-            }
-            _ => Status::Failed,
-        };
-        Outcome::failed(status, e.as_ref())
+fn status(s: crate::optimize::Status) -> Status {
+    match s {
+        crate::optimize::Status::Converged => Status::Converged,
+        crate::optimize::Status::BudgetExhausted => Status::BudgetExhausted,
+    }
+}
+
+/// [`study::optimize`]: the shortest η.
+fn optimize_point(scenario: &Scenario, opt: OptimizeSpec) -> Result<Outcome, Error> {
+    let o = study::optimize(scenario, &options(opt), &mut |_| {})?;
+    let s = &o.solution;
+    Ok(Outcome {
+        status: status(s.status),
+        duration: Some(s.duration),
+        bounded_snap_duration: None,
+        eta: Some(s.eta.to_array()),
+        worst_ratio: Some(s.worst.ratio),
+        binding: binding(&o.constraints, s.worst.channel),
+        reason: String::new(),
     })
 }
 
-/// The plan of `flextraj plan` at the scenario's η, kind and rate: continuous-time peaks
-/// (b_l = 0) or the peaks at the samples (b_l > 0).
-fn plan_point(scenario: &Scenario) -> Outcome {
-    let base = scenario.base_mode;
-    let result = (|| {
-        if !(scenario.rate.is_finite() && scenario.rate > 0.0) {
-            return Err(format!("--rate {}: expected a finite rate > 0 Hz", scenario.rate).into());
-        }
-        let profile = Profile::new(scenario.profile_kind, scenario.eta, 1.0)
-            .map_err(|e| format!("time law: {}", chain(&e)))?;
-        let ff = Feedforward::new(&scenario.model, &scenario.path, base)?;
-        let pk = if ff.algebraic() {
-            peaks(&ff, &profile, &mut PeakScratch::new(&ff))
+/// [`study::optimize_free_law`]: the shortest free-form law on `opt.intervals` intervals.
+fn free_point(scenario: &Scenario, opt: OptimizeSpec) -> Result<Outcome, Error> {
+    let o = study::optimize_free_law(scenario, &options(opt), opt.intervals, &mut |_| {})?;
+    let (s, b) = (&o.solution, &o.bounded_snap);
+    Ok(Outcome {
+        status: if s.converged {
+            Status::Converged
         } else {
-            sampled_peaks(&sample(&ff, &profile, scenario.rate)?)
-        };
-        let (worst_ratio, binding_name) =
-            match Constraints::new(&scenario.limits, &scenario.joint_names, base) {
-                Ok(c) => {
-                    let w = c.worst_of_peaks(&pk);
-                    (Some(w.ratio), binding(&c, w.channel))
-                }
-                Err(OptimizeError::NothingToOptimise { .. }) => (None, String::new()),
-                Err(e) => return Err(e.into()),
-            };
-        Ok::<_, Box<dyn std::error::Error + Send + Sync>>(Outcome {
-            status: if worst_ratio.is_some_and(|r| r > 1.0) {
-                Status::LimitsExceeded
-            } else {
-                Status::WithinLimits
+            Status::BudgetExhausted
+        },
+        duration: Some(s.duration),
+        bounded_snap_duration: Some(b.duration),
+        eta: Some(b.eta.to_array()),
+        worst_ratio: Some(s.worst.ratio),
+        binding: binding(&o.constraints, s.worst.channel),
+        reason: String::new(),
+    })
+}
+
+/// [`study::plan`] at the scenario's η: the worst ratio and the binding constraint are the
+/// first binding entry of its summary with the largest ratio (`constraint:name`, as
+/// `summary.json` names it); none when the scenario sets no limit.
+fn plan_point(scenario: &Scenario) -> Result<Outcome, Error> {
+    let o = study::plan(scenario, &PlanOptions::default())?;
+    let worst = o
+        .summary
+        .binding
+        .iter()
+        .filter_map(|e| e.ratio.map(|r| (r, e)))
+        .fold(
+            None::<(f64, &study::PeakEntry)>,
+            |best, (r, e)| match best {
+                Some((b, _)) if b >= r => best,
+                _ => Some((r, e)),
             },
-            duration: Some(profile.duration()),
-            eta: Some(eta_array(scenario.eta)),
-            worst_ratio,
-            binding: binding_name,
-            reason: String::new(),
-        })
-    })();
-    result.unwrap_or_else(|e| Outcome::failed(Status::Failed, e.as_ref()))
+        );
+    Ok(Outcome {
+        status: match o.summary.status {
+            PlanStatus::WithinLimits => Status::WithinLimits,
+            PlanStatus::LimitsExceeded => Status::LimitsExceeded,
+        },
+        duration: Some(o.summary.t_f),
+        bounded_snap_duration: None,
+        eta: Some(scenario.eta.to_array()),
+        worst_ratio: worst.map(|(r, _)| r),
+        binding: worst.map_or_else(String::new, |(_, e)| {
+            format!("{}:{}", e.constraint.as_deref().unwrap_or_default(), e.name)
+        }),
+        reason: String::new(),
+    })
 }

@@ -4,7 +4,7 @@
 
 use anyhow::Context;
 use flextraj::io::{ensure_dir, write_atomic};
-use flextraj::sweep::{figure, RunOptions, Status, Sweep};
+use flextraj::sweep::{figure, RunOptions, Status, Sweep, SweepProgress};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -13,10 +13,12 @@ use std::time::Instant;
 #[derive(clap::Args)]
 #[command(after_help = "\
 Writes into --out:
-  sweep.csv   one row per point: point id, the swept fields, status, T_f, eta_v..eta_s,
-              worst_ratio, binding (quantity:name), wall_time_s, reason (points without a
-              plan). Rows are appended as points finish; run the same command again to resume
-              an interrupted sweep. Complete tables are sorted by point id.
+  sweep.csv   one row per point: point id, the swept fields, status, T_f (with
+              time_law = \"free\": the free-form law's, then T_f_bounded_snap, the bounded-snap
+              optimum it started from), eta_v..eta_s, worst_ratio, binding (quantity:name),
+              wall_time_s, reason (points without a plan). Rows are appended as points
+              finish; run the same command again to resume an interrupted sweep (the progress
+              bar then counts the missing points only). Complete tables are sorted by point id.
   sweep.png   T_f against each swept field (also sweep.svg).")]
 pub struct Args {
     /// Sweep file (TOML): the base scenario, the fields and their values, what to run.
@@ -38,10 +40,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let sweep = Sweep::load(&args.sweep)?;
     ensure_dir(&args.out)?;
     let table = args.out.join("sweep.csv");
-    let bar = ProgressBar::new(sweep.points().len() as u64);
+    // The bar counts the points computed in this run only (a resumed sweep's rows read back
+    // are named in its message), so that its rate and time left are this run's.
+    let bar = ProgressBar::new(0);
     bar.set_style(
         ProgressStyle::with_template(
-            "{spinner} sweep [{bar:30}] {pos}/{len} points run, {eta} left",
+            "{spinner} sweep [{bar:30}] {pos}/{len} points run{msg}, {eta} left",
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
@@ -49,8 +53,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         threads: args.threads,
         limit: args.limit,
     };
-    let on_row = |_: &flextraj::sweep::Row| bar.inc(1);
-    let result = sweep.run(Some(&table), &options, &on_row);
+    let on_progress = |p: &SweepProgress<'_>| {
+        if p.row.is_none() {
+            bar.set_length(p.to_run as u64);
+            if p.resumed > 0 {
+                bar.set_message(format!(" ({} read back)", p.resumed));
+            }
+        }
+        bar.set_position(p.finished as u64);
+    };
+    let result = sweep.run(Some(&table), &options, &on_progress);
     let t = result?;
     bar.finish_and_clear();
     let planned = t.rows.iter().filter(|r| r.status.planned()).count();
