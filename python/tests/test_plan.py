@@ -46,6 +46,7 @@ def test_plan_equals_the_cli(cli, tmp_path, name, extra):
     for k in ("eta", "samples", "discrete_motor_torque_peaks", "limits", "base_mode", "joints"):
         assert p.summary[k] == summary[k], k
     same_trajectory(p, ref)
+    assert p.time_law == json.loads((tmp_path / "out" / "timelaw.json").read_text())
     assert p.q.shape == (summary["samples"], sc.dof)
     assert (p.f_b is not None) == (sc.base_mode == "controlled")
     # Arrays are views of the plan's own buffers, not copies.
