@@ -202,8 +202,10 @@ def simulate(
     settle: float = 30.0,
     base: Optional[str] = None,
     substeps: Optional[int] = None,
+    integrator: str = "rk6",
 ) -> Simulation:
-    """Simulates a plan's command (a Plan or a plan folder), as `flextraj simulate`."""
+    """Simulates a plan's command (a Plan or a plan folder), as `flextraj simulate`;
+    `integrator` "rk6" (sixth order while the command moves, the default), "rk4" or "modal"."""
 
 def _inspect(
     scenario: Scenario,

@@ -10,7 +10,7 @@ use crate::{json_to_py, OrPy, Res};
 use anyhow::bail;
 use flextraj::plan::Plan;
 use flextraj::scenario::BaseMode;
-use flextraj::sim::Hold;
+use flextraj::sim::{Hold, Integrator};
 use flextraj::study::{simulate as study_simulate, CommandKind, Drive, SimulateOptions};
 use nalgebra::DMatrix;
 use numpy::{PyArray1, PyArray2};
@@ -79,9 +79,10 @@ fn hold_of(s: &str) -> Res<Hold> {
 /// Simulates the command of `plan` (a `Plan` or a plan folder) on the elastic system of
 /// `scenario`, as `flextraj simulate`: `command` "feedforward" (the plan's q_m), "naive"
 /// (q_m = N q_d) or "fixed-base" (a fixed-base plan flown on a free base); `drive` "position"
-/// or "torque"; `hold` "zoh", "linear" or "cubic"; `settle` seconds simulated after T_f.
+/// or "torque"; `hold` "zoh", "linear" or "cubic"; `settle` seconds simulated after T_f;
+/// `integrator` "rk6" (sixth order while the command moves, the default), "rk4" or "modal".
 #[pyfunction]
-#[pyo3(signature = (scenario, plan, command="feedforward", drive="position", hold="zoh", settle=30.0, base=None, substeps=None))]
+#[pyo3(signature = (scenario, plan, command="feedforward", drive="position", hold="zoh", settle=30.0, base=None, substeps=None, integrator="rk6"))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
@@ -93,6 +94,7 @@ fn simulate(
     settle: f64,
     base: Option<String>,
     substeps: Option<usize>,
+    integrator: &str,
 ) -> PyResult<PySimulation> {
     let (plan, source, plan_scenario) = plan_of(py, plan)?;
     let sc = &scenario.built;
@@ -118,6 +120,12 @@ fn simulate(
                 "loop" => Drive::Loop,
                 o => bail!("drive '{o}': expected position, torque or loop"),
             };
+            let Some(integrator) = Integrator::ALL
+                .into_iter()
+                .find(|i| i.as_str() == integrator)
+            else {
+                bail!("integrator '{integrator}': expected rk6, rk4 or modal");
+            };
             let options = SimulateOptions {
                 command,
                 drive,
@@ -125,6 +133,7 @@ fn simulate(
                 settle,
                 base,
                 substeps,
+                integrator,
                 plan_source: source,
                 plan_scenario,
                 // the default integrator, and the motor loop with its default gains (10 Hz),

@@ -49,6 +49,23 @@ def test_feedforward_tracks_and_naive_does_not():
     assert ff["max_motion"] < 1e-6 < naive["max_motion"]
 
 
+def test_integrator_choice_equals_the_cli(cli, tmp_path):
+    path = SCENARIOS / "case1_free.toml"
+    plan_dir = tmp_path / "plan"
+    cli("plan", path, "--eta", "0.2,0.2,0.2,2", "--out", plan_dir)
+    summary, _ = cli_sim(cli, tmp_path, path, plan_dir, "--settle", "1", "--integrator", "rk4")
+    sc = flextraj.Scenario.load(path)
+    rk4 = flextraj.simulate(sc, plan_dir, settle=1.0, integrator="rk4")
+    assert rk4.metrics == summary["metrics"]
+    assert rk4.summary["settings"] == summary["settings"]
+    assert rk4.summary["settings"]["sixth_order"] is False
+    rk6 = flextraj.simulate(sc, plan_dir, settle=1.0)
+    assert rk6.summary["settings"]["sixth_order"] is True
+    assert abs(rk6.metrics["overall"]["max_motion"] - rk4.metrics["overall"]["max_motion"]) < 1e-8
+    with pytest.raises(flextraj.FlextrajError, match="integrator 'rk5': expected rk6, rk4 or modal"):
+        flextraj.simulate(sc, plan_dir, integrator="rk5")
+
+
 def test_errors_have_the_cli_message(cli, tmp_path):
     sc = flextraj.Scenario.load(SCENARIOS / "case1_free.toml")
     plan_dir = tmp_path / "plan"
