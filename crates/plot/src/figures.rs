@@ -10,6 +10,7 @@
 //! | [`profile`] | the motion profile `λ(t)` and its four derivatives with the bounds `η` | — |
 //! | [`spectrum`] | Fourier magnitude of the desired motion against natural frequencies | Fig. 10 |
 //! | [`bode`] | magnitude (dB) and phase of a transfer function, model line and data markers | Fig. 10 |
+//! | [`ratio_panels`] | a ratio of two errors against a factor, one panel per case, a line at 1 | Table 3 |
 //!
 //! Every builder checks the shapes of its inputs ([`Error::Shape`]) and returns an ordinary
 //! [`Figure`], which the caller may still adjust (title, size, legend) before rendering.
@@ -643,9 +644,107 @@ pub fn bode(
     })
 }
 
+/// One panel of [`ratio_panels`]: a title and its curves.
+#[derive(Debug, Clone, Copy)]
+pub struct RatioPanel<'a> {
+    /// Panel title (e.g. `"10 s move"`).
+    pub title: &'a str,
+    /// The curves, one per value of a second parameter.
+    pub curves: &'a [Curve<'a>],
+    /// Ratios marked by black lines (e.g. measured ones to compare with); may be empty.
+    pub marks: &'a [f64],
+    /// Legend text of the marks.
+    pub marks_label: &'a str,
+}
+
+/// A dimensionless ratio (e.g. the RMSE of one command over another's) against a factor, one
+/// panel per case side by side, a grey line at ratio 1 (no difference) and black lines at the
+/// panel's marks. Axis labels carry their meaning.
+pub fn ratio_panels(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    panels: &[RatioPanel<'_>],
+) -> Result<Figure, Error> {
+    let mut out = Vec::with_capacity(panels.len());
+    for p in panels {
+        let mut panel = Panel::new(p.title).labels(x_label, y_label);
+        for (i, c) in p.curves.iter().enumerate() {
+            if c.x.len() != c.y.len() {
+                return Err(Error::Shape {
+                    item: format!("ratio curve '{}' of '{}'", c.label, p.title),
+                    what: "ratios",
+                    got: c.y.len(),
+                    expected: c.x.len(),
+                });
+            }
+            panel =
+                panel.series(Series::line(c.label, c.x.to_vec(), c.y.to_vec()).color(palette(i)));
+        }
+        panel = panel.hline(RefLine::new("no gain", vec![1.0], GREY));
+        if !p.marks.is_empty() {
+            panel = panel.hline(RefLine::new(p.marks_label, p.marks.to_vec(), BLACK));
+        }
+        out.push(panel);
+    }
+    let columns = panels.len().clamp(1, 2);
+    let rows = panels.len().div_ceil(columns).max(1) as u32;
+    Ok(Figure {
+        title: title.into(),
+        width: WIDTH,
+        height: HEADER + rows * 420,
+        columns,
+        panels: out,
+        legend: FigureLegend::PerPanel,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ratio_panels_check_shapes_and_draw_the_reference() {
+        let x = [0.9, 1.0, 1.1];
+        let good = [Curve {
+            label: "ζ × 1",
+            x: &x,
+            y: &[0.2, 0.0, 0.2],
+        }];
+        let f = ratio_panels(
+            "t",
+            "k",
+            "ρ",
+            &[RatioPanel {
+                title: "10 s",
+                curves: &good,
+                marks: &[0.79],
+                marks_label: "paper",
+            }],
+        )
+        .unwrap();
+        assert_eq!(f.panels.len(), 1);
+        assert_eq!(f.panels[0].hlines[0].values, vec![1.0]);
+        assert_eq!(f.panels[0].hlines[1].values, vec![0.79]);
+        let bad = [Curve {
+            label: "ζ × 2",
+            x: &x,
+            y: &[0.2],
+        }];
+        let e = ratio_panels(
+            "t",
+            "k",
+            "ρ",
+            &[RatioPanel {
+                title: "20 s",
+                curves: &bad,
+                marks: &[],
+                marks_label: "",
+            }],
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("'ζ × 2' of '20 s'"), "{e}");
+    }
 
     #[test]
     fn shapes_are_checked_with_names() {

@@ -10,9 +10,10 @@
 //!
 //! The command runs at f_s (20 Hz in the paper), zero-order held, into the *true* plant (the
 //! model with an optional parameter mismatch: ω_n and ζ multiplied by factors), simulated exactly
-//! by its ZOH discretisation ([`crate::plant`]). Vision samples the link angle at the same rate
-//! with additive Gaussian noise of standard deviation σ_v. Each trial t gets its own noise from
-//! a generator seeded with (seed, t). The tracking error e_k = q̃(t_k) − q_d(t_k) of the measured
+//! by its ZOH discretisation ([`crate::plant`]), optionally d samples late (the loop delay, which
+//! stands for the command and the vision latencies together). Vision samples the link angle at
+//! the same rate with additive Gaussian noise of standard deviation σ_v. Each trial t gets its
+//! own noise from a generator seeded with (seed, t). The tracking error e_k = q̃(t_k) − q_d(t_k) of the measured
 //! angle q̃ is scored over the move and a settling window, t_k ∈ [0, T + T_settle]:
 //!
 //! ```text
@@ -103,6 +104,11 @@ pub struct LoopSettings {
     pub hold: HoldSample,
     /// Standard deviation σ_v of the vision noise on the link angle (rad), default 0.01.
     pub vision_noise_std: f64,
+    /// Loop delay d (whole samples of 1/f_s), default 0: the plant receives command sample k at
+    /// t_{k+d}, holding the start angle before. A vision delay of d samples (the angle measured
+    /// at t_k time-stamped t_{k+d}) gives the same measured error sample for sample, so d stands
+    /// for the sum of the command and the vision latencies.
+    pub delay_samples: usize,
 }
 
 impl Default for LoopSettings {
@@ -111,6 +117,7 @@ impl Default for LoopSettings {
             rate_hz: 20.0,
             hold: HoldSample::MidpointCorrected,
             vision_noise_std: 0.01,
+            delay_samples: 0,
         }
     }
 }
@@ -239,13 +246,13 @@ pub struct Trace {
     pub t: Vec<f64>,
     /// Desired link angle q_d(t_k) (rad).
     pub q_d: Vec<f64>,
-    /// Naive command over [t_k, t_k + h) (rad).
+    /// Naive command over [t_k, t_k + h) (rad), as commanded (before the loop delay).
     pub naive_command: Vec<f64>,
     /// True link angle under the naive command (rad).
     pub naive_link: Vec<f64>,
     /// Measured link angle under the naive command, trial 1 (rad).
     pub naive_measured: Vec<f64>,
-    /// Inverted command over [t_k, t_k + h) (rad).
+    /// Inverted command over [t_k, t_k + h) (rad), as commanded (before the loop delay).
     pub inverted_command: Vec<f64>,
     /// True link angle under the inverted command (rad).
     pub inverted_link: Vec<f64>,
@@ -301,6 +308,17 @@ pub fn run_testbed(scenario: &Scenario) -> Result<TestbedReport> {
     let noise = non_negative("vision noise σ_v (rad)", lp.vision_noise_std)?;
     let mv = &scenario.moves;
     let settle = non_negative("settling window (s)", mv.settle)?;
+    let delay = lp.delay_samples;
+    if delay as f64 > settle * rate {
+        return Err(TestbedError::InvalidParameter {
+            item: "loop delay_samples".to_owned(),
+            value: delay as f64,
+            expected: format!(
+                "at most the settling window, {} samples ({settle} s at {rate} Hz)",
+                (settle * rate).floor()
+            ),
+        });
+    }
     if !mv.start.is_finite() {
         return Err(TestbedError::InvalidParameter {
             item: "move start q0 (rad)".to_owned(),
@@ -370,6 +388,7 @@ pub fn run_testbed(scenario: &Scenario) -> Result<TestbedReport> {
         traces: Vec::new(),
     };
     let mut command = Vec::new();
+    let mut delayed = Vec::new();
     let mut link = Vec::new();
     for &duration in &mv.durations {
         let reference = BoundedSnapMove::with_duration(shape, duration, mv.start, mv.distance)?;
@@ -419,7 +438,13 @@ pub fn run_testbed(scenario: &Scenario) -> Result<TestbedReport> {
                     inverse_command_into(&model, &reference, &grid, &mut command)?
                 }
             }
-            discrete.simulate_into(mv.start, &command, &mut link);
+            delayed.clear();
+            delayed.extend(
+                std::iter::repeat_n(mv.start, delay)
+                    .chain(command.iter().copied())
+                    .take(command.len()),
+            );
+            discrete.simulate_into(mv.start, &delayed, &mut link);
             let errors: Vec<f64> = link.iter().zip(&trace.q_d).map(|(q, qd)| q - qd).collect();
             let goal = mv.start + mv.distance;
             let e_end = link[samples - 1] - goal;

@@ -46,13 +46,14 @@
 //! the fit stays here.
 
 use nalgebra::{Complex, DMatrix, DVector, Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, TestbedError};
 use crate::frf::FrequencyResponse;
 use crate::plant::SecondOrder;
 
 /// Which transfer functions the fit searches.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum ModelFamily {
     /// G(s) = ω_n² / (s² + 2ζω_n s + ω_n²): negligible transmission damping (the paper's result).
     #[default]
@@ -83,7 +84,7 @@ impl Default for FitSettings {
 }
 
 /// How the fit ended (a numerical outcome, not an error).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum FitStatus {
     /// The cost stopped decreasing.
     Converged,
@@ -92,7 +93,7 @@ pub enum FitStatus {
 }
 
 /// How the lines were weighted.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Weighting {
     /// By the per-line standard errors pooled over neighbouring lines: w_k = √2/σ̄_k.
     StandardError,
@@ -213,6 +214,126 @@ pub fn fit_second_order(frf: &FrequencyResponse, settings: &FitSettings) -> Resu
         damping_ratio_std: model.damping_ratio() * covariance[(1, 1)].sqrt(),
         lines,
     })
+}
+
+/// An identification as one serialisable record: the fitted model, its standard errors, the
+/// fit's quality and the per-line fit — the JSON of `flextraj identify --json` and the dict of
+/// the Python `identify`. Enumerations are written by their variant names ("NoZero",
+/// "Converged", "StandardError"); a standard error with no estimate (a singular normal matrix)
+/// is written `null` and reads back as +∞.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FitRecord {
+    /// The fitted transfer function.
+    pub model: ModelRecord,
+    /// Standard error of ω_n (rad/s).
+    #[serde(deserialize_with = "null_as_infinite")]
+    pub natural_frequency_std_rad_s: f64,
+    /// Standard error of ζ.
+    #[serde(deserialize_with = "null_as_infinite")]
+    pub damping_ratio_std: f64,
+    /// The family searched.
+    pub family: ModelFamily,
+    /// How the iteration ended.
+    pub status: FitStatus,
+    /// Levenberg–Marquardt iterations.
+    pub iterations: usize,
+    /// Whether the bound b₁ ≥ 0 is active.
+    pub zero_constraint_active: bool,
+    /// How the lines were weighted.
+    pub weighting: Weighting,
+    /// √(Σ|G − Ĝ|² / Σ|Ĝ|²).
+    pub normalised_residual: f64,
+    /// Weighted cost per degree of freedom.
+    pub cost_per_dof: f64,
+    /// Samples per excitation period of the frequency response.
+    pub samples_per_period: usize,
+    /// Periods averaged.
+    pub periods_used: usize,
+    /// The lines.
+    pub lines: Vec<LineRecord>,
+}
+
+/// The fitted G(s) = (b₁ s + a₀)/(s² + a₁ s + a₀) of a [`FitRecord`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelRecord {
+    /// [b₁, a₀].
+    pub numerator: [f64; 2],
+    /// [1, a₁, a₀].
+    pub denominator: [f64; 3],
+    /// ω_n (rad/s).
+    pub natural_frequency_rad_s: f64,
+    /// ω_n / 2π (Hz).
+    pub natural_frequency_hz: f64,
+    /// ζ.
+    pub damping_ratio: f64,
+    /// The zero −a₀/b₁ as a positive rate (rad/s), if any.
+    pub zero_rad_s: Option<f64>,
+}
+
+/// One line of a [`FitRecord`]: complex values as [re, im].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LineRecord {
+    /// Line frequency (Hz).
+    pub f_hz: f64,
+    /// Measured Ĝ as [re, im].
+    pub measured: [f64; 2],
+    /// Fitted G as [re, im].
+    pub model: [f64; 2],
+    /// |G − Ĝ| / |Ĝ|.
+    pub relative_error: f64,
+    /// 20 log₁₀(|G|/|Ĝ|) (dB).
+    pub magnitude_error_db: f64,
+    /// arg G − arg Ĝ (degrees).
+    pub phase_error_deg: f64,
+}
+
+impl FitRecord {
+    /// The record of `fit`, made from the frequency response `frf`.
+    pub fn new(fit: &Fit, frf: &FrequencyResponse) -> Self {
+        let g = &fit.model;
+        let (a1, a0) = g.denominator();
+        Self {
+            model: ModelRecord {
+                numerator: [g.zero_coefficient(), a0],
+                denominator: [1.0, a1, a0],
+                natural_frequency_rad_s: g.natural_frequency(),
+                natural_frequency_hz: g.natural_frequency_hz(),
+                damping_ratio: g.damping_ratio(),
+                zero_rad_s: g.zero(),
+            },
+            natural_frequency_std_rad_s: fit.natural_frequency_std,
+            damping_ratio_std: fit.damping_ratio_std,
+            family: fit.family,
+            status: fit.status,
+            iterations: fit.iterations,
+            zero_constraint_active: fit.zero_constraint_active,
+            weighting: fit.weighting,
+            normalised_residual: fit.normalised_residual,
+            cost_per_dof: fit.cost_per_dof,
+            samples_per_period: frf.samples_per_period,
+            periods_used: frf.periods_used,
+            lines: fit
+                .lines
+                .iter()
+                .map(|l| LineRecord {
+                    f_hz: l.frequency_hz,
+                    measured: [l.measured.re, l.measured.im],
+                    model: [l.model.re, l.model.im],
+                    relative_error: l.relative_error,
+                    magnitude_error_db: l.magnitude_error_db,
+                    phase_error_deg: l.phase_error_deg,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// A number, or `null` for a standard error without an estimate, read as +∞.
+fn null_as_infinite<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
 }
 
 /// Lines as the fit uses them: ω_k (rad/s), Ĝ_k and weights w_k.

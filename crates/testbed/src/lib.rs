@@ -12,6 +12,8 @@
 //! 4. [`experiment`]: the virtual testbed that reproduces the paper's Table 3 — naive versus
 //!    inverted command, 10 s and 20 s bounded-snap moves, noisy vision, several trials — and
 //!    [`spectrum`], how much of a move's spectrum reaches the flexible mode.
+//! 5. [`mismatch`]: the virtual testbed over a grid of plant/model factors of ω_n and ζ — how
+//!    fast the gain of inversion decays with mis-identification.
 //!
 //! [`plant`] holds the transfer-function model and its exact zero-order-hold discretisation.
 //!
@@ -57,6 +59,7 @@ pub mod fit;
 pub mod frf;
 pub mod inversion;
 pub mod limits;
+pub mod mismatch;
 pub mod moves;
 pub mod multisine;
 pub mod plant;
@@ -68,9 +71,13 @@ pub use experiment::{
     run_testbed, simulate_measurement, CaseResult, CommandKind, MoveResult, Scenario,
     TestbedReport, Trace,
 };
-pub use fit::{fit_second_order, Fit, FitSettings, FitStatus, LineFit, ModelFamily, Weighting};
+pub use fit::{
+    fit_second_order, Fit, FitRecord, FitSettings, FitStatus, LineFit, LineRecord, ModelFamily,
+    ModelRecord, Weighting,
+};
 pub use frf::{estimate_frf, FrequencyResponse, FrfLine, FrfSettings};
 pub use inversion::{inverse_command_into, naive_command_into, CommandGrid, HoldSample, Reference};
+pub use mismatch::{mismatch_grid, GridPoint, MismatchGrid};
 pub use moves::BoundedSnapMove;
 pub use multisine::{Multisine, MultisineDesign};
 pub use plant::{Coefficients, Discrete, SecondOrder};
