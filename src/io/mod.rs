@@ -8,6 +8,7 @@
 //! | `summary.json`, `compare.json` | [`json_text`] | [`read_json`] | the typed outcome records of [`crate::study`] |
 //! | `scenario.toml`, `model.toml` | [`provenance`] | [`provenance::read`] | what a folder was made from |
 //! | testbed records `t,q_m,q` | [`record::write`] | [`record::read`] | an identification experiment |
+//! | `table3.csv`, `moves.csv`, … of `flextraj testbed` | [`testbed`] | [`testbed`] | the virtual testbed |
 //! | `manifest.json` | [`OutputFolder::commit`] | [`Manifest::read`] | which command made a folder, and its files |
 //!
 //! # Outputs are whole or absent
@@ -29,6 +30,7 @@ mod folders;
 pub mod provenance;
 pub mod record;
 pub mod simulation;
+pub mod testbed;
 pub mod trajectory;
 
 pub use folders::{write_compare_folder, write_plan_folder, write_sim_folder};

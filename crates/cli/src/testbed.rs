@@ -9,18 +9,19 @@
 //! - `testbed` runs the virtual experiment of a scenario (default: the paper's, as in
 //!   `scenarios/testbed.toml`) and prints the virtual Table 3; `--out DIR` writes `table3.csv`,
 //!   `moves.csv`, `spectrum.csv` and `spectrum.png` (the moves' spectra against the mode, the
-//!   paper's Figure 10), `trace_<T>s.csv` and `summary.json`.
+//!   paper's Figure 10), `trace_<T>s.csv` and `summary.json` (written by
+//!   `flextraj::io::testbed`); `--mismatch-grid` adds the inverted/naive RMSE ratio over a grid
+//!   of ω_n and ζ factors (`mismatch_grid.csv`, `mismatch_grid.png`).
 
 use std::fmt::Write as _;
-use std::fs;
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context};
-use flextraj::io::{FolderKind, OutputFolder};
+use anyhow::bail;
+use flextraj::io::testbed::{read_scenario, write_testbed_folder};
 use flextraj::testbed::{
-    estimate_frf, fit_second_order, run_testbed, simulate_measurement, Coefficients, Fit,
-    FitSettings, FrfSettings, ModelFamily, Multisine, MultisineDesign, Scenario, SecondOrder,
-    TestbedReport,
+    estimate_frf, fit_second_order, mismatch_grid, run_testbed, simulate_measurement, Coefficients,
+    Fit, FitRecord, FitSettings, FrfSettings, GridPoint, MismatchGrid, ModelFamily, Multisine,
+    MultisineDesign, Scenario, SecondOrder, TestbedReport,
 };
 
 /// The paper's Table 3: mean RMSE and STD (rad) for 10 s naive, 10 s inverted, 20 s naive,
@@ -50,6 +51,17 @@ pub struct TestbedArgs {
     /// Print the report as JSON instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Also run the scenario over a grid of true/model ω_n and ζ factors and print the
+    /// inverted/naive RMSE ratio of each move; with --out, write mismatch_grid.csv and
+    /// mismatch_grid.png.
+    #[arg(long)]
+    pub mismatch_grid: bool,
+    /// ω_n factors of the grid (comma-separated); default 0.5, 0.55, …, 1.5.
+    #[arg(long, value_delimiter = ',', requires = "mismatch_grid")]
+    pub omega_factors: Option<Vec<f64>>,
+    /// ζ factors of the grid (comma-separated); default 0.25, 0.5, 1, 2, 4.
+    #[arg(long, value_delimiter = ',', requires = "mismatch_grid")]
+    pub zeta_factors: Option<Vec<f64>>,
 }
 
 /// Arguments of `flextraj identify`.
@@ -139,23 +151,33 @@ fn parse_pair(text: &str) -> Result<[f64; 2], String> {
 
 fn testbed(args: TestbedArgs) -> anyhow::Result<()> {
     let scenario = match &args.scenario {
-        Some(path) => {
-            let text = fs::read_to_string(path)
-                .with_context(|| format!("reading scenario {}", path.display()))?;
-            toml::from_str::<Scenario>(&text)
-                .with_context(|| format!("scenario {}", path.display()))?
-        }
+        Some(path) => read_scenario(path)?,
         None => Scenario::default(),
     };
     let report = run_testbed(&scenario)?;
+    let grid = if args.mismatch_grid {
+        let default = MismatchGrid::default();
+        let grid = MismatchGrid {
+            natural_frequency_factors: args
+                .omega_factors
+                .unwrap_or(default.natural_frequency_factors),
+            damping_ratio_factors: args.zeta_factors.unwrap_or(default.damping_ratio_factors),
+        };
+        Some(mismatch_grid(&scenario, &grid)?)
+    } else {
+        None
+    };
     if let Some(dir) = &args.out {
         let inputs: Vec<&Path> = args.scenario.as_deref().into_iter().collect();
-        write_testbed_outputs(dir, &report, &inputs)?;
+        write_testbed_folder(dir, &report, grid.as_deref(), &inputs)?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print!("{}", testbed_table(&report));
+        if let Some(points) = &grid {
+            print!("{}", grid_table(points));
+        }
         if let Some(dir) = &args.out {
             println!("results written to {}", dir.display());
         }
@@ -241,132 +263,38 @@ fn testbed_table(report: &TestbedReport) -> String {
     s
 }
 
-fn write_testbed_outputs(
-    dir: &Path,
-    report: &TestbedReport,
-    inputs: &[&Path],
-) -> anyhow::Result<()> {
-    let folder = OutputFolder::begin(dir, FolderKind::Testbed, inputs)?;
-    let trials = report.cases.first().map_or(0, |c| c.rmse.len());
-    let mut table = String::from(
-        "duration,command,mean_rmse,std_rmse,noise_free_rmse,max_error,residual_amplitude",
+/// The inverted/naive RMSE ratio per ω_n factor (rows) and per move and ζ factor (columns).
+fn grid_table(points: &[GridPoint]) -> String {
+    let mut columns: Vec<(f64, f64)> = Vec::new();
+    let mut rows: Vec<f64> = Vec::new();
+    for p in points {
+        if !columns.contains(&(p.duration, p.damping_ratio_factor)) {
+            columns.push((p.duration, p.damping_ratio_factor));
+        }
+        if !rows.contains(&p.natural_frequency_factor) {
+            rows.push(p.natural_frequency_factor);
+        }
+    }
+    let mut s = String::from(
+        "\ngain of inversion under mis-identification: RMSE inverted / naive (paper: 0.79 at \
+         10 s, 0.77 at 20 s)\n",
     );
-    for i in 1..=trials {
-        let _ = write!(table, ",rmse_trial_{i}");
+    let mut header = format!("{:<10}", "ω_n ×");
+    for (d, z) in &columns {
+        header += &format!("{:>16}", format!("{d} s, ζ × {z}"));
     }
-    table.push('\n');
-    for c in &report.cases {
-        let _ = write!(
-            table,
-            "{},{},{},{},{},{},{}",
-            c.duration,
-            c.command.label(),
-            c.mean_rmse,
-            c.std_rmse,
-            c.noise_free_rmse,
-            c.max_error,
-            c.residual_amplitude
-        );
-        for r in &c.rmse {
-            let _ = write!(table, ",{r}");
+    let _ = writeln!(s, "{header}");
+    for w in rows {
+        let mut line = format!("{w:<10}");
+        for (d, z) in &columns {
+            let p = points.iter().find(|p| {
+                p.natural_frequency_factor == w && p.duration == *d && p.damping_ratio_factor == *z
+            });
+            line += &format!("{:>16.3}", p.map_or(f64::NAN, |p| p.ratio));
         }
-        table.push('\n');
+        let _ = writeln!(s, "{line}");
     }
-    folder.file("table3.csv", table.as_bytes())?;
-
-    let mut moves =
-        String::from("duration,eta_v,eta_a,eta_j,eta_s,peak_rate,spectrum_at_mode,main_lobe_hz\n");
-    for m in &report.moves {
-        let [v, a, j, sn] = m.eta;
-        let _ = writeln!(
-            moves,
-            "{},{v},{a},{j},{sn},{},{},{}",
-            m.duration, m.peak_rate, m.spectrum_at_mode, m.main_lobe_hz
-        );
-    }
-    folder.file("moves.csv", moves.as_bytes())?;
-
-    if let Some(first) = report.traces.first() {
-        let mut spectrum = String::from("f_hz");
-        for tr in &report.traces {
-            let _ = write!(spectrum, ",S_{0}s,Qd_mag_{0}s", tr.duration);
-        }
-        spectrum.push('\n');
-        let distance =
-            report.traces[0].q_d.last().copied().unwrap_or(0.0) - report.traces[0].q_d[0];
-        for (i, f) in first.spectrum_hz.iter().enumerate() {
-            let _ = write!(spectrum, "{f}");
-            for tr in &report.traces {
-                let ratio = tr.spectrum_ratio[i];
-                let magnitude = distance.abs() * ratio / (std::f64::consts::TAU * f);
-                let _ = write!(spectrum, ",{ratio},{magnitude}");
-            }
-            spectrum.push('\n');
-        }
-        folder.file("spectrum.csv", spectrum.as_bytes())?;
-        let labels: Vec<String> = report
-            .traces
-            .iter()
-            .map(|tr| format!("{} s move", tr.duration))
-            .collect();
-        let magnitudes: Vec<Vec<f64>> = report
-            .traces
-            .iter()
-            .map(|tr| {
-                tr.spectrum_hz
-                    .iter()
-                    .zip(&tr.spectrum_ratio)
-                    .map(|(f, r)| distance.abs() * r / (std::f64::consts::TAU * f))
-                    .collect()
-            })
-            .collect();
-        let curves: Vec<flextraj::plot::figures::Curve> = report
-            .traces
-            .iter()
-            .zip(&labels)
-            .zip(&magnitudes)
-            .map(|((tr, label), y)| flextraj::plot::figures::Curve {
-                label,
-                x: &tr.spectrum_hz,
-                y,
-            })
-            .collect();
-        let figure =
-            flextraj::plot::figures::spectrum(&curves, &[report.plant_natural_frequency_hz])?;
-        folder.file(
-            "spectrum.png",
-            &rendered(&figure, Path::new("spectrum.png"))?,
-        )?;
-    }
-
-    for tr in &report.traces {
-        let mut csv = String::from(
-            "t,q_d,q_m_naive,q_naive,q_measured_naive,q_m_inverted,q_inverted,q_measured_inverted\n",
-        );
-        for k in 0..tr.t.len() {
-            // The last sample closes the window: no command is held after it.
-            let command = |u: &[f64]| u.get(k).map_or(String::new(), |v| v.to_string());
-            let _ = writeln!(
-                csv,
-                "{},{},{},{},{},{},{},{}",
-                tr.t[k],
-                tr.q_d[k],
-                command(&tr.naive_command),
-                tr.naive_link[k],
-                tr.naive_measured[k],
-                command(&tr.inverted_command),
-                tr.inverted_link[k],
-                tr.inverted_measured[k]
-            );
-        }
-        folder.file(&format!("trace_{}s.csv", tr.duration), csv.as_bytes())?;
-    }
-    folder.file(
-        "summary.json",
-        (serde_json::to_string_pretty(report)? + "\n").as_bytes(),
-    )?;
-    folder.commit()?;
-    Ok(())
+    s
 }
 
 fn write_file(path: &Path, contents: &str) -> anyhow::Result<()> {
@@ -417,7 +345,10 @@ fn identify(args: IdentifyArgs) -> anyhow::Result<()> {
         render(&bode_figure(&fit)?, path)?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&fit_json(&fit, &frf))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&FitRecord::new(&fit, &frf))?
+        );
         return Ok(());
     }
     let g = &fit.model;
@@ -570,40 +501,6 @@ fn rendered(figure: &flextraj::plot::Figure, path: &Path) -> anyhow::Result<Vec<
 fn render(figure: &flextraj::plot::Figure, path: &Path) -> anyhow::Result<()> {
     let bytes = rendered(figure, path)?;
     Ok(flextraj::io::write_atomic(path, &bytes)?)
-}
-
-fn fit_json(fit: &Fit, frf: &flextraj::testbed::FrequencyResponse) -> serde_json::Value {
-    let g = &fit.model;
-    let (a1, a0) = g.denominator();
-    serde_json::json!({
-        "model": {
-            "numerator": [g.zero_coefficient(), a0],
-            "denominator": [1.0, a1, a0],
-            "natural_frequency_rad_s": g.natural_frequency(),
-            "natural_frequency_hz": g.natural_frequency_hz(),
-            "damping_ratio": g.damping_ratio(),
-            "zero_rad_s": g.zero(),
-        },
-        "natural_frequency_std_rad_s": fit.natural_frequency_std,
-        "damping_ratio_std": fit.damping_ratio_std,
-        "family": format!("{:?}", fit.family),
-        "status": format!("{:?}", fit.status),
-        "iterations": fit.iterations,
-        "zero_constraint_active": fit.zero_constraint_active,
-        "weighting": format!("{:?}", fit.weighting),
-        "normalised_residual": fit.normalised_residual,
-        "cost_per_dof": fit.cost_per_dof,
-        "samples_per_period": frf.samples_per_period,
-        "periods_used": frf.periods_used,
-        "lines": fit.lines.iter().map(|l| serde_json::json!({
-            "f_hz": l.frequency_hz,
-            "measured": [l.measured.re, l.measured.im],
-            "model": [l.model.re, l.model.im],
-            "relative_error": l.relative_error,
-            "magnitude_error_db": l.magnitude_error_db,
-            "phase_error_deg": l.phase_error_deg,
-        })).collect::<Vec<_>>(),
-    })
 }
 
 fn multisine(args: MultisineArgs) -> anyhow::Result<()> {
