@@ -37,6 +37,7 @@ from ._native import (
     plan,
     profile,
     simulate,
+    testbed,
 )
 
 __version__ = _native.__version__
@@ -60,6 +61,7 @@ __all__ = [
     "profile",
     "simulate",
     "table",
+    "testbed",
 ]
 
 # Keys of `inspect` whose values are matrices or vectors.

@@ -242,6 +242,15 @@ def invert(
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """(t, q_d, q_m): the inverse-model (or naive) command of a bounded-snap move."""
 
+def testbed(
+    scenario: Optional[PathLike] = None,
+    out: Optional[PathLike] = None,
+    mismatch_grid: bool = False,
+    omega_factors: Optional[Sequence[float]] = None,
+    zeta_factors: Optional[Sequence[float]] = None,
+) -> Dict[str, Any]:
+    """The virtual testbed of `flextraj testbed` (report dict; writes the CLI's folder to `out`)."""
+
 class Sweep:
     """A design sweep (native part; use flextraj.Sweep)."""
 

@@ -5,13 +5,14 @@ use crate::compute::eta_of;
 use crate::{json_to_py, OrPy, Res};
 use anyhow::{bail, Context};
 use flextraj::testbed::{
-    estimate_frf, fit_second_order, inverse_command_into, naive_command_into, simulate_measurement,
-    BoundedSnapMove, CommandGrid, FitSettings, FrfSettings, HoldSample, ModelFamily, Multisine,
-    MultisineDesign, Record, SecondOrder,
+    estimate_frf, fit_second_order, inverse_command_into, mismatch_grid, naive_command_into,
+    run_testbed, simulate_measurement, BoundedSnapMove, CommandGrid, FitRecord, FitSettings,
+    FrfSettings, HoldSample, MismatchGrid, ModelFamily, Multisine, MultisineDesign, Record,
+    Scenario, SecondOrder,
 };
+use std::path::PathBuf;
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
-use serde_json::json;
 
 /// The plant G(s) = (b1 s + ω²)/(s² + 2ζω s + ω²); the paper's when ω and ζ are omitted.
 fn plant(omega_n: Option<f64>, zeta: Option<f64>, zero: f64) -> Res<SecondOrder> {
@@ -144,37 +145,7 @@ fn identify<'py>(
                     ..FitSettings::default()
                 },
             )?;
-            let g = &fit.model;
-            let (a1, a0) = g.denominator();
-            Ok(json!({
-                "model": {
-                    "numerator": [g.zero_coefficient(), a0],
-                    "denominator": [1.0, a1, a0],
-                    "natural_frequency_rad_s": g.natural_frequency(),
-                    "natural_frequency_hz": g.natural_frequency_hz(),
-                    "damping_ratio": g.damping_ratio(),
-                    "zero_rad_s": g.zero(),
-                },
-                "natural_frequency_std_rad_s": fit.natural_frequency_std,
-                "damping_ratio_std": fit.damping_ratio_std,
-                "family": format!("{:?}", fit.family),
-                "status": format!("{:?}", fit.status),
-                "iterations": fit.iterations,
-                "zero_constraint_active": fit.zero_constraint_active,
-                "weighting": format!("{:?}", fit.weighting),
-                "normalised_residual": fit.normalised_residual,
-                "cost_per_dof": fit.cost_per_dof,
-                "samples_per_period": frf.samples_per_period,
-                "periods_used": frf.periods_used,
-                "lines": fit.lines.iter().map(|l| json!({
-                    "f_hz": l.frequency_hz,
-                    "measured": [l.measured.re, l.measured.im],
-                    "model": [l.model.re, l.model.im],
-                    "relative_error": l.relative_error,
-                    "magnitude_error_db": l.magnitude_error_db,
-                    "phase_error_deg": l.phase_error_deg,
-                })).collect::<Vec<_>>(),
-            }))
+            Ok(serde_json::to_value(FitRecord::new(&fit, &frf))?)
         })
         .or_py()?;
     json_to_py(py, &v)
@@ -252,10 +223,63 @@ fn invert<'py>(
     ))
 }
 
+/// The virtual testbed of `flextraj testbed`: the scenario file (TOML, the format of
+/// scenarios/testbed.toml; the paper's experiment when omitted) run as the command line runs it.
+/// Returns the report (the `summary.json` record: plant, moves, Table 3 cases); with
+/// `mismatch_grid=True` also its "mismatch_grid" rows over `omega_factors` × `zeta_factors`.
+/// With `out`, writes the command line's folder (table3.csv, moves.csv, spectrum.csv,
+/// spectrum.png, trace_<T>s.csv, summary.json, and mismatch_grid.csv/.png), byte for byte.
+#[pyfunction]
+#[pyo3(signature = (scenario=None, out=None, mismatch_grid=false, omega_factors=None, zeta_factors=None))]
+fn testbed<'py>(
+    py: Python<'py>,
+    scenario: Option<PathBuf>,
+    out: Option<PathBuf>,
+    mismatch_grid: bool,
+    omega_factors: Option<Vec<f64>>,
+    zeta_factors: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let grid_requested = mismatch_grid;
+    let v = py
+        .detach(|| -> Res<serde_json::Value> {
+            if !grid_requested && (omega_factors.is_some() || zeta_factors.is_some()) {
+                bail!("omega_factors and zeta_factors need mismatch_grid=True");
+            }
+            let s = match &scenario {
+                Some(path) => flextraj::io::testbed::read_scenario(path)?,
+                None => Scenario::default(),
+            };
+            let report = run_testbed(&s)?;
+            let grid = if grid_requested {
+                let default = MismatchGrid::default();
+                let grid = MismatchGrid {
+                    natural_frequency_factors: omega_factors
+                        .unwrap_or(default.natural_frequency_factors),
+                    damping_ratio_factors: zeta_factors.unwrap_or(default.damping_ratio_factors),
+                };
+                Some(self::mismatch_grid(&s, &grid)?)
+            } else {
+                None
+            };
+            if let Some(dir) = &out {
+                let inputs: Vec<&std::path::Path> = scenario.as_deref().into_iter().collect();
+                flextraj::io::testbed::write_testbed_folder(dir, &report, grid.as_deref(), &inputs)?;
+            }
+            let mut v = serde_json::to_value(&report)?;
+            if let (Some(points), Some(map)) = (&grid, v.as_object_mut()) {
+                map.insert("mismatch_grid".to_owned(), serde_json::to_value(points)?);
+            }
+            Ok(v)
+        })
+        .or_py()?;
+    json_to_py(py, &v)
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(multisine, m)?)?;
     m.add_function(wrap_pyfunction!(measure, m)?)?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_function(wrap_pyfunction!(invert, m)?)?;
+    m.add_function(wrap_pyfunction!(testbed, m)?)?;
     Ok(())
 }

@@ -1,10 +1,13 @@
 """The testbed: identification recovers the plant that made the record; the inverse-model
 command makes the plant follow the reference, the naive one does not."""
 
+import json
+
 import numpy as np
 import pytest
 
 import flextraj
+from conftest import SCENARIOS
 
 
 def test_identify_recovers_the_plant():
@@ -27,8 +30,7 @@ def test_identify_matches_the_cli(cli, cli_json, tmp_path):
     data = np.genfromtxt(rec, delimiter=",", names=True)
     py = flextraj.identify(data["t"], data["q_m"], data["q"])
     ref = cli_json("identify", rec, "--json")
-    assert py["model"] == ref["model"]
-    assert py["natural_frequency_std_rad_s"] == ref["natural_frequency_std_rad_s"]
+    assert py == ref
     # And the virtual measurement is the CLI's.
     t, q_m, q = flextraj.measure(flextraj.multisine(), noise=0.001, seed=3)
     np.testing.assert_allclose(q, data["q"], rtol=0, atol=1e-12)
@@ -57,3 +59,34 @@ def test_errors():
         flextraj.invert(10.0, 1.0, hold="end")
     with pytest.raises(flextraj.FlextrajError, match="duration"):
         flextraj.invert(-1.0, 1.0)
+
+
+def test_testbed_writes_the_cli_folder(cli, tmp_path):
+    scenario = SCENARIOS / "testbed_misidentified.toml"
+    args = dict(mismatch_grid=True, omega_factors=[0.55, 1.0], zeta_factors=[0.5])
+    py = flextraj.testbed(scenario, out=tmp_path / "py", **args)
+    cli(
+        "testbed", scenario, "--mismatch-grid", "--omega-factors", "0.55,1",
+        "--zeta-factors", "0.5", "--out", tmp_path / "cli",
+    )
+    names = sorted(p.name for p in (tmp_path / "cli").iterdir())
+    assert names == sorted(p.name for p in (tmp_path / "py").iterdir())
+    assert "mismatch_grid.csv" in names and "table3.csv" in names
+    for name in names:
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    # The report is the summary.json record, with the grid beside it.
+    grid = py.pop("mismatch_grid")
+    assert py == json.loads((tmp_path / "py" / "summary.json").read_text())
+    assert [(p["natural_frequency_factor"], p["duration"]) for p in grid] == [
+        (0.55, 10.0), (0.55, 20.0), (1.0, 10.0), (1.0, 20.0)
+    ]
+    at_scenario = [p for p in grid if p["natural_frequency_factor"] == 0.55]
+    for p, case in zip(at_scenario, [c for c in py["cases"] if c["command"] == "inverted"]):
+        assert p["inverted_rmse"] == case["mean_rmse"]
+
+
+def test_testbed_errors():
+    with pytest.raises(flextraj.FlextrajError, match="mismatch_grid=True"):
+        flextraj.testbed(omega_factors=[1.0])
+    with pytest.raises(flextraj.FlextrajError, match="natural-frequency factor"):
+        flextraj.testbed(mismatch_grid=True, omega_factors=[-1.0])
