@@ -10,9 +10,9 @@ use flextraj::testbed::{
     FrfSettings, HoldSample, MismatchGrid, ModelFamily, Multisine, MultisineDesign, Record,
     Scenario, SecondOrder,
 };
-use std::path::PathBuf;
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
+use std::path::PathBuf;
 
 /// The plant G(s) = (b1 s + ω²)/(s² + 2ζω s + ω²); the paper's when ω and ζ are omitted.
 fn plant(omega_n: Option<f64>, zeta: Option<f64>, zero: f64) -> Res<SecondOrder> {
@@ -263,7 +263,12 @@ fn testbed<'py>(
             };
             if let Some(dir) = &out {
                 let inputs: Vec<&std::path::Path> = scenario.as_deref().into_iter().collect();
-                flextraj::io::testbed::write_testbed_folder(dir, &report, grid.as_deref(), &inputs)?;
+                flextraj::io::testbed::write_testbed_folder(
+                    dir,
+                    &report,
+                    grid.as_deref(),
+                    &inputs,
+                )?;
             }
             let mut v = serde_json::to_value(&report)?;
             if let (Some(points), Some(map)) = (&grid, v.as_object_mut()) {
