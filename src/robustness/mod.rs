@@ -40,21 +40,23 @@
 //! # Measured on the case study
 //!
 //! `scenarios/uncertainty/case_study.toml` (K and b_m 10 % normal, payload mass 10 % uniform,
-//! payload COM 1 cm, base inertia 5 %, mount attitude 5 mrad), 48 trials, seed 1, free base,
+//! payload COM 1 cm, base inertia 5 %, mount attitude 5 mrad), 1,000 trials, seed 1, free base,
 //! position drive, 28 s motion + 10 s settling:
 //!
 //! | command | tracking p50 / p95 (rad) | residual p50 / p95 (rad) | base drift p95 (rad) |
 //! |---|---|---|---|
-//! | feedforward | 2.0e-2 / 4.4e-2 (nominal 3.1e-9) | 1.6e-2 / 4.0e-2 | 1.5e-2 |
-//! | naive | 1.07e-1 / 1.19e-1 | 4.9e-2 / 5.4e-2 | 2.9e-2 |
-//! | fixed-base | 1.44e-1 / 1.81e-1 | 7.2e-2 / 1.11e-1 | 3.5e-2 |
+//! | feedforward | 2.4e-2 / 5.2e-2 (nominal 2.1e-10) | 1.8e-2 / 4.8e-2 | 1.5e-2 |
+//! | naive | 1.07e-1 / 1.21e-1 | 4.7e-2 / 5.5e-2 | 3.1e-2 |
+//! | fixed-base | 1.44e-1 / 1.88e-1 | 7.2e-2 / 1.14e-1 | 3.7e-2 |
 //!
 //! One at a time, the feedforward's tracking error is 1.0e-2 rad for K ∓ 10 %, 5.0e-3 for the
 //! payload mass ∓ 10 %, 1.8e-3 for the base inertia ∓ 5 %, 7.5e-4 for the payload COM ∓ 1 cm,
 //! 2.6e-4 for the mount ∓ 5 mrad, and b_m does not act in the position drive: the stiffness is
-//! what an inverted command needs to know best. Cost: about 1.05 s of one core per trial of the
-//! three commands (3 × 38 s simulated at the default step), so 1,000 trials take about 9 min on
-//! two idle cores (`benches/robustness.rs`; 40–50 min measured on the shared, loaded machine).
+//! what an inverted command needs to know best. Cost: 660 s of CPU for the 1,000 trials of the
+//! three commands (3 × 38 s simulated each at the default step) with the sensitivity table,
+//! about 0.66 s of one core per trial, so 5.5 min on two idle cores; measured 14.3 min wall on
+//! the shared machine at load ≈ 5 (`flextraj robustness --trials 1000`; 24 trials in
+//! `benches/robustness.rs`).
 
 use crate::plan::Plan;
 use crate::scenario::BaseMode;
