@@ -2,30 +2,14 @@
 //! writes is byte for byte the file the library call gives through `flextraj::io`, for `plan`,
 //! `optimize`, `simulate` and `compare` on the shipped scenarios (timings aside).
 
+mod common;
+
+use common::Scratch;
 use flextraj::io::{self, FolderKind};
 use flextraj::scenario::Scenario;
 use flextraj::study::{self, CompareOptions, OptimizeOptions, PlanOptions, SimulateOptions};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-/// A fresh scratch folder for one test, removed when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Scratch {
-        let dir =
-            std::env::temp_dir().join(format!("flextraj-agree-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("scratch folder");
-        Scratch(dir)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 fn scenario_path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -118,7 +102,7 @@ fn same_tree(a: &Path, b: &Path) {
 
 #[test]
 fn plan_and_simulate_write_what_the_library_gives() {
-    let dir = Scratch::new("plan");
+    let dir = Scratch::new("agree", "plan");
     let (cli, lib) = (dir.0.join("cli"), dir.0.join("lib"));
     flextraj(&[
         "plan".as_ref(),
@@ -167,7 +151,7 @@ fn plan_and_simulate_write_what_the_library_gives() {
 
 #[test]
 fn optimize_writes_what_the_library_gives() {
-    let dir = Scratch::new("optimize");
+    let dir = Scratch::new("agree", "optimize");
     let (cli, lib) = (dir.0.join("cli"), dir.0.join("lib"));
     let path = scenario_path("case3_controlled.toml");
     flextraj(&[
@@ -193,7 +177,7 @@ fn optimize_writes_what_the_library_gives() {
 
 #[test]
 fn compare_writes_what_the_library_gives() {
-    let dir = Scratch::new("compare");
+    let dir = Scratch::new("agree", "compare");
     let (cli, lib) = (dir.0.join("cli"), dir.0.join("lib"));
     flextraj(&[
         "compare".as_ref(),

@@ -4,40 +4,17 @@
 //! for the case study's shape (7 joints, 4 runs), and `report.html` must refer to no external
 //! resource.
 
+mod common;
+
+use common::flextraj;
+use common::Scratch;
 use flextraj::plot::figures::{self, Curve, Traces};
 use flextraj::plot::Figure;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
 const JOINTS: [&str; 7] = [
     "left_s0", "left_s1", "left_e0", "left_e1", "left_w0", "left_w1", "left_w2",
 ];
-
-/// A fresh scratch folder for one test, removed when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Scratch {
-        let dir =
-            std::env::temp_dir().join(format!("flextraj-report-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("scratch folder");
-        Scratch(dir)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn flextraj(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flextraj"))
-        .args(args)
-        .output()
-        .expect("the flextraj binary runs")
-}
 
 fn ok(args: &[&str]) {
     let out = flextraj(args);
@@ -162,7 +139,7 @@ fn check_output(dir: &Path, stems: &[&str], runs_in_tracking: usize) -> String {
 
 #[test]
 fn plan_folder_gives_the_plan_figures_and_a_report() {
-    let scratch = Scratch::new("plan");
+    let scratch = Scratch::new("report", "plan");
     let plan = scratch.0.join("plan");
     let plan_s = plan.to_str().unwrap();
     ok(&["plan", "--out", plan_s]);
@@ -176,7 +153,7 @@ fn plan_folder_gives_the_plan_figures_and_a_report() {
 
 #[test]
 fn controlled_base_adds_the_base_wrench_and_formats_are_honoured() {
-    let scratch = Scratch::new("controlled");
+    let scratch = Scratch::new("report", "controlled");
     let plan = scratch.0.join("plan");
     let out = scratch.0.join("elsewhere");
     let (plan_s, out_s) = (plan.to_str().unwrap(), out.to_str().unwrap());
@@ -200,7 +177,7 @@ fn controlled_base_adds_the_base_wrench_and_formats_are_honoured() {
 
 #[test]
 fn compare_and_simulate_folders_give_joint_angles_and_tracking_errors() {
-    let scratch = Scratch::new("compare");
+    let scratch = Scratch::new("report", "compare");
     let cmp = scratch.0.join("compare");
     let cmp_s = cmp.to_str().unwrap();
     ok(&["compare", "--settle", "5", "--out", cmp_s]);
@@ -232,7 +209,7 @@ fn compare_and_simulate_folders_give_joint_angles_and_tracking_errors() {
 
 #[test]
 fn optimize_folder_reports_the_gain() {
-    let scratch = Scratch::new("optimize");
+    let scratch = Scratch::new("report", "optimize");
     let opt = scratch.0.join("optimize");
     let opt_s = opt.to_str().unwrap();
     ok(&["optimize", "--out", opt_s]);
@@ -246,7 +223,7 @@ fn optimize_folder_reports_the_gain() {
 
 #[test]
 fn a_folder_without_known_files_is_an_error() {
-    let scratch = Scratch::new("empty");
+    let scratch = Scratch::new("report", "empty");
     let out = flextraj(&["report", scratch.0.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
@@ -268,7 +245,7 @@ fn edit_summary(dir: &Path, edit: impl FnOnce(&mut serde_json::Map<String, serde
 
 #[test]
 fn edited_summaries_are_refused_naming_the_file_and_old_ones_still_report() {
-    let scratch = Scratch::new("edited");
+    let scratch = Scratch::new("report", "edited");
     let plan = scratch.0.join("plan");
     let plan_s = plan.to_str().unwrap();
     ok(&["plan", "--out", plan_s]);
@@ -313,7 +290,7 @@ fn edited_summaries_are_refused_naming_the_file_and_old_ones_still_report() {
 
 #[test]
 fn a_plan_along_a_time_law_record_draws_its_profile_from_the_record() {
-    let scratch = Scratch::new("timelaw");
+    let scratch = Scratch::new("report", "timelaw");
     let plan = scratch.0.join("plan");
     let plan_s = plan.to_str().unwrap();
     ok(&["plan", "--out", plan_s]);

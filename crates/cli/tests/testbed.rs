@@ -2,38 +2,16 @@
 //! of `flextraj::io::testbed::write_testbed_folder` byte for byte (with the mismatch grid), and
 //! the fit record of `FitRecord` as JSON.
 
+mod common;
+
+use common::flextraj;
+use common::Scratch;
 use flextraj::io::testbed::{self, MISMATCH_GRID_FILE};
 use flextraj::testbed::{
     estimate_frf, fit_second_order, mismatch_grid, run_testbed, simulate_measurement, FitRecord,
     FitSettings, FrfSettings, MismatchGrid, Multisine, MultisineDesign, SecondOrder,
 };
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Scratch {
-        let dir =
-            std::env::temp_dir().join(format!("flextraj-testbed-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("scratch folder");
-        Scratch(dir)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn flextraj(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flextraj"))
-        .args(args)
-        .output()
-        .expect("the flextraj binary runs")
-}
 
 fn scenario() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/testbed_misidentified.toml")
@@ -56,7 +34,7 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 
 #[test]
 fn the_testbed_folder_with_its_grid_is_the_librarys() {
-    let scratch = Scratch::new("grid");
+    let scratch = Scratch::new("testbed", "grid");
     let cli_dir = scratch.0.join("cli");
     let path = scenario();
     let out = flextraj(&[
@@ -120,7 +98,7 @@ fn grid_factors_need_the_grid_and_must_be_positive() {
 
 #[test]
 fn identify_json_is_the_fit_record() {
-    let scratch = Scratch::new("identify");
+    let scratch = Scratch::new("testbed", "identify");
     let record_path = scratch.0.join("rec.csv");
     let mut u = Vec::new();
     Multisine::design(MultisineDesign {
