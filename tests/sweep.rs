@@ -3,7 +3,7 @@
 //! table as a straight run (the killed `flextraj sweep` process: crates/cli/tests/sweep.rs).
 
 use flextraj::scenario::{Origin, ScenarioFile};
-use flextraj::sweep::{set_field, Row, RunOptions, Status, Sweep, SweepFile};
+use flextraj::sweep::{figure, set_field, Row, RunOptions, Status, Sweep, SweepFile};
 use std::path::{Path, PathBuf};
 
 fn case1() -> (ScenarioFile, Origin) {
@@ -500,6 +500,17 @@ fn free_form_rows_equal_the_study_calls_and_resume_without_loss() {
         assert_eq!(row.binding, format!("{}:{}", c.quantity.key(), c.name));
         // The free-form law is shorter than the bounded-snap optimum it started from.
         assert!(row.duration < row.bounded_snap_duration, "{row:?}");
+    }
+    // The figure draws both: the free-form T_f and the bounded-snap one, sorted by the field.
+    let fig = figure(&s, &all.rows);
+    let series = &fig.panels[0].series;
+    assert_eq!(series.len(), 2);
+    let mut by_mass: Vec<&Row> = all.rows.iter().collect();
+    by_mass.sort_by(|a, b| a.inputs[0].total_cmp(&b.inputs[0]));
+    for (i, row) in by_mass.iter().enumerate() {
+        assert_eq!(series[0].x[i], row.inputs[0]);
+        assert_eq!(series[0].y[i], row.duration.unwrap());
+        assert_eq!(series[1].y[i], row.bounded_snap_duration.unwrap());
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

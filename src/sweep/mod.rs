@@ -1012,8 +1012,9 @@ fn unit(x: u64) -> f64 {
 }
 
 /// The figure of a sweep: T_f against each swept field, one panel per field (planned points
-/// only; points without a plan are counted in the panel title). A sweep of plans at η₀ also
-/// gets the worst constraint ratio against each field (T_f only changes there with η).
+/// only; points without a plan are counted in the panel title). A free-form sweep draws the
+/// bounded-snap optimum beside the free-form T_f. A sweep of plans at η₀ also gets the worst
+/// constraint ratio against each field (T_f only changes there with η).
 pub fn figure(sweep: &Sweep, rows: &[Row]) -> crate::plot::Figure {
     use crate::plot::{Figure, Panel, Series};
     let fields = sweep.fields();
@@ -1060,12 +1061,29 @@ pub fn figure(sweep: &Sweep, rows: &[Row]) -> crate::plot::Figure {
             } else {
                 format!("{label}: {name}")
             };
-            let series = if fields.len() == 1 {
-                Series::line(*label, x, y)
-            } else {
-                Series::markers(*label, x, y)
+            let series = |label: &str, x: Vec<f64>, y: Vec<f64>| {
+                if fields.len() == 1 {
+                    Series::line(label, x, y)
+                } else {
+                    Series::markers(label, x, y)
+                }
             };
-            fig = fig.panel(Panel::new(title).labels(name.clone(), *axis).series(series));
+            let mut panel = Panel::new(title).labels(name.clone(), *axis);
+            if q == 0 && sweep.free_form() {
+                // the bounded-snap optimum each free-form law started from, for comparison
+                let mut pts: Vec<(f64, f64)> = planned
+                    .iter()
+                    .filter_map(|r| r.bounded_snap_duration.map(|y| (r.inputs[k], y)))
+                    .collect();
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let (xb, yb): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
+                panel = panel
+                    .series(series("T_f, free-form law", x, y))
+                    .series(series("T_f, bounded snap", xb, yb));
+            } else {
+                panel = panel.series(series(label, x, y));
+            }
+            fig = fig.panel(panel);
         }
     }
     fig
