@@ -52,11 +52,10 @@
 //! One at a time, the feedforward's tracking error is 1.0e-2 rad for K ∓ 10 %, 5.0e-3 for the
 //! payload mass ∓ 10 %, 1.8e-3 for the base inertia ∓ 5 %, 7.5e-4 for the payload COM ∓ 1 cm,
 //! 2.6e-4 for the mount ∓ 5 mrad, and b_m does not act in the position drive: the stiffness is
-//! what an inverted command needs to know best. Cost: 660 s of CPU for the 1,000 trials of the
-//! three commands (3 × 38 s simulated each at the default step) with the sensitivity table,
-//! about 0.66 s of one core per trial, so 5.5 min on two idle cores; measured 14.3 min wall on
-//! the shared machine at load ≈ 5 (`flextraj robustness --trials 1000`; 24 trials in
-//! `benches/robustness.rs`).
+//! what an inverted command needs to know best. Cost: 1,000 trials of the three commands
+//! (3 × 38 s simulated each at the default step) with the sensitivity table in 5 min 19 s on two
+//! idle cores, 597 s of CPU, about 0.6 s of one core per trial (`flextraj robustness --trials
+//! 1000`; 24 trials in `benches/robustness.rs`).
 
 use crate::plan::Plan;
 use crate::scenario::BaseMode;

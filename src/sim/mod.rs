@@ -159,9 +159,9 @@
 //! --ignored --nocapture` prints the table above).
 //!
 //! Cost (`benches/sim.rs`, one run measures the default, RK4 at its accuracy step and the
-//! first default; real-time factor = simulated time / thread CPU time): the default runs the
-//! 58 s case study at about 210 times real time on a free base (280 on a fixed one), 1.4 times
-//! RK4 at its accuracy step and 7 times the first default. Four-fifths of the time is in the
+//! first default): on the idle build machine the default runs the 58 s case study in 254 ms on
+//! a free base (228 times real time) and 201 ms on a fixed one (288 times), 1.3–1.5 times RK4 at
+//! its accuracy step and 7 times the first default. Two thirds of the time is in the
 //! articulated-body algorithm.
 //!
 //! # Use
