@@ -208,6 +208,30 @@ fn the_default_step_meets_the_default_accuracy_on_the_case_study() {
         assert!(!rk4.sixth_order);
         assert_eq!((rk4.substeps, rk4.quiet_substeps), (3, 1));
         assert!(error(&rk4) < 1e-8, "{base}: RK4 {:e}", error(&rk4));
+        if base == BaseMode::Free {
+            // The base pose (CF4 on the step's twists, fourth order) against the reference's:
+            // measured 1.6e-9 rad and 1.3e-9 m over a 0.33 rad turn at the default, 3.1e-9 rad
+            // for RK4 at its accuracy step.
+            let pose_error = |run: &Run| {
+                let (mut angle, mut shift) = (0.0_f64, 0.0_f64);
+                for (a, b) in run.record.base_pose.iter().zip(&reference.record.base_pose) {
+                    angle = angle.max(a.attitude.angle_to(&b.attitude));
+                    shift = shift.max((a.position - b.position).norm());
+                }
+                (angle, shift)
+            };
+            let turn = reference
+                .record
+                .base_pose
+                .iter()
+                .map(|p| p.attitude.angle());
+            assert!(turn.fold(0.0, f64::max) > 0.1);
+            let (angle, shift) = pose_error(&run);
+            assert!(angle < 5e-9 && shift < 5e-9, "{angle:e} rad, {shift:e} m");
+            assert!(angle < pose_error(&rk4).0, "{angle:e} rad");
+            let drift = run.health.relative_momentum_drift().unwrap();
+            assert!(drift < 1e-8, "momentum drift {drift:e}");
+        }
         // and two RK4 steps per control period would not be accurate enough
         let (two, _) = simulate(
             &c,

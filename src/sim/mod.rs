@@ -57,7 +57,9 @@
 //!   therefore use RK4 on the links whatever the integrator (`Rk6` included).
 //! - Base pose: the commutator-free Lie-group RK4 (CF4) of [`se3`] on the twists of the step
 //!   (RK4: its four stages; sixth-order steps: the step's start, its two middle stages and its
-//!   end): the rotation stays orthonormal. The pose does not feed back into the dynamics.
+//!   end): the rotation stays orthonormal. The pose does not feed back into the dynamics; it is
+//!   fourth order, 1.6e-9 rad and 1.3e-9 m from the converged pose over the case study's
+//!   0.33 rad turn at the default step (RK4 at its accuracy step: 3.1e-9 rad).
 //!
 //! Why sixth order: the error is made by the fast locked-motor modes, which the zero-order-held
 //! command excites at every sample. Per radian of their phase RK4 errs as (ω h)⁴/120, the
