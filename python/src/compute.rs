@@ -22,19 +22,9 @@ pub(crate) fn parse_kind(kind: &str) -> Res<Kind> {
         .map_err(|e| anyhow::anyhow!("kind '{kind}': {e}"))
 }
 
-/// η from four values, with the message of `flextraj profile` (`plan_style` false) or of
-/// `flextraj plan` (true: the library's, `study::eta_from_values`).
-pub(crate) fn eta_of(eta: &[f64], plan_style: bool) -> Res<Limits> {
-    if plan_style {
-        return Ok(flextraj::study::eta_from_values(eta)?);
-    }
-    let [v, a, j, s] = <[f64; 4]>::try_from(eta).map_err(|_| {
-        anyhow::anyhow!(
-            "--eta: {} value(s) given, expected 4 comma-separated values V,A,J,S",
-            eta.len()
-        )
-    })?;
-    Ok(Limits { v, a, j, s })
+/// η from four values, with the command line's message (`study::eta_from_values`).
+pub(crate) fn eta_of(eta: &[f64]) -> Res<Limits> {
+    Ok(flextraj::study::eta_from_values(eta)?)
 }
 
 /// The values of a 1-D array, contiguous or not.
@@ -214,7 +204,7 @@ impl PyProfile {
 #[pyo3(signature = (eta, distance=1.0, kind="recursive"))]
 fn profile(py: Python<'_>, eta: Vec<f64>, distance: f64, kind: &str) -> PyResult<PyProfile> {
     py.detach(|| -> Res<PyProfile> {
-        let limits = eta_of(&eta, false)?;
+        let limits = eta_of(&eta)?;
         let limits = Limits::new(limits.v, limits.a, limits.j, limits.s)?;
         let kind = parse_kind(kind)?;
         Ok(PyProfile {

@@ -190,7 +190,7 @@ fn invert<'py>(
     };
     let (t, qd, u) = py
         .detach(|| -> Res<(Vec<f64>, Vec<f64>, Vec<f64>)> {
-            let shape = eta_of(&eta.unwrap_or_else(|| vec![0.04, 0.05, 0.02, 0.3]), false)?;
+            let shape = eta_of(&eta.unwrap_or_else(|| vec![0.04, 0.05, 0.02, 0.3]))?;
             if !(settle.is_finite() && settle >= 0.0) {
                 bail!("settle = {settle} s, expected a finite time ≥ 0");
             }

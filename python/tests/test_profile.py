@@ -59,3 +59,13 @@ def test_errors():
     # The minimum-time profile does not exist where v would act: the CLI's message.
     with pytest.raises(flextraj.FlextrajError, match="no finite structure"):
         flextraj.profile(ETA0, 1.0, "optimal")
+
+
+def test_eta_count_error_is_the_cli_message(cli):
+    from conftest import cli_error
+
+    with pytest.raises(flextraj.FlextrajError) as e:
+        flextraj.profile([0.1, 0.2, 0.3])
+    msg = cli_error(cli("profile", "--eta", "0.1,0.2,0.3", check=False))
+    assert str(e.value) == msg
+    assert "--eta (3 values given): expected 4 values V,A,J,S" in msg

@@ -60,13 +60,8 @@ pub struct Args {
 
 /// Runs `flextraj profile`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let [v, a, j, s] = <[f64; 4]>::try_from(args.eta.as_slice()).map_err(|_| {
-        anyhow::anyhow!(
-            "--eta: {} value(s) given, expected 4 comma-separated values V,A,J,S",
-            args.eta.len()
-        )
-    })?;
-    let limits = Limits::new(v, a, j, s)?;
+    let eta = flextraj::study::eta_from_values(&args.eta)?;
+    let limits = Limits::new(eta.v, eta.a, eta.j, eta.s)?;
     let profile = Profile::new(args.kind, limits, args.distance)?;
     let recursive = match args.kind {
         Kind::Recursive => None,
