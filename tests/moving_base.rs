@@ -214,4 +214,6 @@ fn optimize_refuses_a_moving_base_and_says_why() {
         err.contains("base.initial_twist") && err.contains("at rest"),
         "{err}"
     );
+    // one sentence, without the source's line breaks or indentation
+    assert!(!err.contains("  ") && !err.contains('\n'), "{err}");
 }

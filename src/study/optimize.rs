@@ -217,7 +217,10 @@ pub fn optimize(
         return Err(Error::Invalid {
             item: "base.initial_twist".into(),
             value: format!("{:?}", scenario.initial_twist()),
-            expected: "zero for optimize: the optimiser's constraints are fitted once per path for                        a base that starts at rest, while a moving base's torques depend on its                        pose along each time law; plan the moving base with `flextraj plan` at a                        chosen η, or optimise with the base at rest"
+            expected: "zero for optimize: the optimiser's constraints are fitted once per path \
+                       for a base that starts at rest, while a moving base's torques depend on \
+                       its pose along each time law; plan the moving base with `flextraj plan` \
+                       at a chosen η, or optimise with the base at rest"
                 .into(),
         });
     }
