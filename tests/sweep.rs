@@ -562,3 +562,49 @@ fn a_plan_row_equals_the_study_plan() {
         "{e}"
     );
 }
+
+#[test]
+fn the_shortest_snap_phase_reaches_every_point_and_is_checked() {
+    let sweep = |k: &str| {
+        let (base, origin) = case1();
+        Sweep::new(
+            base,
+            origin,
+            &spec(&format!(
+                r#"
+                scenario = "unused"
+                [[field]]
+                path = "payload.body.cylinder.mass"
+                values = [2200.0]
+                [optimize]
+                starts = 0
+                min_snap_periods = {k}
+                "#
+            )),
+        )
+    };
+    let s = sweep("4.0").unwrap();
+    assert_eq!(s.optimize_spec().min_snap_periods, 4.0);
+    let row = s.run_point(0).unwrap();
+    let sc =
+        flextraj::scenario::Scenario::build(s.scenario_of(0).unwrap(), s.origin().clone()).unwrap();
+    let o = flextraj::study::optimize(
+        &sc,
+        &flextraj::study::OptimizeOptions {
+            starts: Some(0),
+            min_snap_periods: 4.0,
+            ..Default::default()
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(row.duration, Some(o.solution.duration));
+    // the bound costs time: the case study's 70 µs snap phases are forbidden
+    let free = sweep("0.0").unwrap().run_point(0).unwrap();
+    assert!(row.duration > free.duration, "{row:?} vs {free:?}");
+    let e = sweep("-1.0").err().unwrap().to_string();
+    assert!(
+        e.contains("optimize.min_snap_periods") && e.contains("-1"),
+        "{e}"
+    );
+}

@@ -25,6 +25,7 @@
 //! seed = 0
 //! # time_law = "free"            # "bounded-snap" (eq. 19, the default) or "free"
 //! # intervals = 300              # free: snap intervals M of the free-form law
+//! # min_snap_periods = 0.0       # bounded snap: shortest snap phase, control periods
 //! ```
 //!
 //! With `time_law = "free"` every point is optimised as `flextraj optimize --time-law free`
@@ -203,7 +204,7 @@ pub struct FieldSpec {
 }
 
 /// Settings of the optimiser per point (those of `flextraj optimize`).
-#[derive(Clone, Copy, Debug, Deserialize, serde::Serialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Deserialize, serde::Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct OptimizeSpec {
     /// Nelder–Mead runs besides the one from the scenario's η.
@@ -218,6 +219,10 @@ pub struct OptimizeSpec {
     /// Snap intervals M of the free-form law (`--intervals`).
     #[serde(default = "default_intervals")]
     pub intervals: usize,
+    /// Shortest snap phase of the bounded-snap search, in control periods
+    /// (`--min-snap-periods`; 0: no bound).
+    #[serde(default)]
+    pub min_snap_periods: f64,
 }
 
 fn default_starts() -> usize {
@@ -235,6 +240,7 @@ impl Default for OptimizeSpec {
             seed: 0,
             time_law: TimeLawFamily::BoundedSnap,
             intervals: default_intervals(),
+            min_snap_periods: 0.0,
         }
     }
 }
@@ -455,6 +461,13 @@ impl Sweep {
                      plans the scenario's η)",
                     spec.optimize.time_law
                 ),
+            ));
+        }
+        let k = spec.optimize.min_snap_periods;
+        if !(k.is_finite() && k >= 0.0) {
+            return Err(invalid(
+                "optimize.min_snap_periods",
+                format!("{k}, expected a finite number of control periods ≥ 0"),
             ));
         }
         let points = match spec.sample {

@@ -101,6 +101,7 @@ fn options(opt: OptimizeSpec) -> OptimizeOptions {
     OptimizeOptions {
         starts: Some(opt.starts),
         seed: opt.seed,
+        min_snap_periods: opt.min_snap_periods,
         ..OptimizeOptions::default()
     }
 }
