@@ -210,3 +210,41 @@ pub fn inspect(
     }
     Ok(out)
 }
+
+/// The JSON object of `flextraj inspect` (and of the Python package's `inspect`): the scenario's
+/// name, joints and warnings, the inputs as used (q, q̇, q̈, τ, W) and every output of `r`, in
+/// that order; matrices as lists of rows.
+pub fn to_json(
+    scenario: &crate::scenario::Scenario,
+    inputs: [&[f64]; 5],
+    r: &Inspection,
+) -> serde_json::Value {
+    let rows = |m: &DMatrix<f64>| {
+        m.row_iter()
+            .map(|r| r.iter().copied().collect::<Vec<f64>>())
+            .collect::<Vec<_>>()
+    };
+    let [q, qd, qdd, tau_in, w] = inputs;
+    serde_json::json!({
+        "scenario": scenario.name,
+        "joints": scenario.joint_names,
+        "q": q,
+        "qd": qd,
+        "qdd": qdd,
+        "tau_in": tau_in,
+        "base_twist": w,
+        "mass_matrix": rows(&r.mass_matrix),
+        "bias": r.bias,
+        "tau": r.tau,
+        "floating_mass_matrix": rows(&r.floating_mass_matrix),
+        "hold_wrench": r.hold_wrench,
+        "free_base_acc": r.free_base_acc,
+        "free_qdd": r.free_qdd,
+        "free_tau_zero_momentum": r.free_tau_zero_momentum,
+        "free_base_twist_zero_momentum": r.free_base_twist_zero_momentum,
+        "free_base_acc_zero_momentum": r.free_base_acc_zero_momentum,
+        "momentum": r.momentum,
+        "kinetic_energy": r.kinetic_energy,
+        "warnings": scenario.warnings,
+    })
+}

@@ -215,13 +215,6 @@ fn profile(py: Python<'_>, eta: Vec<f64>, distance: f64, kind: &str) -> PyResult
     .or_py()
 }
 
-fn dmatrix(m: &nalgebra::DMatrix<f64>) -> Value {
-    Value::from(
-        m.row_iter()
-            .map(|r| r.iter().copied().collect::<Vec<f64>>())
-            .collect::<Vec<_>>(),
-    )
-}
 
 /// The rigid-body dynamics of the scenario's robot at one state, with the keys and values of
 /// `flextraj inspect` (matrices as nested lists; the Python wrapper makes them arrays).
@@ -247,28 +240,11 @@ fn _inspect<'py>(
             let tau_in = input("tau", tau, n)?;
             let w = input("base_twist", base_twist, 6)?;
             let r = flextraj::inspect::inspect(model, &q, &qd, &qdd, &tau_in, &w)?;
-            Ok(json!({
-                "scenario": sc.name,
-                "joints": sc.joint_names,
-                "q": q,
-                "qd": qd,
-                "qdd": qdd,
-                "tau_in": tau_in,
-                "base_twist": w,
-                "mass_matrix": dmatrix(&r.mass_matrix),
-                "bias": r.bias,
-                "tau": r.tau,
-                "floating_mass_matrix": dmatrix(&r.floating_mass_matrix),
-                "hold_wrench": r.hold_wrench,
-                "free_base_acc": r.free_base_acc,
-                "free_qdd": r.free_qdd,
-                "free_tau_zero_momentum": r.free_tau_zero_momentum,
-                "free_base_twist_zero_momentum": r.free_base_twist_zero_momentum,
-                "free_base_acc_zero_momentum": r.free_base_acc_zero_momentum,
-                "momentum": r.momentum,
-                "kinetic_energy": r.kinetic_energy,
-                "warnings": sc.warnings,
-            }))
+            Ok(flextraj::inspect::to_json(
+                sc,
+                [&q, &qd, &qdd, &tau_in, &w],
+                &r,
+            ))
         })
         .or_py()?;
     json_to_py(py, &out)

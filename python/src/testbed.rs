@@ -111,19 +111,7 @@ fn identify<'py>(
     let v = py
         .detach(|| -> Res<serde_json::Value> {
             let record = Record::new(t, q_m, q).context("record")?;
-            let samples_per_period = match period {
-                Some(p) => {
-                    let n = p / record.step();
-                    if !(n.is_finite() && (n - n.round()).abs() < 1e-6 * n && n.round() >= 4.0) {
-                        bail!(
-                            "--period {p} s is {n} samples of {} s, expected a whole number ≥ 4",
-                            record.step()
-                        );
-                    }
-                    Some(n.round() as usize)
-                }
-                None => None,
-            };
+            let samples_per_period = period.map(|p| record.samples_per_period(p)).transpose()?;
             let frf = estimate_frf(
                 &record,
                 &FrfSettings {

@@ -803,19 +803,8 @@ pub fn optimize_free(
     warm: &Profile,
 ) -> Result<FreeSolution, OptimizeError> {
     settings.validate()?;
+    problem.check()?;
     let (ff, constraints) = (problem.feedforward, problem.constraints);
-    constraints.check_feedforward(ff)?;
-    if let Some((joint, d)) = ff
-        .drives()
-        .iter()
-        .enumerate()
-        .find(|(_, d)| d.link_damping != 0.0)
-    {
-        return Err(OptimizeError::LinkDamping {
-            joint,
-            value: d.link_damping,
-        });
-    }
     if (warm.distance() - 1.0).abs() > 1e-9 {
         return Err(OptimizeError::Setting {
             name: "warm start distance",

@@ -408,6 +408,28 @@ pub struct Problem<'a> {
     pub initial: Limits,
 }
 
+impl Problem<'_> {
+    /// What both optimisers need of the problem: channels that match the feedforward, and no
+    /// drive with b_l > 0 (its motor follows a filter whose state lives on the sample grid, so
+    /// the motor torque is not a function of the time law at one instant).
+    fn check(&self) -> Result<(), OptimizeError> {
+        self.constraints.check_feedforward(self.feedforward)?;
+        match self
+            .feedforward
+            .drives()
+            .iter()
+            .enumerate()
+            .find(|(_, d)| d.link_damping != 0.0)
+        {
+            Some((joint, d)) => Err(OptimizeError::LinkDamping {
+                joint,
+                value: d.link_damping,
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
 /// The objective F(y) of the module doc on the fast estimate, with its warm starts.
 struct Objective<'a> {
     ff: &'a Feedforward,
@@ -504,19 +526,8 @@ pub fn optimize(
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Solution, OptimizeError> {
     settings.validate()?;
+    problem.check()?;
     let (ff, constraints) = (problem.feedforward, problem.constraints);
-    constraints.check_feedforward(ff)?;
-    if let Some((joint, d)) = ff
-        .drives()
-        .iter()
-        .enumerate()
-        .find(|(_, d)| d.link_damping != 0.0)
-    {
-        return Err(OptimizeError::LinkDamping {
-            joint,
-            value: d.link_damping,
-        });
-    }
     problem.initial.validate()?;
     // The minimum-time profile does not exist where the velocity limit would act: the initial
     // guess is then judged as a recursive profile, and the search starts without a v limit.

@@ -4,8 +4,6 @@
 use anyhow::Context;
 use flextraj::inspect::{input, inspect};
 use flextraj::scenario::Scenario;
-use nalgebra::DMatrix;
-use serde_json::{json, Value};
 use std::path::PathBuf;
 
 /// Arguments of `flextraj inspect`.
@@ -60,14 +58,6 @@ pub fn parse_vector(name: &str, text: Option<&str>) -> anyhow::Result<Option<Vec
         .map(Some)
 }
 
-fn matrix(m: &DMatrix<f64>) -> Value {
-    Value::from(
-        m.row_iter()
-            .map(|r| r.iter().copied().collect::<Vec<f64>>())
-            .collect::<Vec<_>>(),
-    )
-}
-
 /// Runs `flextraj inspect`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scenario = Scenario::load(args.scenario.as_deref())?;
@@ -87,28 +77,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     )?;
     let r = inspect(model, &q, &qd, &qdd, &tau_in, &w)?;
 
-    let out = json!({
-        "scenario": scenario.name,
-        "joints": scenario.joint_names,
-        "q": q,
-        "qd": qd,
-        "qdd": qdd,
-        "tau_in": tau_in,
-        "base_twist": w,
-        "mass_matrix": matrix(&r.mass_matrix),
-        "bias": r.bias,
-        "tau": r.tau,
-        "floating_mass_matrix": matrix(&r.floating_mass_matrix),
-        "hold_wrench": r.hold_wrench,
-        "free_base_acc": r.free_base_acc,
-        "free_qdd": r.free_qdd,
-        "free_tau_zero_momentum": r.free_tau_zero_momentum,
-        "free_base_twist_zero_momentum": r.free_base_twist_zero_momentum,
-        "free_base_acc_zero_momentum": r.free_base_acc_zero_momentum,
-        "momentum": r.momentum,
-        "kinetic_energy": r.kinetic_energy,
-        "warnings": scenario.warnings,
-    });
+    let out = flextraj::inspect::to_json(&scenario, [&q, &qd, &qdd, &tau_in, &w], &r);
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())
 }

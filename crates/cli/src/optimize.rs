@@ -99,18 +99,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             study::optimize_free_law(&scenario, &options, args.intervals, &mut on_progress);
         bar.finish_and_clear();
         let outcome = outcome?;
-        for w in &outcome.warnings {
-            eprintln!("note: {w}");
-        }
-        let inputs: Vec<&std::path::Path> = args.scenario.as_deref().into_iter().collect();
-        write_plan_folder(
-            &args.out,
-            FolderKind::Optimize,
+        write_folder(
+            &args,
+            &outcome.warnings,
             &outcome.solution.plan,
             &outcome.solution.profile,
             &outcome.summary,
             &outcome.scenario,
-            &inputs,
         )?;
         let (s, b) = (&outcome.solution, &outcome.bounded_snap);
         let binding = &outcome.constraints.channels()[s.worst.channel];
@@ -137,18 +132,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     };
     bar.finish_and_clear();
-    for w in &outcome.warnings {
-        eprintln!("note: {w}");
-    }
-    let inputs: Vec<&std::path::Path> = args.scenario.as_deref().into_iter().collect();
-    write_plan_folder(
-        &args.out,
-        FolderKind::Optimize,
+    write_folder(
+        &args,
+        &outcome.warnings,
         &outcome.solution.plan,
         &outcome.solution.profile,
         &outcome.summary,
         &outcome.scenario,
-        &inputs,
     )?;
     let solution = &outcome.solution;
     let binding = &outcome.constraints.channels()[solution.worst.channel];
@@ -163,6 +153,31 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         format_status(solution),
         args.out.display()
     );
+    Ok(())
+}
+
+/// Prints the optimisation's notes and writes its folder (either time law).
+fn write_folder(
+    args: &Args,
+    warnings: &[String],
+    plan: &flextraj::plan::Plan,
+    law: &flextraj::profile::Profile,
+    summary: &impl serde::Serialize,
+    scenario: &Scenario,
+) -> anyhow::Result<()> {
+    for w in warnings {
+        eprintln!("note: {w}");
+    }
+    let inputs: Vec<&std::path::Path> = args.scenario.as_deref().into_iter().collect();
+    write_plan_folder(
+        &args.out,
+        FolderKind::Optimize,
+        plan,
+        law,
+        summary,
+        scenario,
+        &inputs,
+    )?;
     Ok(())
 }
 

@@ -306,19 +306,10 @@ fn identify(args: IdentifyArgs) -> anyhow::Result<()> {
     for out in args.bode_csv.iter().chain(&args.plot) {
         flextraj::io::refuse_overwriting_input(out, &[&args.data])?;
     }
-    let samples_per_period = match args.period {
-        Some(p) => {
-            let n = p / record.step();
-            if !(n.is_finite() && (n - n.round()).abs() < 1e-6 * n && n.round() >= 4.0) {
-                bail!(
-                    "--period {p} s is {n} samples of {} s, expected a whole number ≥ 4",
-                    record.step()
-                );
-            }
-            Some(n.round() as usize)
-        }
-        None => None,
-    };
+    let samples_per_period = args
+        .period
+        .map(|p| record.samples_per_period(p))
+        .transpose()?;
     let frf = estimate_frf(
         &record,
         &FrfSettings {

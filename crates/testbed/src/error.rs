@@ -18,6 +18,16 @@ pub enum TestbedError {
         /// The valid range, in words (e.g. "> 0 and finite").
         expected: String,
     },
+    /// An excitation period that is not a whole number (≥ 4) of the record's samples.
+    #[error("--period {period} s is {samples} samples of {step} s, expected a whole number ≥ 4")]
+    PeriodSamples {
+        /// The period given (s).
+        period: f64,
+        /// Period / sample step.
+        samples: f64,
+        /// The record's sample step (s).
+        step: f64,
+    },
     /// A data column holds a value that is not finite.
     #[error("column '{column}', row {row}: value {value} is not finite, expected a number")]
     NotFinite {

@@ -99,6 +99,21 @@ impl Record {
     pub fn step(&self) -> f64 {
         self.step
     }
+
+    /// The samples in one excitation period of `period` s: a whole number ≥ 4 of steps (to
+    /// 1e-6 relative), or [`TestbedError::PeriodSamples`].
+    pub fn samples_per_period(&self, period: f64) -> Result<usize> {
+        let n = period / self.step;
+        if n.is_finite() && (n - n.round()).abs() < 1e-6 * n && n.round() >= 4.0 {
+            Ok(n.round() as usize)
+        } else {
+            Err(TestbedError::PeriodSamples {
+                period,
+                samples: n,
+                step: self.step,
+            })
+        }
+    }
 }
 
 #[cfg(test)]
