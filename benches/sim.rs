@@ -12,38 +12,24 @@
 //! measurements each choice is run once and its real-time factor printed as simulated time /
 //! the thread's CPU time (steady on a shared machine), with the ratios between choices.
 
-use criterion::{criterion_group, criterion_main, Criterion};
-use flextraj::profile::{Limits, Profile};
-use flextraj::scenario::{BaseMode, Scenario};
-use flextraj::sim::{
-    Command, Hold, Integrator, Sampled, Settings, Simulator, State, Substeps, DEFAULT_MAX_PHASE,
-};
-use nalgebra::{DMatrix, DVector};
+#[path = "../tests/common/mod.rs"]
+mod common;
 
-const Q_A: [f64; 7] = [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0];
-const Q_B: [f64; 7] = [0.7, -0.85, 0.5, 1.45, -0.6, 0.85, 0.9];
+use common::sim::naive_eta0_command;
+use common::Q_A;
+use criterion::{criterion_group, criterion_main, Criterion};
+use flextraj::scenario::{BaseMode, Scenario};
+use flextraj::sim::{Command, Integrator, Settings, Simulator, State, Substeps, DEFAULT_MAX_PHASE};
+use nalgebra::DVector;
+
 const RATE: f64 = 400.0;
 const SETTLE: f64 = 30.0;
-
-/// The naive motor command at 400 Hz and the duration of the motion.
-fn naive_command(gear: &[f64]) -> (Sampled, f64) {
-    let eta = Limits::new(0.04, 0.05, 0.02, 0.3).expect("η0");
-    let profile = Profile::recursive(eta, 1.0).expect("η0 profile");
-    let duration = profile.duration();
-    let samples = (duration * RATE).ceil() as usize + 1;
-    let q_m = DMatrix::from_fn(7, samples, |i, k| {
-        let [lambda, ..] = profile.eval(k as f64 / RATE);
-        gear[i] * (Q_A[i] + lambda * (Q_B[i] - Q_A[i]))
-    });
-    let command = Sampled::new("naive", 1.0 / RATE, q_m, Hold::Zoh).expect("finite samples");
-    (command, duration)
-}
 
 fn bench(c: &mut Criterion) {
     let scenario = Scenario::load(None).expect("built-in scenario");
     let model = &scenario.model;
     let gear: Vec<f64> = model.drives().iter().map(|d| d.gear_ratio).collect();
-    let (command, duration) = naive_command(&gear);
+    let (command, duration) = naive_eta0_command(&gear, RATE);
     let q0 = DVector::from_row_slice(&Q_A);
     let initial = State::at_rest(
         q0.clone(),

@@ -1,33 +1,18 @@
 //! Accuracy and cost of the simulator's integrators on the case study: the naive command of the
 //! 28 s η0 motion (the benchmark's), against a converged reference.
 //!
-//! `cargo test --release --test sim_accuracy -- --ignored --nocapture` prints the table of
+//! `cargo test --release --test sim_step -- --ignored --nocapture` prints the table of
 //! link-angle error and run time per integrator and step that the simulator docs quote.
 
 mod common;
 
-use flextraj::profile::{Limits, Profile};
+use common::sim::naive_eta0_command;
+use common::Q_A;
 use flextraj::scenario::{BaseMode, Scenario};
 use flextraj::sim::*;
 use nalgebra::{DMatrix, DVector};
 
-const Q_A: [f64; 7] = [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0];
-const Q_B: [f64; 7] = [0.7, -0.85, 0.5, 1.45, -0.6, 0.85, 0.9];
 const RATE: f64 = 400.0;
-
-/// The naive motor command q_m = N q_d on the case-study line at the η0 time law, and T_f.
-fn naive_command(gear: &[f64]) -> (Sampled, f64) {
-    let eta = Limits::new(0.04, 0.05, 0.02, 0.3).expect("η0");
-    let profile = Profile::recursive(eta, 1.0).expect("η0 profile");
-    let duration = profile.duration();
-    let samples = (duration * RATE).ceil() as usize + 1;
-    let q_m = DMatrix::from_fn(7, samples, |i, k| {
-        let [lambda, ..] = profile.eval(k as f64 / RATE);
-        gear[i] * (Q_A[i] + lambda * (Q_B[i] - Q_A[i]))
-    });
-    let command = Sampled::new("naive", 1.0 / RATE, q_m, Hold::Zoh).expect("finite samples");
-    (command, duration)
-}
 
 struct Case {
     model: flextraj::dynamics::Model,
@@ -39,7 +24,7 @@ struct Case {
 fn case() -> Case {
     let model = Scenario::load(None).expect("built-in scenario").model;
     let gear: Vec<f64> = model.drives().iter().map(|d| d.gear_ratio).collect();
-    let (command, duration) = naive_command(&gear);
+    let (command, duration) = naive_eta0_command(&gear, RATE);
     let q0 = DVector::from_row_slice(&Q_A);
     let initial = State::at_rest(
         q0.clone(),

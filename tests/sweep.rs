@@ -2,6 +2,9 @@
 //! a point's row with a direct optimisation, and resuming after a run cut short to the same
 //! table as a straight run (the killed `flextraj sweep` process: crates/cli/tests/sweep.rs).
 
+mod common;
+
+use common::table_without_time;
 use flextraj::scenario::{Origin, ScenarioFile};
 use flextraj::sweep::{figure, set_field, Row, RunOptions, Status, Sweep, SweepFile};
 use std::path::{Path, PathBuf};
@@ -29,21 +32,6 @@ fn timeless(rows: &[Row]) -> Vec<Row> {
             ..r.clone()
         })
         .collect()
-}
-
-/// The table file without its wall-time column.
-fn table_without_time(path: &Path) -> Vec<Vec<String>> {
-    let mut rd = csv::Reader::from_path(path).unwrap();
-    let header = rd.headers().unwrap().clone();
-    let t = header.iter().position(|h| h == "wall_time_s").unwrap();
-    let mut out = vec![header.iter().map(String::from).collect::<Vec<_>>()];
-    for rec in rd.records() {
-        let rec = rec.unwrap();
-        let mut v: Vec<String> = rec.iter().map(String::from).collect();
-        v[t] = String::new();
-        out.push(v);
-    }
-    out
 }
 
 #[test]

@@ -57,3 +57,19 @@ pub fn scratch_dir(name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+/// A sweep table (`sweep.csv`) as text fields, its wall-time column blanked: what two runs of
+/// the same sweep must agree on.
+pub fn table_without_time(path: &std::path::Path) -> Vec<Vec<String>> {
+    let mut rd = csv::Reader::from_path(path).unwrap();
+    let header = rd.headers().unwrap().clone();
+    let t = header.iter().position(|h| h == "wall_time_s").unwrap();
+    let mut out = vec![header.iter().map(String::from).collect::<Vec<_>>()];
+    for rec in rd.records() {
+        let rec = rec.unwrap();
+        let mut v: Vec<String> = rec.iter().map(String::from).collect();
+        v[t] = String::new();
+        out.push(v);
+    }
+    out
+}

@@ -50,3 +50,22 @@ pub fn run_with(
     assert_eq!(run.status, Status::Completed);
     run
 }
+
+/// The naive motor command q_m = N q_d of the simulator's benchmark and accuracy table: q_d on
+/// the case-study line from q_a to q_b at the η0 bounded-snap time law, sampled at `rate` Hz
+/// and zero-order held; and the duration T_f of the motion.
+pub fn naive_eta0_command(gear: &[f64], rate: f64) -> (flextraj::sim::Sampled, f64) {
+    use flextraj::profile::{Limits, Profile};
+    use flextraj::sim::{Hold, Sampled};
+    let (q_a, q_b) = (super::Q_A, super::Q_B);
+    let eta = Limits::new(0.04, 0.05, 0.02, 0.3).expect("η0");
+    let profile = Profile::recursive(eta, 1.0).expect("η0 profile");
+    let duration = profile.duration();
+    let samples = (duration * rate).ceil() as usize + 1;
+    let q_m = nalgebra::DMatrix::from_fn(7, samples, |i, k| {
+        let [lambda, ..] = profile.eval(k as f64 / rate);
+        gear[i] * (q_a[i] + lambda * (q_b[i] - q_a[i]))
+    });
+    let command = Sampled::new("naive", 1.0 / rate, q_m, Hold::Zoh).expect("finite samples");
+    (command, duration)
+}

@@ -1,6 +1,10 @@
 //! `flextraj sweep`: a sweep process killed mid-run (SIGKILL) resumes, when run again, to the
 //! table of a straight run, and writes its figure once complete.
 
+#[path = "../../../tests/common/mod.rs"]
+mod common;
+
+use common::table_without_time;
 use std::path::{Path, PathBuf};
 
 fn tmp(name: &str) -> PathBuf {
@@ -9,21 +13,6 @@ fn tmp(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
-}
-
-/// The table file without its wall-time column.
-fn table_without_time(path: &Path) -> Vec<Vec<String>> {
-    let mut rd = csv::Reader::from_path(path).unwrap();
-    let header = rd.headers().unwrap().clone();
-    let t = header.iter().position(|h| h == "wall_time_s").unwrap();
-    let mut out = vec![header.iter().map(String::from).collect::<Vec<_>>()];
-    for rec in rd.records() {
-        let rec = rec.unwrap();
-        let mut v: Vec<String> = rec.iter().map(String::from).collect();
-        v[t] = String::new();
-        out.push(v);
-    }
-    out
 }
 
 #[test]
