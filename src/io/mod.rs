@@ -29,7 +29,9 @@
 mod folders;
 pub mod provenance;
 pub mod record;
+pub mod robustness;
 pub mod simulation;
+pub(crate) mod sweep_table;
 pub mod testbed;
 pub mod trajectory;
 
@@ -154,9 +156,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     })
 }
 
+/// Reads a whole text file, with the bare cause as the error (for callers whose own error
+/// names the file).
+pub(crate) fn read_string(path: &Path) -> std::io::Result<String> {
+    std::fs::read_to_string(path)
+}
+
 /// Reads a whole text file.
 pub fn read_text(path: &Path) -> Result<String, IoError> {
-    std::fs::read_to_string(path).map_err(|source| IoError::Read {
+    read_string(path).map_err(|source| IoError::Read {
         path: path.to_owned(),
         source,
     })

@@ -43,8 +43,12 @@
 
 mod build;
 mod records;
+mod robustness;
+mod sweep;
 
 pub use build::{build, ReportFigure};
+pub use robustness::robustness_figures;
+pub use sweep::sweep_figure;
 
 use crate::io::{
     self, IoError, COMPARE_FILE, SIMULATION_FILE, SUMMARY_FILE, TIMELAW_FILE, TRAJECTORY_FILE,

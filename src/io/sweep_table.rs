@@ -1,0 +1,221 @@
+//! The table of a sweep (`sweep.csv`): its header and records, reading back the rows of an
+//! interrupted run, and appending one row at a time.
+
+use crate::sweep::{Row, Status, Sweep, SweepError};
+use std::path::{Path, PathBuf};
+
+impl Sweep {
+    /// The header of the table (`T_f_bounded_snap` after `T_f` in a free-form sweep only).
+    pub fn header(&self) -> Vec<String> {
+        let mut h = vec!["point".to_string()];
+        h.extend(self.fields());
+        h.push("status".into());
+        h.push("T_f".into());
+        if self.free_form() {
+            h.push("T_f_bounded_snap".into());
+        }
+        h.extend(
+            [
+                "eta_v",
+                "eta_a",
+                "eta_j",
+                "eta_s",
+                "worst_ratio",
+                "binding",
+                "wall_time_s",
+                "reason",
+            ]
+            .map(String::from),
+        );
+        h
+    }
+
+    /// Runs every point that `table` (a CSV file, if given) does not hold yet, appending each
+    /// row as its point finishes; `on_progress` hears once before the first point and after
+    /// each row is written (for a progress display; it may be called from any thread). Returns
+
+    /// The fields of one row of the table.
+    pub fn record(&self, r: &Row) -> Vec<String> {
+        let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+        let mut rec = vec![r.point.to_string()];
+        rec.extend(r.inputs.iter().map(|v| v.to_string()));
+        rec.push(r.status.key().to_string());
+        rec.push(opt(r.duration));
+        if self.free_form() {
+            rec.push(opt(r.bounded_snap_duration));
+        }
+        for k in 0..4 {
+            rec.push(opt(r.eta.map(|e| e[k])));
+        }
+        rec.push(opt(r.worst_ratio));
+        rec.push(r.binding.clone());
+        rec.push(r.wall_time.to_string());
+        rec.push(r.reason.clone());
+        rec
+    }
+
+    /// Parses one record of the table (the inverse of [`Sweep::record`]).
+    fn parse_record(&self, rec: &csv::StringRecord) -> Result<Row, String> {
+        let m = self.fields.len();
+        let columns = self.header().len();
+        if rec.len() != columns {
+            return Err(format!("{} columns, expected {columns}", rec.len()));
+        }
+        let num = |i: usize| -> Result<f64, String> {
+            rec[i]
+                .parse::<f64>()
+                .map_err(|_| format!("column {} is '{}', expected a number", i + 1, &rec[i]))
+        };
+        let opt = |i: usize| -> Result<Option<f64>, String> {
+            if rec[i].is_empty() {
+                Ok(None)
+            } else {
+                num(i).map(Some)
+            }
+        };
+        let point: usize = rec[0]
+            .parse()
+            .map_err(|_| format!("point id '{}' is not an integer", &rec[0]))?;
+        let inputs = (1..=m).map(num).collect::<Result<Vec<_>, _>>()?;
+        let status = Status::parse(&rec[m + 1])
+            .ok_or_else(|| format!("status '{}' is not known", &rec[m + 1]))?;
+        let (bounded_snap_duration, e) = if self.free_form() {
+            (opt(m + 3)?, m + 4)
+        } else {
+            (None, m + 3)
+        };
+        let eta = match (opt(e)?, opt(e + 1)?, opt(e + 2)?, opt(e + 3)?) {
+            (Some(v), Some(a), Some(j), Some(s)) => Some([v, a, j, s]),
+            _ => None,
+        };
+        Ok(Row {
+            point,
+            inputs,
+            status,
+            duration: opt(m + 2)?,
+            bounded_snap_duration,
+            eta,
+            worst_ratio: opt(e + 4)?,
+            binding: rec[e + 5].to_string(),
+            wall_time: num(e + 6)?,
+            reason: rec[e + 7].to_string(),
+        })
+    }
+
+    /// Opens (or creates) the table, reads back its complete rows and checks them against this
+    /// sweep; the file is cut after the last complete line, ready for appending.
+    pub(crate) fn open_table(&self, path: &Path) -> Result<(Vec<Row>, TableFile), SweepError> {
+        use std::io::{Read, Seek, SeekFrom};
+        let io = |source| SweepError::Io {
+            path: path.to_owned(),
+            source,
+        };
+        let mismatch = |message: String| SweepError::Mismatch {
+            path: path.to_owned(),
+            message,
+        };
+        let mut f = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(path)
+            .map_err(io)?;
+        let mut bytes = Vec::new();
+        f.read_to_end(&mut bytes).map_err(io)?;
+        // Keep whole lines only: a row cut short by an interruption is run again.
+        let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        bytes.truncate(keep);
+        f.set_len(keep as u64).map_err(io)?;
+        f.seek(SeekFrom::End(0)).map_err(io)?;
+        let mut file = TableFile {
+            file: f,
+            path: path.to_owned(),
+        };
+        let header = self.header();
+        if bytes.is_empty() {
+            file.append(&header)?;
+            return Ok((Vec::new(), file));
+        }
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .from_reader(&bytes[..]);
+        let mut records = reader.records();
+        let first = records
+            .next()
+            .transpose()
+            .map_err(|e| mismatch(e.to_string()))?
+            .unwrap_or_default();
+        if first.iter().ne(header.iter().map(String::as_str)) {
+            return Err(mismatch(format!(
+                "header '{}', expected '{}'",
+                first.iter().collect::<Vec<_>>().join(","),
+                header.join(",")
+            )));
+        }
+        let mut rows = Vec::new();
+        let mut seen = vec![false; self.points.len()];
+        for (line, rec) in records.enumerate() {
+            let rec = rec.map_err(|e| mismatch(e.to_string()))?;
+            let row = self
+                .parse_record(&rec)
+                .map_err(|m| mismatch(format!("line {}: {m}", line + 2)))?;
+            let Some(expected) = self.points.get(row.point) else {
+                return Err(mismatch(format!(
+                    "line {}: point {} but this sweep has {} points",
+                    line + 2,
+                    row.point,
+                    self.points.len()
+                )));
+            };
+            if let Some(k) =
+                (0..expected.len()).find(|&k| expected[k].to_bits() != row.inputs[k].to_bits())
+            {
+                return Err(mismatch(format!(
+                    "line {}: point {} has {} = {}, but this sweep gives {}",
+                    line + 2,
+                    row.point,
+                    self.fields[k].text(),
+                    row.inputs[k],
+                    expected[k]
+                )));
+            }
+            if std::mem::replace(&mut seen[row.point], true) {
+                continue; // the same point twice (a rerun): keep the first row
+            }
+            rows.push(row);
+        }
+        Ok((rows, file))
+    }
+}
+
+/// The table file, open for appending.
+pub(crate) struct TableFile {
+    file: std::fs::File,
+    path: PathBuf,
+}
+
+impl TableFile {
+    /// Appends one record in one write, so that a row is in the file whole or (after a kill in
+    /// the write) cut short, which resuming drops.
+    pub(crate) fn append(&mut self, rec: &[String]) -> Result<(), SweepError> {
+        use std::io::Write;
+        self.file
+            .write_all(&record_bytes(rec))
+            .map_err(|source| SweepError::Io {
+                path: self.path.clone(),
+                source,
+            })
+    }
+}
+
+/// One CSV record, quoted where needed, with its line end.
+pub(crate) fn record_bytes(rec: &[String]) -> Vec<u8> {
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    // Writing to a Vec cannot fail.
+    let _ = w.write_record(rec);
+    w.into_inner().unwrap_or_default()
+}
