@@ -78,8 +78,10 @@ fn hold_of(s: &str) -> Res<Hold> {
 
 /// Simulates the command of `plan` (a `Plan` or a plan folder) on the elastic system of
 /// `scenario`, as `flextraj simulate`: `command` "feedforward" (the plan's q_m), "naive"
-/// (q_m = N q_d) or "fixed-base" (a fixed-base plan flown on a free base); `drive` "position"
-/// or "torque"; `hold` "zoh", "linear" or "cubic"; `settle` seconds simulated after T_f;
+/// (q_m = N q_d) or "fixed-base" (a fixed-base plan flown on a free base); `drive` "position",
+/// "torque", "loop", "state-feedback" or "torque-feedback" (the last two: LQR on the motor and
+/// link encoders or the joint-torque sensor, the plan's τ_m as feedforward; with "naive" the
+/// feedback alone); `hold` "zoh", "linear" or "cubic"; `settle` seconds simulated after T_f;
 /// `integrator` "rk6" (sixth order while the command moves, the default), "rk4" or "modal".
 #[pyfunction]
 #[pyo3(signature = (scenario, plan, command="feedforward", drive="position", hold="zoh", settle=30.0, base=None, substeps=None, integrator="rk6"))]
@@ -114,11 +116,11 @@ fn simulate(
                 "fixed-base" => CommandKind::FixedBase,
                 o => bail!("command '{o}': expected feedforward, naive or fixed-base"),
             };
-            let drive = match drive {
-                "position" => Drive::Position,
-                "torque" => Drive::Torque,
-                "loop" => Drive::Loop,
-                o => bail!("drive '{o}': expected position, torque or loop"),
+            let Some(drive) = Drive::ALL.into_iter().find(|d| d.as_str() == drive) else {
+                bail!(
+                    "drive '{drive}': expected {}",
+                    Drive::ALL.map(Drive::as_str).join(", ")
+                );
             };
             let Some(integrator) = Integrator::ALL
                 .into_iter()
@@ -141,7 +143,7 @@ fn simulate(
                 ..Default::default()
             };
             let out = study_simulate(sc, &plan, &options, &mut |_| {})?;
-            if let Some(message) = out.divergence() {
+            if let Some(message) = out.divergence().or_else(|| out.saturation()) {
                 bail!("{message}");
             }
             let base = out.base;

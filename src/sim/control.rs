@@ -139,6 +139,12 @@ pub struct MotorLoop<'a> {
 
 impl MotorLoop<'_> {
     pub(crate) fn validate(&self, n: usize) -> Result<(), SimError> {
+        self.validate_with(n, false)
+    }
+
+    /// As [`validate`](Self::validate); `signed`: gains of either sign (a state-feedback
+    /// design's motor channel).
+    fn validate_with(&self, n: usize, signed: bool) -> Result<(), SimError> {
         if self.gains.len() != n {
             return Err(SimError::Length {
                 what: "loop gains".into(),
@@ -148,11 +154,11 @@ impl MotorLoop<'_> {
         }
         for (i, g) in self.gains.iter().enumerate() {
             for (name, v) in [("k_p", g.kp), ("k_d", g.kd), ("k_i", g.ki)] {
-                if !(v.is_finite() && v >= 0.0) {
+                if !(v.is_finite() && (signed || v >= 0.0)) {
                     return Err(SimError::Invalid {
                         item: format!("{name} of joint {}", i + 1),
                         value: v,
-                        expected: "finite and ≥ 0".into(),
+                        expected: if signed { "finite" } else { "finite and ≥ 0" }.into(),
                     });
                 }
             }
@@ -223,7 +229,17 @@ pub(crate) struct Controller {
     integral: Vec<f64>,
     pending: Vec<f64>,
     point: super::SignalPoint,
+    link: Option<LinkState>,
     pub summary: LoopSummary,
+}
+
+/// The link channel's memory: the previous errors, the sensor's noise and the plant's
+/// stiffness and gear (what a torque sensor measures).
+struct LinkState {
+    prev_error: Vec<f64>,
+    rng: StdRng,
+    stiffness: Vec<f64>,
+    gear: Vec<f64>,
 }
 
 impl Controller {
@@ -240,6 +256,7 @@ impl Controller {
             integral: vec![0.0; n],
             pending: vec![0.0; n],
             point: super::SignalPoint::zeros(n),
+            link: None,
             summary: LoopSummary {
                 peak_command: vec![0.0; n],
                 saturated_time: vec![0.0; n],
@@ -248,15 +265,60 @@ impl Controller {
         }
     }
 
-    /// A standard normal sample (Box–Muller).
-    fn gaussian(&mut self) -> f64 {
-        let u1: f64 = 1.0 - self.rng.random::<f64>();
-        let u2: f64 = self.rng.random::<f64>();
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    /// The controller of a loop with a link channel as well ([`FeedbackLoop`]).
+    pub fn with_link(model: &Model, fl: &FeedbackLoop<'_>) -> Self {
+        let mut c = Self::new(model, &fl.motor);
+        c.link = Some(LinkState {
+            prev_error: vec![0.0; c.n],
+            rng: StdRng::seed_from_u64(fl.link.sensor.seed),
+            stiffness: model.drives().iter().map(|d| d.stiffness).collect(),
+            gear: model.drives().iter().map(|d| d.gear_ratio).collect(),
+        });
+        c
     }
 
-    /// The torque to hold over interval `j` from the motor angles `q_m` at t_j, into `out`.
-    pub fn command(&mut self, lp: &MotorLoop<'_>, j: usize, q_m: &[f64], out: &mut DVector<f64>) {
+    /// A standard normal sample (Box–Muller).
+    fn gaussian(&mut self) -> f64 {
+        gaussian(&mut self.rng)
+    }
+
+    /// The torque to hold over interval `j` from the motor angles `q_m` (and, with a link
+    /// channel `link`, the link angles `q`) at t_j, into `out`.
+    pub fn command(
+        &mut self,
+        lp: &MotorLoop<'_>,
+        link: Option<&LinkFeedback<'_>>,
+        j: usize,
+        q_m: &[f64],
+        q: &[f64],
+        out: &mut DVector<f64>,
+    ) {
+        if let (Some(fl), Some(state)) = (link, &mut self.link) {
+            // the link channel's feedback, kept in `out` until the motor channel adds to it
+            fl.reference.eval(j, 0.0, &mut self.point);
+            let s = &fl.sensor;
+            for i in 0..self.n {
+                let mut y = match fl.kind {
+                    LinkSensor::Encoder => q[i],
+                    LinkSensor::Torque => state.stiffness[i] * (q_m[i] / state.gear[i] - q[i]),
+                };
+                if s.noise > 0.0 {
+                    y += s.noise * gaussian(&mut state.rng);
+                }
+                if s.resolution > 0.0 {
+                    y = (y / s.resolution).round() * s.resolution;
+                }
+                let e = self.point.value[i] - y;
+                let de = if j == 0 {
+                    0.0
+                } else {
+                    (e - state.prev_error[i]) / self.period
+                };
+                state.prev_error[i] = e;
+                let g = fl.gains[i];
+                out[i] = g.kp * e + g.kd * de - g.k_pending * self.pending[i];
+            }
+        }
         lp.reference.eval(j, 0.0, &mut self.point);
         for i in 0..self.n {
             let mut y = q_m[i];
@@ -275,7 +337,10 @@ impl Controller {
             self.prev_error[i] = e;
             self.integral[i] += e * self.period;
             let g = lp.gains[i];
-            let fb = g.kp * e + g.kd * de + g.ki * self.integral[i];
+            let mut fb = g.kp * e + g.kd * de + g.ki * self.integral[i];
+            if self.link.is_some() {
+                fb += out[i];
+            }
             let s = &mut self.summary;
             s.peak_feedback[i] = s.peak_feedback[i].max(fb.abs());
             let applied_fb = if lp.delay == 0 {
@@ -298,6 +363,145 @@ impl Controller {
                 u
             };
         }
+    }
+}
+
+/// A standard normal sample (Box–Muller).
+fn gaussian(rng: &mut StdRng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>();
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+}
+
+/// What measures the link side of a joint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LinkSensor {
+    /// A link-side encoder: the link angle q, rad.
+    Encoder,
+    /// A joint-torque sensor: the spring torque τ = K (q_m/N − q) of the plant, N·m.
+    Torque,
+}
+
+/// Resolution, noise and seed of a sensor, in its own unit (rad or N·m).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Sensor {
+    /// Quantisation step; 0: none.
+    pub resolution: f64,
+    /// Standard deviation of the Gaussian noise.
+    pub noise: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+}
+
+/// Gains of the link channel of one joint: on the error of the link measurement (reference −
+/// reading), on its sampled rate, and on the feedback torque still pending from the previous
+/// instant (a loop with one sample of delay; 0 otherwise).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct LinkGains {
+    /// On the error, N·m/rad (encoder) or N·m/N·m (torque sensor).
+    pub kp: f64,
+    /// On its rate (backward difference), N·m·s/rad or s.
+    pub kd: f64,
+    /// On the pending feedback torque, dimensionless (subtracted).
+    pub k_pending: f64,
+}
+
+/// The link channel of a [`FeedbackLoop`].
+#[derive(Clone, Copy)]
+pub struct LinkFeedback<'a> {
+    /// The reference of the measurement at the control instants: q_d(t_j) (encoder, rad) or
+    /// the spring torque of the plan (torque sensor, N·m).
+    pub reference: &'a dyn Signal,
+    /// What is measured.
+    pub kind: LinkSensor,
+    /// The sensor's resolution and noise.
+    pub sensor: Sensor,
+    /// Gains per joint.
+    pub gains: &'a [LinkGains],
+}
+
+/// A loop per joint on the motor angle and on a link-side measurement (link angle or joint
+/// torque), with the plan's τ_m as feedforward: the motor channel is a [`MotorLoop`] (its
+/// integral gain unused by the designs), the link channel adds
+/// k_p e + k_d ė − k_pending u_pending to the feedback before the delay and saturation.
+#[derive(Clone, Copy)]
+pub struct FeedbackLoop<'a> {
+    /// The motor channel, reference, feedforward, delay and encoder.
+    pub motor: MotorLoop<'a>,
+    /// The link channel.
+    pub link: LinkFeedback<'a>,
+}
+
+impl FeedbackLoop<'_> {
+    pub(crate) fn validate(&self, n: usize) -> Result<(), SimError> {
+        self.motor.validate_with(n, true)?;
+        let l = &self.link;
+        if l.gains.len() != n {
+            return Err(SimError::Length {
+                what: "link gains".into(),
+                len: l.gains.len(),
+                expected: n,
+            });
+        }
+        for (i, g) in l.gains.iter().enumerate() {
+            for (name, v) in [("k_p", g.kp), ("k_d", g.kd), ("k_pending", g.k_pending)] {
+                if !v.is_finite() {
+                    return Err(SimError::Invalid {
+                        item: format!("link {name} of joint {}", i + 1),
+                        value: v,
+                        expected: "finite".into(),
+                    });
+                }
+            }
+        }
+        if l.reference.channels() != n {
+            return Err(SimError::Length {
+                what: "link reference channels".into(),
+                len: l.reference.channels(),
+                expected: n,
+            });
+        }
+        if (l.reference.period() - self.motor.reference.period()).abs()
+            > 1e-12 * self.motor.reference.period()
+        {
+            return Err(SimError::Invalid {
+                item: "link reference period (s)".into(),
+                value: l.reference.period(),
+                expected: format!("the motor reference's, {} s", self.motor.reference.period()),
+            });
+        }
+        for (name, v) in [
+            ("link sensor resolution", l.sensor.resolution),
+            ("link sensor noise", l.sensor.noise),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(SimError::Invalid {
+                    item: name.into(),
+                    value: v,
+                    expected: "finite and ≥ 0".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// How the link-aware feedback is set up, as a user gives it (the motor encoder and the delay
+/// are those of [`LoopSettings`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct FeedbackSettings {
+    /// Link-angle tolerance ε of the design's weights, rad
+    /// ([`super::design::DEFAULT_TOLERANCE`] when None).
+    pub tolerance: Option<f64>,
+    /// The link sensor: resolution and noise in rad (link encoder) or N·m (torque sensor).
+    pub link_sensor: Sensor,
+}
+
+impl FeedbackSettings {
+    /// The tolerance ε, rad.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance.unwrap_or(super::design::DEFAULT_TOLERANCE)
     }
 }
 

@@ -175,6 +175,7 @@
 //! [`locked_motor_frequencies`] gives the "brakes-on" modes.
 
 pub mod control;
+pub mod design;
 mod error;
 pub mod etd;
 mod from_plan;
@@ -188,7 +189,11 @@ mod simulator;
 mod system;
 
 pub use crate::io::{SUMMARY_FILE, TRAJECTORY_FILE};
-pub use control::{Encoder, Gains, LoopSettings, LoopSummary, MotorLoop, DEFAULT_BANDWIDTH};
+pub use control::{
+    Encoder, FeedbackLoop, FeedbackSettings, Gains, LinkFeedback, LinkGains, LinkSensor,
+    LoopSettings, LoopSummary, MotorLoop, Sensor, DEFAULT_BANDWIDTH,
+};
+pub use design::{Design, LoopCheck};
 pub use error::SimError;
 pub use kinematics::{end_point_in_base, end_point_inertial};
 pub use metrics::{

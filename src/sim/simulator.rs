@@ -1,7 +1,7 @@
 //! The simulation loop: settings, initial state, the fixed-step ETDRK4/RK4 + CF4 step, the
 //! record at the control instants, health checks.
 
-use super::control::{Controller, LoopSummary, MotorLoop};
+use super::control::{Controller, FeedbackLoop, LoopSummary, MotorLoop};
 use super::etd::EtdCoefficients;
 use super::modal::ModalLinks;
 use super::modes::locked_motor_frequencies;
@@ -26,6 +26,9 @@ pub enum Command<'a> {
     /// A digital motor control loop per joint ([`MotorLoop`]): the torque it computes at each
     /// control instant is held over the interval and acts through eq. 6.
     MotorLoop(&'a MotorLoop<'a>),
+    /// A loop per joint on the motor angle and a link-side measurement ([`FeedbackLoop`]): as
+    /// [`MotorLoop`](Self::MotorLoop), with the link channel's feedback added.
+    Feedback(&'a FeedbackLoop<'a>),
 }
 
 impl<'a> Command<'a> {
@@ -33,13 +36,16 @@ impl<'a> Command<'a> {
         match *self {
             Command::MotorPosition(s) | Command::MotorTorque(s) => s,
             Command::MotorLoop(l) => l.feedforward,
+            Command::Feedback(l) => l.motor.feedforward,
         }
     }
 
     fn kind(&self) -> DriveKind {
         match self {
             Command::MotorPosition(_) => DriveKind::Position,
-            Command::MotorTorque(_) | Command::MotorLoop(_) => DriveKind::Torque,
+            Command::MotorTorque(_) | Command::MotorLoop(_) | Command::Feedback(_) => {
+                DriveKind::Torque
+            }
         }
     }
 }
@@ -382,7 +388,7 @@ pub struct Run {
     pub peak_motor_torque: DVector<f64>,
     /// Health checks.
     pub health: Health,
-    /// What the control loop did ([`Command::MotorLoop`] only).
+    /// What the control loop did ([`Command::MotorLoop`] and [`Command::Feedback`] only).
     pub control: Option<LoopSummary>,
 }
 
@@ -668,8 +674,10 @@ impl<'m> Simulator<'m> {
                 expected: format!("≤ {MAX_INTERVALS} (the record holds every control instant)"),
             });
         }
-        if let Command::MotorLoop(lp) = command {
-            lp.validate(n)?;
+        match command {
+            Command::MotorLoop(lp) => lp.validate(n)?,
+            Command::Feedback(fl) => fl.validate(n)?,
+            _ => {}
         }
         if command.kind() == DriveKind::Torque {
             for (d, j) in model.drives().iter().zip(model.chain().joints()) {
@@ -739,7 +747,11 @@ impl<'m> Simulator<'m> {
         let mut controller = match command {
             Command::MotorLoop(lp) => {
                 system.held_torque = Some(DVector::zeros(n));
-                Some((lp, Controller::new(model, lp)))
+                Some((lp, None, Controller::new(model, lp)))
+            }
+            Command::Feedback(fl) => {
+                system.held_torque = Some(DVector::zeros(n));
+                Some((&fl.motor, Some(&fl.link), Controller::with_link(model, fl)))
             }
             _ => None,
         };
@@ -785,13 +797,14 @@ impl<'m> Simulator<'m> {
                 let after = system.spring_energy(&st.z[..n], st.scratch.command.value.as_slice());
                 st.z[layout.work] += after - before;
             }
-            if let (Some((lp, c)), Some(held)) = (&mut controller, &mut system.held_torque) {
+            if let (Some((lp, link, c)), Some(held)) = (&mut controller, &mut system.held_torque) {
                 if j < intervals {
                     let motor = &st.z[layout.motor..];
                     for i in 0..n {
                         st.scratch.q_m[i] = motor[2 * i];
                     }
-                    c.command(lp, j, st.scratch.q_m.as_slice(), held);
+                    let q = &st.z[..n];
+                    c.command(lp, *link, j, st.scratch.q_m.as_slice(), q, held);
                 }
             }
             let which = usize::from(
@@ -879,7 +892,7 @@ impl<'m> Simulator<'m> {
             quiet_substeps,
             peak_motor_torque: peak,
             health,
-            control: controller.map(|(_, c)| c.summary),
+            control: controller.map(|(_, _, c)| c.summary),
         })
     }
 }

@@ -40,5 +40,6 @@ pub use plan::{
     PlanOptions, PlanOutcome, PlanRecord, PlanStatus, PlanSummary,
 };
 pub use simulate::{
-    simulate, CommandKind, Drive, SimOutcome, SimProgress, SimSummary, SimulateOptions,
+    simulate, CommandKind, ControlSummary, Drive, FeedbackSummary, RunStatus, SimOutcome,
+    SimProgress, SimSummary, SimulateOptions,
 };

@@ -2,10 +2,12 @@
 
 use crate::plan::Plan;
 use crate::scenario::{BaseMode, Scenario};
+use crate::sim::design::{self, Design, Law, LoopCheck};
 use crate::sim::{
-    evaluate, frequencies_along, locked_motor_frequencies, Command, Evaluation, Gains, Hold,
-    Integrator, LoopSettings, Metrics, MotorLoop, Progress, Run, Sampled, Settings, Signal,
-    SignalPoint, SimError, Simulator, State, Status, Substeps,
+    evaluate, frequencies_along, locked_motor_frequencies, Command, Evaluation, FeedbackLoop,
+    FeedbackSettings, Gains, Hold, Integrator, LinkFeedback, LinkSensor, LoopSettings, Metrics,
+    MotorLoop, Progress, Run, Sampled, Settings, Signal, SignalPoint, SimError, Simulator, State,
+    Status, Substeps,
 };
 use crate::Error;
 use serde::Serialize;
@@ -49,7 +51,7 @@ impl std::fmt::Display for CommandKind {
 
 /// Which quantity the command prescribes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "kebab-case")]
 pub enum Drive {
     /// Motor angle prescribed (perfect motor control).
     Position,
@@ -58,11 +60,23 @@ pub enum Drive {
     /// Motor torque from a digital position loop per joint on q_m at the control rate, with
     /// the plan's τ_m as feedforward ([`crate::sim::control`]).
     Loop,
+    /// Full-state feedback per joint on the motor and link encoders (q_m, q̇_m, q, q̇), gains
+    /// by LQR on the sampled single-joint model, the plan's τ_m as feedforward
+    /// ([`crate::sim::design`]).
+    StateFeedback,
+    /// The same design on the motor encoder and a joint-torque sensor (q_m, q̇_m, τ, τ̇).
+    TorqueFeedback,
 }
 
 impl Drive {
     /// Every drive, in the order of the command line's help.
-    pub const ALL: [Drive; 3] = [Drive::Position, Drive::Torque, Drive::Loop];
+    pub const ALL: [Drive; 5] = [
+        Drive::Position,
+        Drive::Torque,
+        Drive::Loop,
+        Drive::StateFeedback,
+        Drive::TorqueFeedback,
+    ];
 
     /// The name used on the command line and in files.
     pub fn as_str(self) -> &'static str {
@@ -70,6 +84,17 @@ impl Drive {
             Drive::Position => "position",
             Drive::Torque => "torque",
             Drive::Loop => "loop",
+            Drive::StateFeedback => "state-feedback",
+            Drive::TorqueFeedback => "torque-feedback",
+        }
+    }
+
+    /// The link sensor of a feedback drive, `None` for the others.
+    pub fn link_sensor(self) -> Option<LinkSensor> {
+        match self {
+            Drive::StateFeedback => Some(LinkSensor::Encoder),
+            Drive::TorqueFeedback => Some(LinkSensor::Torque),
+            _ => None,
         }
     }
 }
@@ -101,8 +126,11 @@ pub struct SimulateOptions {
     pub plan_source: PathBuf,
     /// The scenario name the plan was made for.
     pub plan_scenario: String,
-    /// The motor loop of [`Drive::Loop`].
+    /// The motor loop of [`Drive::Loop`] (its encoder and delay also those of the feedback
+    /// drives).
     pub control: LoopSettings,
+    /// The link channel of [`Drive::StateFeedback`] and [`Drive::TorqueFeedback`].
+    pub feedback: FeedbackSettings,
 }
 
 impl Default for SimulateOptions {
@@ -118,6 +146,7 @@ impl Default for SimulateOptions {
             plan_source: PathBuf::new(),
             plan_scenario: String::new(),
             control: LoopSettings::default(),
+            feedback: FeedbackSettings::default(),
         }
     }
 }
@@ -171,6 +200,19 @@ pub struct ControlSummary {
     pub saturated_time_s: Vec<f64>,
     /// Peak feedback torque per joint, N·m.
     pub peak_feedback_n_m: Vec<f64>,
+    /// The stability check of the sampled loop on the linearised plant.
+    pub stability: LoopCheck,
+    /// The link channel's design (feedback drives).
+    pub feedback: Option<FeedbackSummary>,
+}
+
+/// The link-aware feedback of a run, in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FeedbackSummary {
+    /// As set up.
+    pub settings: FeedbackSettings,
+    /// The design: gains per joint, tolerances, inertias, check.
+    pub design: Design,
 }
 
 /// How a run ended, in `summary.json`.
@@ -185,6 +227,14 @@ pub enum RunStatus {
         t: f64,
         /// What failed.
         reason: String,
+    },
+    /// It reached its end, but the loop's torque was saturated (clipped at the motor-torque
+    /// limit) on these joints: the loop was not the one designed.
+    Saturated {
+        /// The joints, by name.
+        joints: Vec<String>,
+        /// The longest time in saturation over them, s.
+        time_s: f64,
     },
 }
 
@@ -290,6 +340,18 @@ impl SimOutcome {
             Status::Completed => None,
         }
     }
+
+    /// The error of a run whose loop saturated (its outputs are complete), `None` otherwise.
+    pub fn saturation(&self) -> Option<String> {
+        match &self.summary.status {
+            RunStatus::Saturated { joints, time_s } => Some(format!(
+                "the loop's motor torque was saturated on {} for up to {time_s} s: the \
+                 feedback is not the loop designed (lower the gains, or the plan's torque)",
+                joints.join(", ")
+            )),
+            _ => None,
+        }
+    }
 }
 
 fn mismatch(options: &SimulateOptions, message: String) -> Error {
@@ -338,7 +400,15 @@ pub fn simulate(
     };
     let hold = options.hold;
     let gear: Vec<f64> = model.drives().iter().map(|d| d.gear_ratio).collect();
+    let feedback = options.drive.link_sensor();
     let signal: Sampled = match (options.command, options.drive) {
+        // feedback alone: the naive reference, no feedforward torque
+        (CommandKind::Naive, Drive::StateFeedback | Drive::TorqueFeedback) => Sampled::new(
+            "no feedforward",
+            plan.period(),
+            nalgebra::DMatrix::zeros(n, plan.t.len()),
+            Hold::Zoh,
+        )?,
         (CommandKind::Naive, Drive::Torque | Drive::Loop) => {
             return Err(Error::Usage(format!(
                 "--command naive is a motor position (q_m = N q_d); --drive {} needs the \
@@ -350,15 +420,105 @@ pub fn simulate(
         (_, Drive::Position) => plan.motor_position_command(hold)?,
         (_, Drive::Torque) => plan.motor_torque_command(hold)?,
         // the loop holds its feedforward per interval: the interval means of the plan's τ_m
-        (_, Drive::Loop) => plan.motor_torque_command(Hold::Zoh)?,
+        (_, Drive::Loop | Drive::StateFeedback | Drive::TorqueFeedback) => {
+            plan.motor_torque_command(Hold::Zoh)?
+        }
     };
-    // The loop's reference and gains, built for the loop drive only.
-    let (reference, gains) = match options.drive {
-        Drive::Loop => (
+    let rows = plan.t.len();
+    let mut ws = flextraj_dynamics::Workspace::new(model);
+    // the configurations the loop is checked at: start, middle and end of the plan
+    let configurations = {
+        let q = plan.matrix(&plan.q);
+        nalgebra::DMatrix::from_columns(&[q.column(0), q.column(rows / 2), q.column(rows - 1)])
+    };
+    // The loop's reference and gains, built for the loop drives only.
+    let naive_reference = || -> Result<Sampled, SimError> {
+        let mut m = plan.matrix(&plan.q);
+        for (mut row, &g) in m.row_iter_mut().zip(&gear) {
+            row *= g;
+        }
+        Sampled::new("naive reference N q_d(t_k)", plan.period(), m, Hold::Zoh)
+    };
+    let (reference, gains, design) = match (options.drive, feedback) {
+        (Drive::Loop, _) => (
             Some(plan.motor_angle_reference()?),
             options.control.gains(model)?,
+            None,
         ),
-        _ => (None, Vec::new()),
+        (_, Some(sensor)) => {
+            let d = design::state_feedback(
+                model,
+                &mut ws,
+                base,
+                &configurations,
+                plan.period(),
+                options.control.delay(),
+                sensor,
+                options.feedback.tolerance(),
+            )?;
+            let reference = match options.command {
+                CommandKind::Naive => naive_reference()?,
+                _ => plan.motor_angle_reference()?,
+            };
+            (Some(reference), d.motor.clone(), Some(d))
+        }
+        _ => (None, Vec::new(), None),
+    };
+    // the sampled loop's stability on the linearised plant, before running
+    let stability = match (&design, options.drive) {
+        (Some(d), _) => Some(d.check),
+        (None, Drive::Loop) => {
+            let law = Law {
+                motor: &gains,
+                link: None,
+                delay: options.control.delay(),
+            };
+            let c = design::check(model, &mut ws, base, &configurations, plan.period(), &law)?;
+            if !c.with_margin() {
+                return Err(SimError::Invalid {
+                    item: format!(
+                        "spectral radius of the sampled motor loop at {} Hz (k_p = {}, k_d = {}, \
+                         k_i = {} on the first joint)",
+                        plan.rate, gains[0].kp, gains[0].kd, gains[0].ki
+                    ),
+                    value: c.spectral_radius.max(c.spectral_radius_at_margin[1]),
+                    expected: format!(
+                        "≤ 1 at the gains and at {} and {} times them (a lower bandwidth or \
+                         lower gains)",
+                        design::GAIN_MARGIN[0],
+                        design::GAIN_MARGIN[1]
+                    ),
+                }
+                .into());
+            }
+            Some(c)
+        }
+        _ => None,
+    };
+    // the link channel's reference: q_d(t_k), or the plan's spring torque K (q_m(t_k)/N − q_d(t_k))
+    let link_reference = match (feedback, &reference) {
+        (Some(LinkSensor::Encoder), _) => Some(Sampled::new(
+            "link reference q_d(t_k)",
+            plan.period(),
+            plan.matrix(&plan.q),
+            Hold::Zoh,
+        )?),
+        (Some(LinkSensor::Torque), Some(r)) => {
+            let q = plan.matrix(&plan.q);
+            let mut tau = r.samples().clone();
+            for (i, d) in model.drives().iter().enumerate() {
+                for k in 0..tau.ncols() {
+                    tau[(i, k)] = d.stiffness * (tau[(i, k)] / d.gear_ratio - q[(i, k)]);
+                }
+            }
+            Some(Sampled::new(
+                "joint torque reference",
+                plan.period(),
+                tau,
+                Hold::Zoh,
+            )?)
+        }
+        _ => None,
     };
     let q0 = nalgebra::DVector::from_column_slice(&plan.q[..n]);
     let q_m0 = match options.drive {
@@ -367,7 +527,11 @@ pub fn simulate(
             signal.eval(0, 0.0, &mut p);
             p.value
         }
-        Drive::Torque | Drive::Loop => nalgebra::DVector::from_column_slice(&plan.q_m[..n]),
+        _ => match (&reference, options.command) {
+            // feedback alone starts where its reference does
+            (Some(r), CommandKind::Naive) => r.samples().column(0).into_owned(),
+            _ => nalgebra::DVector::from_column_slice(&plan.q_m[..n]),
+        },
     };
     let mut initial = State::at_rest(q0, q_m0);
     if base == BaseMode::Free {
@@ -389,10 +553,23 @@ pub fn simulate(
         encoder: options.control.encoder,
         delay: options.control.delay(),
     });
-    let command = match (&motor_loop, options.drive) {
-        (Some(lp), _) => Command::MotorLoop(lp),
-        (None, Drive::Torque) => Command::MotorTorque(&signal),
-        (None, _) => Command::MotorPosition(&signal),
+    let feedback_loop = match (&motor_loop, &link_reference, &design) {
+        (Some(lp), Some(reference), Some(d)) => Some(FeedbackLoop {
+            motor: *lp,
+            link: LinkFeedback {
+                reference,
+                kind: d.sensor,
+                sensor: options.feedback.link_sensor,
+                gains: &d.link,
+            },
+        }),
+        _ => None,
+    };
+    let command = match (&feedback_loop, &motor_loop, options.drive) {
+        (Some(fl), _, _) => Command::Feedback(fl),
+        (None, Some(lp), _) => Command::MotorLoop(lp),
+        (None, None, Drive::Torque) => Command::MotorTorque(&signal),
+        (None, None, _) => Command::MotorPosition(&signal),
     };
     let mut sim = Simulator::new(model).with_integrator(options.integrator);
     let sim_started = std::time::Instant::now();
@@ -401,7 +578,6 @@ pub fn simulate(
 
     let desired = plan.desired()?;
     let evaluation = evaluate(model, sim.workspace(), &run, &desired, plan.duration, base)?;
-    let rows = plan.t.len();
     let ws = sim.workspace();
     let f_start = locked_motor_frequencies(model, ws, &plan.q[..n], base)?;
     let f_end = locked_motor_frequencies(model, ws, &plan.q[(rows - 1) * n..rows * n], base)?;
@@ -438,7 +614,19 @@ pub fn simulate(
             step: run.step(),
         },
         status: match &run.status {
-            Status::Completed => RunStatus::Completed,
+            Status::Completed => match &run.control {
+                Some(c) if c.saturated_time.iter().any(|&t| t > 0.0) => RunStatus::Saturated {
+                    joints: scenario
+                        .joint_names
+                        .iter()
+                        .zip(&c.saturated_time)
+                        .filter(|(_, &t)| t > 0.0)
+                        .map(|(j, _)| j.clone())
+                        .collect(),
+                    time_s: c.saturated_time.iter().copied().fold(0.0, f64::max),
+                },
+                _ => RunStatus::Completed,
+            },
             Status::Diverged { t, reason } => RunStatus::Diverged {
                 t: *t,
                 reason: reason.clone(),
@@ -459,6 +647,11 @@ pub fn simulate(
             peak_command_n_m: c.peak_command.clone(),
             saturated_time_s: c.saturated_time.clone(),
             peak_feedback_n_m: c.peak_feedback.clone(),
+            stability: stability.expect("checked for every loop drive"),
+            feedback: design.clone().map(|design| FeedbackSummary {
+                settings: options.feedback,
+                design,
+            }),
         }),
         locked_motor_frequencies_hz: Frequencies {
             start: f_start.as_slice().to_vec(),

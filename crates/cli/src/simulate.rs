@@ -4,7 +4,7 @@
 use anyhow::bail;
 use flextraj::io::{provenance, trajectory, write_sim_folder};
 use flextraj::scenario::{BaseMode, Scenario};
-use flextraj::sim::{Encoder, Hold, Integrator, LoopSettings};
+use flextraj::sim::{Encoder, FeedbackSettings, Hold, Integrator, LoopSettings, Sensor};
 use flextraj::study::{self, CommandKind, Drive, SimulateOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -57,6 +57,40 @@ impl LoopArgs {
     }
 }
 
+/// The link channel of `--drive state-feedback` and `--drive torque-feedback`.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct FeedbackArgs {
+    /// Link-angle tolerance of the feedback design's weights, rad (gains by LQR on the sampled
+    /// single-joint model, raised until the sampled loop is stable with margin); 1e-3 by
+    /// default.
+    #[arg(long, value_name = "RAD", allow_hyphen_values = true)]
+    pub tolerance: Option<f64>,
+    /// Resolution of the link sensor: rad (link encoder) or N m (torque sensor); exact by
+    /// default.
+    #[arg(long, value_name = "STEP", allow_hyphen_values = true)]
+    pub link_resolution: Option<f64>,
+    /// Standard deviation of the link sensor's noise, rad or N m; 0 by default.
+    #[arg(long, value_name = "SIGMA", allow_hyphen_values = true)]
+    pub link_noise: Option<f64>,
+    /// Seed of the link sensor's noise; 1 by default.
+    #[arg(long, value_name = "S")]
+    pub link_seed: Option<u64>,
+}
+
+impl FeedbackArgs {
+    /// The library's feedback settings.
+    pub fn settings(&self) -> FeedbackSettings {
+        FeedbackSettings {
+            tolerance: self.tolerance,
+            link_sensor: Sensor {
+                resolution: self.link_resolution.unwrap_or(0.0),
+                noise: self.link_noise.unwrap_or(0.0),
+                seed: self.link_seed.unwrap_or(1),
+            },
+        }
+    }
+}
+
 /// Arguments of `flextraj simulate`.
 #[derive(clap::Args)]
 #[command(after_help = "\
@@ -85,7 +119,9 @@ pub struct Args {
     /// Motor command to simulate.
     #[arg(long, value_parser = crate::values::command_kind(), default_value_t = CommandKind::Feedforward)]
     pub command: CommandKind,
-    /// Prescribed quantity: motor position q_m or motor torque τ_m.
+    /// Prescribed quantity: motor position q_m or motor torque τ_m, or a loop: on q_m (loop),
+    /// on q_m and the link angle (state-feedback), on q_m and the joint torque
+    /// (torque-feedback).
     #[arg(long, value_parser = crate::values::drive(), default_value_t = Drive::Position)]
     pub drive: Drive,
     /// Reconstruction of the command between control samples. The plan's q_m is the command
@@ -114,9 +150,12 @@ pub struct Args {
     /// modes).
     #[arg(long, default_value = "rk6", value_parser = crate::values::integrator())]
     pub integrator: Integrator,
-    /// The motor loop of --drive loop.
+    /// The motor loop of --drive loop (encoder and delay also of the feedback drives).
     #[command(flatten)]
     pub control: LoopArgs,
+    /// The link channel of the feedback drives.
+    #[command(flatten)]
+    pub feedback: FeedbackArgs,
     /// Simulate a plan made from another scenario than the one given (e.g. to see how a plan
     /// fares on a different robot).
     #[arg(long)]
@@ -169,6 +208,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         plan_source: args.plan.clone(),
         plan_scenario: header.scenario.clone(),
         control: args.control.settings(),
+        feedback: args.feedback.settings(),
     };
     let intervals = if args.settle.is_finite() && args.settle >= 0.0 {
         ((plan.duration + args.settle) * plan.rate - 1e-9)
@@ -223,7 +263,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             max(&c.peak_feedback_n_m),
         );
     }
-    if let Some(message) = outcome.divergence() {
+    if let Some(message) = outcome.divergence().or_else(|| outcome.saturation()) {
         bail!("{message}");
     }
     Ok(())
