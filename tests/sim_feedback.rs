@@ -259,3 +259,61 @@ fn the_study_refuses_an_unstable_loop_and_flags_saturation() {
     let c = out.summary.control.as_ref().unwrap();
     assert!(c.stability.with_margin());
 }
+
+#[test]
+#[ignore]
+fn explore_structured_gains() {
+    let model = Scenario::load(None).unwrap().model;
+    let plan = plan("free");
+    let mut ws = Workspace::new(&model);
+    let rows = plan.t.len();
+    let q = plan.matrix(&plan.q);
+    let configs = DMatrix::from_columns(&[q.column(0), q.column(rows / 2), q.column(rows - 1)]);
+    let gains = |wm: f64, wl: f64| -> (Vec<Gains>, Vec<LinkGains>) {
+        model
+            .drives()
+            .iter()
+            .map(|d| {
+                (
+                    Gains { kp: d.motor_damping * wm, kd: 0.0, ki: 0.0 },
+                    LinkGains { kp: d.motor_damping * d.gear_ratio * wl, kd: 0.0, k_pending: 0.0 },
+                )
+            })
+            .unzip()
+    };
+    let mut best = None;
+    for wm in [0.0, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0] {
+        for wl in [0.0, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0] {
+            let (m, l) = gains(wm, wl);
+            let law = Law { motor: &m, link: Some((&l, LinkSensor::Encoder)), delay: 1 };
+            let c = design::check(&model, &mut ws, BaseMode::Free, &configs, plan.period(), &law).unwrap();
+            println!("wm {wm} wl {wl}: rho {:.12} margin {:?}", c.spectral_radius, c.spectral_radius_at_margin);
+            if c.with_margin() && c.spectral_radius < 1.0 - 1e-7 && wl > 0.0 {
+                best = Some((wm, wl));
+            }
+        }
+    }
+    println!("best {best:?}");
+    let Some((wm, wl)) = best else { return };
+    let (m, l) = gains(wm, wl);
+    let ff = plan.motor_torque_command(Hold::Zoh).unwrap();
+    let mref = plan.motor_angle_reference().unwrap();
+    let lref = Sampled::new("q_d", plan.period(), plan.matrix(&plan.q), Hold::Zoh).unwrap();
+    let fl = FeedbackLoop {
+        motor: MotorLoop { reference: &mref, feedforward: &ff, gains: &m, encoder: Encoder::default(), delay: 1 },
+        link: LinkFeedback { reference: &lref, kind: LinkSensor::Encoder, sensor: Sensor::default(), gains: &l },
+    };
+    let s = Settings { base: BaseMode::Free, motion_end: plan.duration, settle: 10.0, substeps: Substeps::default() };
+    let desired = plan.desired().unwrap();
+    let initial = State::at_rest(DVector::from_column_slice(&plan.q[..7]), DVector::from_column_slice(&plan.q_m[..7]));
+    for f in [1.0, 0.9, 1.1] {
+        let plant = common::models::with_drives(&model, |d| d.stiffness *= f);
+        let mut sim = Simulator::new(&plant);
+        let position = plan.motor_position_command(Hold::Zoh).unwrap();
+        for (name, cmd) in [("position", Command::MotorPosition(&position)), ("feedback", Command::Feedback(&fl))] {
+            let r = sim.run(cmd, &initial, &s, &mut |_| {}).unwrap();
+            let e = evaluate(&plant, sim.workspace(), &r, &desired, plan.duration, BaseMode::Free).unwrap().metrics.overall;
+            println!("K x {f} {name}: {:?} max {:.3e} residual {:?} sat {:?}", r.status, e.max_motion, e.residual_vibration, r.control.map(|c| c.saturated_time));
+        }
+    }
+}

@@ -3,8 +3,8 @@
 //! # The single-joint model
 //!
 //! Per joint, motor angle θ (motor side), link angle q, the link-side inertia J the joint sees
-//! (the diagonal of [`joint_space_inertia`] at a configuration: crba for a fixed or controlled
-//! base, the reduced inertia of a free base), eqs. 5–6 linearised about rest:
+//! (the diagonal M_ii of [`joint_space_inertia`] at the first configuration: crba for a fixed
+//! or controlled base, the reduced inertia of a free base), eqs. 5–6 linearised about rest:
 //!
 //! ```text
 //! I_m θ̈ = u − b_m θ̇ − τ/N,   J q̈ = τ,   τ = K (θ/N − q) + b_l (θ̇/N − q̇)
@@ -39,6 +39,21 @@
 //! If a joint's loop fails the check below, ε is raised fourfold until it passes (at most
 //! [`BACKOFF_STEPS`] times), and again for all joints if the coupled check fails: the gains
 //! follow from the model, its limits and the control rate alone.
+//!
+//! # What the check finds on the case study
+//!
+//! Each joint's own loop passes the check, but the coupled arm does not, at any ε up to
+//! 65 rad (`tests/sim_feedback.rs`; `flextraj simulate --drive state-feedback` refuses before
+//! running): the payload couples the joints so strongly that the inertia a joint sees with
+//! the others free, 1/(M⁻¹)_ii, is 0.1–50 kg·m² against M_ii = 850–15,000 kg·m², and feedback
+//! of the link rate through these velocity-source motors (b_m/I_m ≈ 5·10⁴ s⁻¹) acts as a
+//! stiffness, whose sampled phase lag undamps a coupled mode at any gain (ρ > 1 even with the
+//! link-rate gain alone). Designing each joint for 1/(M⁻¹)_ii instead passes the check at
+//! ε = 0.064 rad, where the feedback no longer lowers the error of a 10 % stiffness error.
+//! A decentralised design for this arm needs a passive structure (the motor made a series
+//! damper through torque feedback, or modal coordinates), not static per-joint LQR gains.
+//! On a single joint the design does what it should; the torque-sensor form, however, does
+//! not hold a plant 10 % stiffer than its model (its gains on τ assume the model's K).
 //!
 //! # Stability of the sampled loop
 //!

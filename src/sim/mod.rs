@@ -16,7 +16,7 @@
 //! V_B = [ω_B; v_B] (B components) a state and the base pose g = (R_IB, p_IB) integrated on
 //! SE(3) from it ([`se3`]). The inertial frame I is B at t = 0.
 //!
-//! Three drives ([`Command`]):
+//! Four drives ([`Command`]):
 //!
 //! - **position**: q_m(t) prescribed (the paper's perfect motor control), from control samples
 //!   held by a zero-order hold (the default: q̇_m = 0 inside an interval), or interpolated
@@ -31,6 +31,10 @@
 //!   feedforward plan to 2.4e-8 rad during the motion with 4.3e-8 rad of residual vibration
 //!   (open-loop torque drive: 1.2e-6 and 2e-7 rad). Whether an interval is quiet (one step) is
 //!   judged on its feedforward.
+//! - **feedback** ([`Command::Feedback`]): the motor loop with a link channel added, a link
+//!   encoder or a joint-torque sensor with its own resolution and noise ([`FeedbackLoop`]);
+//!   gains from the model by LQR on the sampled single joint, and the stability check of any
+//!   sampled loop on the linearised coupled plant, in [`design`].
 //!
 //! # Integrator, and why
 //!
