@@ -28,6 +28,7 @@ pub use flextraj_testbed as testbed;
 
 pub use error::Error;
 
+pub mod bspline;
 pub mod chebyshev;
 mod error;
 pub mod feedforward;
@@ -39,6 +40,7 @@ pub mod moving_base;
 pub mod optimize;
 pub mod path;
 pub mod pathdyn;
+pub mod pathopt;
 pub mod plan;
 pub mod report;
 pub mod robustness;

@@ -477,6 +477,22 @@ pub struct PathSpec {
     /// [`MAX_WAYPOINTS`](crate::limits::MAX_WAYPOINTS)).
     #[serde(deserialize_with = "exact::waypoints")]
     pub waypoints: Vec<Vec<f64>>,
+    /// A clamped B-spline path instead of the line or spline through the waypoints (what
+    /// `optimize --path free` writes): the waypoints are then its two ends.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bspline: Option<BSplineSpec>,
+}
+
+/// `[path.bspline]`: a clamped B-spline path ([`crate::bspline::BSplinePath`]), exactly.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BSplineSpec {
+    /// Degree (≥ 5).
+    pub degree: usize,
+    /// Knot vector, clamped on [0, 1].
+    pub knots: Vec<f64>,
+    /// Control points, rad, one value per joint each.
+    pub control_points: Vec<Vec<f64>>,
 }
 
 /// `[profile]`.
@@ -648,6 +664,8 @@ pub enum ScenarioPath {
     Line(crate::path::JointLine),
     /// Three or more waypoints: the C⁴ quintic spline through them (chord-length knots).
     Spline(crate::path::QuinticSpline),
+    /// `[path.bspline]`: a clamped B-spline.
+    BSpline(crate::bspline::BSplinePath),
 }
 
 impl ScenarioPath {
@@ -656,6 +674,7 @@ impl ScenarioPath {
         match self {
             ScenarioPath::Line(p) => p,
             ScenarioPath::Spline(p) => p,
+            ScenarioPath::BSpline(p) => p,
         }
     }
 
@@ -1102,6 +1121,10 @@ impl Scenario {
                 crate::path::QuinticSpline::new(wp, crate::path::Knots::ChordLength)
                     .map_err(path_err)?,
             ),
+        };
+        let path = match &file.path.bspline {
+            None => path,
+            Some(spec) => ScenarioPath::BSpline(crate::pathopt::spec::build(spec, wp)?),
         };
         let lower: Vec<f64> = chain.joints().iter().map(|j| j.lower).collect();
         let upper: Vec<f64> = chain.joints().iter().map(|j| j.upper).collect();

@@ -6,6 +6,7 @@
 //! | [`plan()`] | [`PlanOutcome`]: profile, samples, peaks, binding constraints, status | `trajectory.csv`, `summary.json` |
 //! | [`optimize()`] | [`OptimizeOutcome`]: the shortest η and its plan | `trajectory.csv`, `summary.json` |
 //! | [`optimize_free_law()`] | [`FreeOutcome`]: the shortest free-form time law and its plan | `trajectory.csv`, `summary.json` |
+//! | [`optimize_free_path()`] | [`PathOutcome`]: the shortest motion over path shapes, its path as scenario data | `trajectory.csv`, `summary.json`, `scenario.toml` with `[path.bspline]` |
 //! | [`simulate()`] | [`SimOutcome`]: the run, its metrics and health checks | `simulation.csv`, `summary.json` |
 //! | [`compare()`] | [`Comparison`]: the paper's section 6.1 table | a plan and a simulate folder per row, `compare.json` |
 //!
@@ -29,12 +30,16 @@
 mod compare;
 mod free;
 mod optimize;
+mod pathopt;
 mod plan;
 mod simulate;
 
 pub use compare::{compare, CompareOptions, CompareSummary, Comparison, ComparisonRow, RowSummary};
 pub use free::{optimize_free_law, FreeOutcome, FreeSummary, TimeLawFamily, WarmStartSummary};
 pub use optimize::{optimize, OptimizeOptions, OptimizeOutcome, OptimizeSummary, SampledSummary};
+pub use pathopt::{
+    optimize_free_path, start_path, JointLimitSummary, PathOutcome, PathSearchSummary, PathSummary,
+};
 pub use plan::{
     binding, eta_from_values, peak_tables, plan, plan_law, plan_with, PeakEntry, PeakTables,
     PlanOptions, PlanOutcome, PlanRecord, PlanStatus, PlanSummary,

@@ -3,6 +3,7 @@
 
 use flextraj::io::{write_plan_folder, FolderKind};
 use flextraj::optimize::{Progress, Solution, Stage};
+use flextraj::pathopt::PathSettings;
 use flextraj::profile::Kind;
 use flextraj::scenario::{BaseMode, Scenario};
 use flextraj::study::{self, OptimizeOptions, TimeLawFamily};
@@ -20,6 +21,10 @@ Writes into --out:
                   solver status, iterations, constraint evaluations and wall time; with
                   --time-law free, the free-form law's figures and the bounded-snap optimum it
                   started from under bounded_snap.
+  With --path free, summary.json also holds the fixed path's optimum (fixed_path), the
+  search (evaluations, generations, history) and the joint-limit margin, and scenario.toml
+  holds the optimised path exactly as [path.bspline]: `flextraj plan DIR/scenario.toml
+  --time-law DIR/timelaw.json` plans the same motion.
   timelaw.json    the exact time law: breakpoints and, per piece, [λ, λ̇, λ̈, λ⃛] at its start
                   and its snap.
   scenario.toml   the scenario as used, margin applied (and its model file when not built in)
@@ -61,6 +66,23 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     pub min_snap_periods: f64,
+    /// Path: the scenario's fixed path, or a path of free shape (a clamped B-spline between
+    /// the same end configurations, optimised with the free-form time law; implies
+    /// --time-law free).
+    #[arg(long, value_name = "PATH", default_value = "fixed", value_parser = ["fixed", "free"])]
+    pub path: String,
+    /// Control points of the free path's B-spline (the two ends fixed).
+    #[arg(long, value_name = "N", default_value_t = PathSettings::default().control_points)]
+    pub control_points: usize,
+    /// Snap intervals of the inner solves during the free path's search.
+    #[arg(long, value_name = "M", default_value_t = PathSettings::default().search_intervals)]
+    pub search_intervals: usize,
+    /// Most inner solves of the free path's search.
+    #[arg(long, value_name = "N", default_value_t = PathSettings::default().max_evaluations)]
+    pub path_evaluations: usize,
+    /// First trust radius of the free path's control points, rad.
+    #[arg(long, value_name = "RAD", default_value_t = PathSettings::default().step)]
+    pub path_step: f64,
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -94,6 +116,48 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         };
         bar.set_message(format!("{stage}, best T_f {:.4} s", p.best_duration));
     };
+    if args.path == "free" {
+        let settings = PathSettings {
+            control_points: args.control_points,
+            search_intervals: args.search_intervals,
+            max_evaluations: args.path_evaluations,
+            step: args.path_step,
+            ..PathSettings::default()
+        };
+        let outcome = study::optimize_free_path(
+            &scenario,
+            &options,
+            args.intervals,
+            &settings,
+            &mut on_progress,
+        );
+        bar.finish_and_clear();
+        let outcome = outcome?;
+        let s = &outcome.solution.free;
+        write_folder(
+            &args,
+            &outcome.warnings,
+            &s.plan,
+            &s.profile,
+            &outcome.summary,
+            &outcome.scenario,
+        )?;
+        let binding = &outcome.fixed.constraints.channels()[s.worst.channel];
+        eprintln!(
+            "optimize: free path T_f = {:.4} s on {} intervals (fixed path {:.4} s, gain {:.1} %), \
+             {} base, binding {} of '{}', {} inner solves -> {}",
+            s.duration,
+            s.intervals,
+            outcome.summary.t_f_fixed_path,
+            outcome.summary.gain_over_fixed_path_percent,
+            outcome.summary.base_mode,
+            binding.quantity.key(),
+            binding.name,
+            outcome.summary.search.evaluations,
+            args.out.display()
+        );
+        return Ok(());
+    }
     if args.time_law == TimeLawFamily::Free {
         let outcome =
             study::optimize_free_law(&scenario, &options, args.intervals, &mut on_progress);

@@ -1,0 +1,374 @@
+//! The minimum-time motion over path shapes: the joint-space path between fixed end
+//! configurations is a clamped B-spline ([`crate::bspline`]) whose interior control points are
+//! free, optimised together with the free-form time law ([`crate::optimize::free`]) for the
+//! shortest T_f under every limit of the problem and the joint position limits of the model.
+//!
+//! # Method
+//!
+//! Two nested levels.
+//!
+//! - **Inner: the time law of one path.** For a candidate path the path dynamics are fitted
+//!   ([`Feedforward::with_path`]) and the shortest free-form law along it is solved by
+//!   sequential linear programming ([`optimize_free`]), warm-started from the best law found so
+//!   far, on a coarse grid of `search_intervals` intervals. Its T_f — exact, every limit held in
+//!   continuous time and at the samples — is the merit of the path. A path whose static terms
+//!   break a limit, or on which the solve fails, counts as infeasible.
+//! - **Outer: the shape.** The variables are the offsets of the interior control points from
+//!   those of the start path, in units of `step` rad. A seeded evolution strategy with a
+//!   diagonal covariance (sep-CMA-ES: weighted recombination of the best half of each
+//!   generation, cumulative step-size adaptation, rank-μ update of the per-coordinate
+//!   variances) searches them; each generation's candidates are solved in parallel (rayon),
+//!   and the result does not depend on the number of threads. Derivative-free on purpose: the
+//!   merit is a max–min over thousands of check points, piecewise smooth with kinks where the
+//!   binding constraint changes, and every evaluation is an exactly verified motion, so the
+//!   best one seen is always a valid answer.
+//! - **Joint limits.** Every candidate's control points are projected into the model's joint
+//!   box [lower, upper]: by the convex-hull property the whole path then stays within the
+//!   limits for every λ, with no check needed along λ (a sufficient condition).
+//! - **Final solve.** The best path is solved again at the scenario's M, warm-started from its
+//!   coarse law, and kept only if it is shorter than the fixed path's own free-form optimum at
+//!   that M (the caller's `fixed_duration`); otherwise the start path is the answer. The
+//!   result is therefore never longer than the fixed path's optimum.
+//!
+//! The start path is the fixed path itself when it is a line (reproduced exactly by control
+//! points at the Greville abscissae), else control points sampled on it at the Greville
+//! abscissae (close, not exact; the final comparison keeps the guarantee).
+
+use crate::bspline::BSplinePath;
+use crate::feedforward::Feedforward;
+use crate::optimize::constraints::Constraints;
+use crate::optimize::free::{optimize_free, FreeEvaluations, FreeSettings, FreeSolution};
+use crate::optimize::Problem;
+use crate::scenario::BaseMode;
+use crate::Error;
+use flextraj_dynamics::Model;
+use flextraj_profile::{Limits, Profile};
+use std::sync::Arc;
+
+mod linearise;
+pub mod spec;
+
+/// Settings of [`optimize_path`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathSettings {
+    /// Number of control points of the B-spline (the two end points fixed, the rest free).
+    pub control_points: usize,
+    /// Degree of the B-spline (≥ 5: C⁴).
+    pub degree: usize,
+    /// Snap intervals M of the inner solves during the search.
+    pub search_intervals: usize,
+    /// Most inner solves during the search (the start path's included).
+    pub max_evaluations: usize,
+    /// First trust radius of the control points, rad.
+    pub step: f64,
+}
+
+impl Default for PathSettings {
+    fn default() -> Self {
+        Self {
+            control_points: 7,
+            degree: 5,
+            search_intervals: 60,
+            max_evaluations: 40,
+            step: 0.05,
+        }
+    }
+}
+
+impl PathSettings {
+    /// Checks every setting; the error names the first one out of range.
+    pub fn validate(&self) -> Result<(), Error> {
+        let bad = |item: &str, value: String, expected: String| {
+            Err(Error::Invalid {
+                item: item.into(),
+                value,
+                expected,
+            })
+        };
+        if !(crate::bspline::MIN_DEGREE..=crate::bspline::MAX_DEGREE).contains(&self.degree) {
+            return bad(
+                "path degree",
+                self.degree.to_string(),
+                format!(
+                    "{} to {} (C⁴ needs degree ≥ 5)",
+                    crate::bspline::MIN_DEGREE,
+                    crate::bspline::MAX_DEGREE
+                ),
+            );
+        }
+        if self.control_points < self.degree + 1 {
+            return bad(
+                "path control points",
+                self.control_points.to_string(),
+                format!(
+                    "at least {} for degree {} (the two ends fixed, the rest free)",
+                    self.degree + 1,
+                    self.degree
+                ),
+            );
+        }
+        if self.control_points > 64 {
+            return bad(
+                "path control points",
+                self.control_points.to_string(),
+                "at most 64".into(),
+            );
+        }
+        if self.search_intervals == 0 {
+            return bad("search intervals", "0".into(), "at least 1".into());
+        }
+        if self.max_evaluations == 0 {
+            return bad(
+                "path evaluations",
+                "0".into(),
+                "at least 1 (the start path)".into(),
+            );
+        }
+        if !(self.step.is_finite() && self.step > 0.0) {
+            return bad(
+                "path step",
+                self.step.to_string(),
+                "a finite spread > 0 rad".into(),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// What the path optimiser needs of the problem.
+pub struct PathProblem<'a> {
+    /// The robot.
+    pub model: &'a Model,
+    /// The base mode the dynamics are fitted for.
+    pub mode: BaseMode,
+    /// The limits.
+    pub constraints: &'a Constraints,
+    /// Joint position limits, rad (URDF `<limit>`), one per joint.
+    pub lower: &'a [f64],
+    /// Upper joint position limits, rad.
+    pub upper: &'a [f64],
+    /// Control rate, Hz.
+    pub rate: f64,
+    /// The scenario's η (only carried into the inner problems).
+    pub eta: Limits,
+}
+
+/// One generation of the search, in `summary.json`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Generation {
+    /// Inner solves so far.
+    pub evaluations: usize,
+    /// Best T_f so far on the search grid, s.
+    #[serde(rename = "best_T_f")]
+    pub best_t_f: f64,
+    /// Step size of the search, rad.
+    pub step: f64,
+}
+
+/// The result of [`optimize_path`].
+#[derive(Clone, Debug)]
+pub struct PathSolution {
+    /// The optimised path (the start path when no shorter motion was found).
+    pub path: BSplinePath,
+    /// The start path.
+    pub initial_path: BSplinePath,
+    /// The feedforward of `path`.
+    pub feedforward: Feedforward,
+    /// The free-form law along `path` at the final M, with its plan.
+    pub free: FreeSolution,
+    /// Whether `path` differs from the start path (a shorter motion was found).
+    pub improved: bool,
+    /// T_f of the start path on the search grid, s.
+    pub start_search_duration: f64,
+    /// T_f of the best path on the search grid, s.
+    pub best_search_duration: f64,
+    /// Inner solves during the search.
+    pub evaluations: usize,
+    /// Of which infeasible or failed.
+    pub infeasible: usize,
+    /// Work of the inner solves (summed).
+    pub inner: FreeEvaluations,
+    /// Linear programmes of the inner solves (summed).
+    pub inner_iterations: usize,
+    /// The search, generation by generation.
+    pub history: Vec<Generation>,
+    /// Largest control-point offset from the start path, rad.
+    pub largest_offset: f64,
+    /// Linearisations of the limits in the control points.
+    pub linearisations: usize,
+    /// Path-dynamics fits for them (one per free coordinate and linearisation).
+    pub fits: usize,
+}
+
+/// One inner solve: the free-form law along the path of control points `points`.
+fn solve(
+    problem: &PathProblem,
+    shape: &BSplinePath,
+    points: &[f64],
+    warm: &Profile,
+    intervals: usize,
+) -> Option<(BSplinePath, Feedforward, FreeSolution)> {
+    let path = shape.with_points_flat(points).ok()?;
+    let ff = Feedforward::with_path(problem.model, Arc::new(path.clone()), problem.mode).ok()?;
+    let p = Problem {
+        feedforward: &ff,
+        constraints: problem.constraints,
+        initial: problem.eta,
+    };
+    let settings = FreeSettings {
+        intervals,
+        rate: problem.rate,
+        ..FreeSettings::default()
+    };
+    let s = optimize_free(&p, &settings, warm).ok()?;
+    Some((path, ff, s))
+}
+
+/// The shortest motion over path shapes from `start` (module doc): `warm` is the free-form
+/// optimum along the start path, `fixed_duration` its T_f at the final `intervals`.
+///
+/// Errors: invalid settings, a start path whose control points leave the joint limits, a start
+/// path on which the inner solve fails.
+pub fn optimize_path(
+    problem: &PathProblem,
+    settings: &PathSettings,
+    start: &BSplinePath,
+    warm: &Profile,
+    fixed: (&Feedforward, &FreeSolution),
+    intervals: usize,
+) -> Result<PathSolution, Error> {
+    settings.validate()?;
+    let dof = crate::path::Path::dof(start);
+    let n = start.len();
+    let (lower, upper) = (problem.lower, problem.upper);
+    if let (false, excess) = start.hull_within(lower, upper) {
+        return Err(Error::Invalid {
+            item: "start path".into(),
+            value: format!("control points {excess:.3e} rad beyond the joint limits"),
+            expected: "end configurations within the model's joint limits".into(),
+        });
+    }
+    let free: Vec<usize> = (dof..(n - 1) * dof).collect();
+    let x0: Vec<f64> = start.points_flat().to_vec();
+    let m_s = settings.search_intervals;
+    let mut evaluations = 0usize;
+    let mut infeasible = 0usize;
+    let mut inner = FreeEvaluations::default();
+    let mut inner_iterations = 0usize;
+    let add = |s: &FreeSolution, inner: &mut FreeEvaluations, it: &mut usize| {
+        inner.check_points += s.evaluations.check_points;
+        inner.linearisations += s.evaluations.linearisations;
+        inner.exact += s.evaluations.exact;
+        inner.sampled += s.evaluations.sampled;
+        *it += s.iterations;
+    };
+    let first = solve(problem, start, &x0, warm, m_s).ok_or_else(|| Error::Invalid {
+        item: "start path".into(),
+        value: "no feasible free-form time law".into(),
+        expected: "a path along which the limits can be met".into(),
+    })?;
+    evaluations += 1;
+    add(&first.2, &mut inner, &mut inner_iterations);
+    let start_search_duration = first.2.duration;
+    let mut best = (start_search_duration, first.2.profile.clone());
+
+    // Sequential linear programming on the control points (module doc).
+    let mut x = x0.clone();
+    let mut radius = settings.step;
+    let mut history = vec![Generation {
+        evaluations,
+        best_t_f: best.0,
+        step: radius,
+    }];
+    let mut linearisations = 0usize;
+    let mut fits = 0usize;
+    while evaluations < settings.max_evaluations && radius > settings.step * 1e-3 {
+        linearisations += 1;
+        let stepped = linearise::step(
+            problem,
+            start,
+            &x,
+            &free,
+            &best.1,
+            radius,
+            1.0 - 1e-5,
+            &mut fits,
+        );
+        let Some((x_new, delta)) = stepped else {
+            radius *= 0.3;
+            continue;
+        };
+        if delta <= 1e-7 {
+            radius *= 0.3;
+            continue;
+        }
+        let solved = solve(problem, start, &x_new, &best.1, m_s);
+        evaluations += 1;
+        match solved {
+            Some((_, _, s)) if s.duration < best.0 => {
+                add(&s, &mut inner, &mut inner_iterations);
+                let gain = best.0 / s.duration - 1.0;
+                let quality = gain / delta;
+                x = x_new;
+                best = (s.duration, s.profile);
+                if quality > 0.5 {
+                    radius = (radius * 1.5).min(settings.step * 8.0);
+                } else if quality < 0.1 {
+                    radius *= 0.5;
+                }
+            }
+            Some((_, _, s)) => {
+                add(&s, &mut inner, &mut inner_iterations);
+                radius *= 0.4;
+            }
+            None => {
+                infeasible += 1;
+                radius *= 0.4;
+            }
+        }
+        history.push(Generation {
+            evaluations,
+            best_t_f: best.0,
+            step: radius,
+        });
+    }
+    let best_y = x;
+    let best_search_duration = best.0;
+    let (fixed_ff, fixed_free) = fixed;
+    let mut outcome = None;
+    if best_search_duration < start_search_duration {
+        let pts = best_y;
+        if let Some((path, ff, s)) = solve(problem, start, &pts, &best.1, intervals) {
+            add(&s, &mut inner, &mut inner_iterations);
+            if s.duration < fixed_free.duration {
+                outcome = Some((path, ff, s));
+            }
+        }
+    }
+    let improved = outcome.is_some();
+    let (path, feedforward, free) =
+        outcome.unwrap_or_else(|| (start.clone(), fixed_ff.clone(), fixed_free.clone()));
+    let largest_offset = path
+        .points_flat()
+        .iter()
+        .zip(start.points_flat())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    Ok(PathSolution {
+        path,
+        initial_path: start.clone(),
+        feedforward,
+        free,
+        improved,
+        start_search_duration,
+        best_search_duration,
+        evaluations,
+        infeasible,
+        inner,
+        inner_iterations,
+        history,
+        largest_offset,
+        linearisations,
+        fits,
+    })
+}

@@ -1,0 +1,296 @@
+//! `optimize --path free`: the shortest motion over path shapes ([`crate::pathopt`]) between the
+//! scenario's end configurations, with the free-form time law, warm-started from the fixed
+//! path's free-form optimum ([`optimize_free_law`]).
+
+use super::free::{optimize_free_law, FreeOutcome, FreeSummary};
+use super::optimize::{OptimizeOptions, SampledSummary};
+use super::plan::{binding, peak_tables, PeakEntry, PeakTables};
+use crate::bspline::BSplinePath;
+use crate::optimize::free::FreeEvaluations;
+use crate::optimize::Progress;
+use crate::path::{Jet, Path};
+use crate::pathopt::{optimize_path, Generation, PathProblem, PathSettings, PathSolution};
+use crate::scenario::{BaseMode, PlanLimits, Scenario, ScenarioPath};
+use crate::Error;
+use serde::Serialize;
+
+/// The joint position limits along the optimised path, in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JointLimitSummary {
+    /// Lower limits, rad (URDF `<limit>`).
+    pub lower: Vec<f64>,
+    /// Upper limits, rad.
+    pub upper: Vec<f64>,
+    /// Smallest distance of any control point to its joint's limits, rad (the convex-hull
+    /// bound: the path keeps at least this distance for every λ).
+    pub control_point_margin: f64,
+}
+
+/// The outer search, in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PathSearchSummary {
+    /// The method.
+    pub method: &'static str,
+    /// Snap intervals of the inner solves during the search.
+    pub search_intervals: usize,
+    /// Inner solves (whole free-form optimisations) during the search.
+    pub evaluations: usize,
+    /// Of which infeasible.
+    pub infeasible: usize,
+    /// Accepted path steps.
+    pub generations: usize,
+    /// Linear programmes over all inner solves.
+    pub inner_linear_programmes: usize,
+    /// Constraint evaluations over all inner solves.
+    pub inner_constraint_evaluations: FreeEvaluations,
+    /// T_f of the start path on the search grid, s.
+    #[serde(rename = "T_f_start_search")]
+    pub t_f_start_search: f64,
+    /// T_f of the best path on the search grid, s.
+    #[serde(rename = "T_f_best_search")]
+    pub t_f_best_search: f64,
+    /// Best T_f generation by generation.
+    pub history: Vec<Generation>,
+    /// Linearisations of the limits in the control points.
+    pub linearisations: usize,
+    /// Path-dynamics fits for them.
+    pub path_dynamics_fits: usize,
+}
+
+/// `summary.json` of `optimize --path free`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PathSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Base mode.
+    pub base_mode: BaseMode,
+    /// Joint names.
+    pub joints: Vec<String>,
+    /// `free`.
+    pub path: &'static str,
+    /// `free`.
+    pub time_law: &'static str,
+    /// Control rate, Hz.
+    pub rate: f64,
+    /// The shortest duration, s.
+    #[serde(rename = "T_f")]
+    pub t_f: f64,
+    /// The free-form optimum along the scenario's fixed path, s.
+    #[serde(rename = "T_f_fixed_path")]
+    pub t_f_fixed_path: f64,
+    /// (T_f fixed path − T_f) / T_f fixed path, percent.
+    pub gain_over_fixed_path_percent: f64,
+    /// Whether a shorter path was found (else the fixed path is the answer).
+    pub improved: bool,
+    /// Snap intervals M of the result.
+    pub intervals: usize,
+    /// B-spline degree.
+    pub degree: usize,
+    /// B-spline control points (two fixed ends included).
+    pub control_points: usize,
+    /// Largest control-point move from the start path, rad.
+    pub largest_control_point_offset: f64,
+    /// Exact worst ratio of the result.
+    pub worst_ratio: f64,
+    /// The binding constraints (with the time at which each binds).
+    pub binding: Vec<PeakEntry>,
+    /// Every peak with its limit.
+    pub peaks: PeakTables,
+    /// The discrete motor-model check.
+    pub sampled_motor_model: SampledSummary,
+    /// Joint position limits.
+    pub joint_limits: JointLimitSummary,
+    /// The outer search.
+    pub search: PathSearchSummary,
+    /// The fixed path's free-form optimum (the warm start).
+    pub fixed_path: FreeSummary,
+    /// The limits (margin applied).
+    pub limits: PlanLimits,
+    /// Wall time, every stage, s.
+    pub wall_time_s: f64,
+}
+
+/// The result of [`optimize_free_path`].
+pub struct PathOutcome {
+    /// The scenario of the result: the input with the optimised path as `[path.bspline]`
+    /// (unchanged when no shorter path was found); planning it along the result's time law
+    /// gives the result's plan.
+    pub scenario: Scenario,
+    /// The fixed path's free-form optimum.
+    pub fixed: FreeOutcome,
+    /// The path optimum.
+    pub solution: PathSolution,
+    /// The record written as `summary.json`.
+    pub summary: PathSummary,
+    /// Notes for the user.
+    pub warnings: Vec<String>,
+}
+
+/// The start B-spline of a scenario's path: the line exactly, any other path through control
+/// points sampled on it (module doc of [`crate::pathopt`]).
+pub fn start_path(path: &ScenarioPath, settings: &PathSettings) -> Result<BSplinePath, Error> {
+    settings.validate()?;
+    let (n, p) = (settings.control_points, settings.degree);
+    let err = |e: crate::bspline::BSplineError| Error::Invalid {
+        item: "path of free shape".into(),
+        value: e.to_string(),
+        expected: "a valid B-spline".into(),
+    };
+    match path {
+        ScenarioPath::Line(line) => BSplinePath::line(line.start(), &line.end(), n, p).map_err(err),
+        ScenarioPath::BSpline(b) => Ok(b.clone()),
+        ScenarioPath::Spline(s) => {
+            let mut jet = Jet::new(s.dof());
+            BSplinePath::through(
+                n,
+                p,
+                |l, out| {
+                    s.eval(l, &mut jet);
+                    out.copy_from_slice(jet.order(0));
+                },
+                s.dof(),
+            )
+            .map_err(err)
+        }
+    }
+}
+
+/// The fixed path's free-form optimum ([`optimize_free_law`] at `intervals`), then the shortest
+/// motion over path shapes from it ([`crate::pathopt`]).
+pub fn optimize_free_path(
+    scenario: &Scenario,
+    options: &OptimizeOptions,
+    intervals: usize,
+    settings: &PathSettings,
+    on_progress: &mut dyn FnMut(&Progress),
+) -> Result<PathOutcome, Error> {
+    let started = std::time::Instant::now();
+    settings.validate()?;
+    let lower: Vec<f64> = scenario
+        .model
+        .chain()
+        .joints()
+        .iter()
+        .map(|j| j.lower)
+        .collect();
+    let upper: Vec<f64> = scenario
+        .model
+        .chain()
+        .joints()
+        .iter()
+        .map(|j| j.upper)
+        .collect();
+    let start = start_path(&scenario.path, settings)?;
+    if let (false, excess) = start.hull_within(&lower, &upper) {
+        return Err(Error::Invalid {
+            item: "path.waypoints".into(),
+            value: format!("a start path {excess:.3e} rad beyond the joint limits"),
+            expected: "end configurations within the model's joint limits".into(),
+        });
+    }
+    let fixed = optimize_free_law(scenario, options, intervals, on_progress)?;
+    let base = fixed.summary.base_mode;
+    let rate = fixed.summary.rate;
+    let ff_fixed =
+        crate::feedforward::Feedforward::new(&fixed.scenario.model, &fixed.scenario.path, base)?;
+    let problem = PathProblem {
+        model: &fixed.scenario.model,
+        mode: base,
+        constraints: &fixed.constraints,
+        lower: &lower,
+        upper: &upper,
+        rate,
+        eta: fixed.scenario.eta,
+    };
+    let s = optimize_path(
+        &problem,
+        settings,
+        &start,
+        &fixed.solution.profile,
+        (&ff_fixed, &fixed.solution),
+        intervals,
+    )?;
+    let new_scenario = if s.improved {
+        let mut file = fixed.scenario.file.clone();
+        let pts = s.path.points();
+        file.path.waypoints = vec![pts[0].clone(), pts[pts.len() - 1].clone()];
+        file.path.bspline = Some(crate::pathopt::spec::record(&s.path));
+        Scenario::build(file, fixed.scenario.origin.clone())?
+    } else {
+        fixed.scenario.clone()
+    };
+    let peaks = peak_tables(
+        &new_scenario.joint_names,
+        &s.free.peaks,
+        &new_scenario.limits,
+    );
+    let margin = s
+        .path
+        .points()
+        .iter()
+        .flat_map(|p| {
+            p.iter()
+                .enumerate()
+                .map(|(j, q)| (q - lower[j]).min(upper[j] - q))
+                .collect::<Vec<_>>()
+        })
+        .fold(f64::INFINITY, f64::min);
+    let t_fixed = fixed.solution.duration;
+    let summary = PathSummary {
+        scenario: new_scenario.name.clone(),
+        base_mode: base,
+        joints: new_scenario.joint_names.clone(),
+        path: "free",
+        time_law: "free",
+        rate,
+        t_f: s.free.duration,
+        t_f_fixed_path: t_fixed,
+        gain_over_fixed_path_percent: 100.0 * (t_fixed - s.free.duration) / t_fixed,
+        improved: s.improved,
+        intervals: s.free.intervals,
+        degree: s.path.degree(),
+        control_points: s.path.len(),
+        largest_control_point_offset: s.largest_offset,
+        worst_ratio: s.free.worst.ratio,
+        binding: binding(&peaks),
+        peaks,
+        sampled_motor_model: SampledSummary::new(
+            &new_scenario,
+            &fixed.constraints,
+            &s.free.sampled,
+        ),
+        joint_limits: JointLimitSummary {
+            lower: lower.clone(),
+            upper: upper.clone(),
+            control_point_margin: margin,
+        },
+        search: PathSearchSummary {
+            method: "sequential LP on the interior control points (the limits linearised in \
+                     the control points and the speed, the time law's shape held), each step's \
+                     free-form law re-solved by sequential LP on the search grid; control \
+                     points kept within the joint limits (convex hull)",
+            search_intervals: settings.search_intervals,
+            evaluations: s.evaluations,
+            infeasible: s.infeasible,
+            generations: s.history.len() - 1,
+            inner_linear_programmes: s.inner_iterations,
+            inner_constraint_evaluations: s.inner,
+            t_f_start_search: s.start_search_duration,
+            t_f_best_search: s.best_search_duration,
+            history: s.history.clone(),
+            linearisations: s.linearisations,
+            path_dynamics_fits: s.fits,
+        },
+        fixed_path: fixed.summary.clone(),
+        limits: new_scenario.limits.clone(),
+        wall_time_s: started.elapsed().as_secs_f64(),
+    };
+    let warnings = fixed.warnings.clone();
+    Ok(PathOutcome {
+        scenario: new_scenario,
+        fixed,
+        solution: s,
+        summary,
+        warnings,
+    })
+}
