@@ -36,8 +36,14 @@ fn case1() -> &'static PathOutcome {
     static OUT: OnceLock<PathOutcome> = OnceLock::new();
     OUT.get_or_init(|| {
         let sc = Scenario::load(Some(&scenario_file("case1_free.toml"))).unwrap();
-        study::optimize_free_path(&sc, &OptimizeOptions::default(), M, &settings(), &mut |_| {})
-            .expect("free path")
+        study::optimize_free_path(
+            &sc,
+            &OptimizeOptions::default(),
+            M,
+            &settings(),
+            &mut |_| {},
+        )
+        .expect("free path")
     })
 }
 
@@ -66,7 +72,9 @@ fn folder() -> &'static PathBuf {
 /// The scenario and time law read back from the folder.
 fn from_folder() -> (Scenario, Profile) {
     let dir = folder();
-    let sc = flextraj::io::provenance::read(dir).unwrap().expect("scenario.toml");
+    let sc = flextraj::io::provenance::read(dir)
+        .unwrap()
+        .expect("scenario.toml");
     let text = std::fs::read_to_string(dir.join("timelaw.json")).unwrap();
     let record: flextraj::profile::TimeLaw = serde_json::from_str(&text).unwrap();
     (sc, Profile::from_record(&record).unwrap())
@@ -93,7 +101,10 @@ fn never_longer_than_the_fixed_path_and_shorter_here() {
 fn the_folder_reproduces_the_plan_bit_for_bit() {
     let out = case1();
     let (sc, law) = from_folder();
-    assert!(sc.file.path.bspline.is_some(), "scenario.toml holds the path");
+    assert!(
+        sc.file.path.bspline.is_some(),
+        "scenario.toml holds the path"
+    );
     assert_eq!(law.duration(), out.solution.free.duration);
     let ff = Feedforward::new(&sc.model, &sc.path, sc.base_mode).unwrap();
     let planned = study::plan_law(&ff, &sc, law, None, std::time::Instant::now()).unwrap();
@@ -138,7 +149,9 @@ fn every_limit_holds_when_recomputed_from_the_folder() {
     assert!(worst <= 1.0 + 1e-6, "dense worst ratio {worst}");
     // Tight: the same motion 0.5 % faster breaks a limit.
     let faster = law.time_scaled(1.005).unwrap();
-    let r = constraints.worst_of_peaks(&peaks(&ff, &faster, &mut ps)).ratio;
+    let r = constraints
+        .worst_of_peaks(&peaks(&ff, &faster, &mut ps))
+        .ratio;
     assert!(r > 1.0, "0.5 % faster still within the limits: {r}");
 }
 
@@ -148,13 +161,8 @@ fn joint_limits_hold_on_a_dense_check() {
     let joints = sc.model.chain().joints();
     let mut jet = Jet::new(sc.path.dof());
     let mut moved = 0.0f64;
-    let line = BSplinePath::line(
-        &sc.file.path.waypoints[0],
-        &sc.file.path.waypoints[1],
-        7,
-        5,
-    )
-    .unwrap();
+    let line =
+        BSplinePath::line(&sc.file.path.waypoints[0], &sc.file.path.waypoints[1], 7, 5).unwrap();
     let mut jl = Jet::new(sc.path.dof());
     for k in 0..=20_000 {
         let l = k as f64 / 20_000.0;
@@ -181,8 +189,13 @@ fn the_optimised_plan_tracks_in_simulation() {
         settle: 5.0,
         ..Default::default()
     };
-    let run = study::simulate(&out.scenario, &out.solution.free.plan, &options, &mut |_| {})
-        .expect("simulation");
+    let run = study::simulate(
+        &out.scenario,
+        &out.solution.free.plan,
+        &options,
+        &mut |_| {},
+    )
+    .expect("simulation");
     for j in &run.summary.metrics.joints {
         let residual = j.residual_vibration.unwrap();
         assert!(
@@ -208,7 +221,10 @@ fn bad_input_is_a_clear_error() {
         control_points: 0,
         ..settings()
     });
-    assert!(e.contains("control points 0") && e.contains("at least 6"), "{e}");
+    assert!(
+        e.contains("control points 0") && e.contains("at least 6"),
+        "{e}"
+    );
     let e = run(PathSettings {
         degree: 3,
         ..settings()
@@ -240,7 +256,10 @@ fn bad_input_is_a_clear_error() {
     let e = Scenario::build(file, sc.origin.clone())
         .unwrap_err()
         .to_string();
-    assert!(e.contains("path.waypoints") && e.contains("two ends"), "{e}");
+    assert!(
+        e.contains("path.waypoints") && e.contains("two ends"),
+        "{e}"
+    );
     // A start outside the joint limits: the scenario refuses it before any optimisation.
     let mut file = sc.file.clone();
     file.path.waypoints[0][3] = -1.0; // left_e1 has [-0.05, 2.618]
