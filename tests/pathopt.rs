@@ -268,3 +268,39 @@ fn bad_input_is_a_clear_error() {
         .to_string();
     assert!(e.contains("left_e1") && e.contains("limits"), "{e}");
 }
+
+#[test]
+fn a_sweep_point_with_a_free_path_is_the_study_call() {
+    use flextraj::sweep::{evaluate, OptimizeSpec, RunKind, Sweep, SweepFile};
+    let (base, origin) =
+        flextraj::scenario::ScenarioFile::load(Some(&scenario_file("case1_free.toml"))).unwrap();
+    let spec: SweepFile = toml::from_str(
+        r#"
+        scenario = "unused"
+        run = "plan"
+        [[field]]
+        path = "payload.body.cylinder.mass"
+        values = [2200.0]
+        [optimize]
+        path = "free"
+        "#,
+    )
+    .unwrap();
+    let e = Sweep::new(base.clone(), origin.clone(), &spec)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("optimize.path") && e.contains("time_law"), "{e}");
+    let opt = OptimizeSpec {
+        time_law: flextraj::study::TimeLawFamily::Free,
+        intervals: M,
+        path: flextraj::pathopt::PathShape::Free,
+        path_evaluations: settings().max_evaluations,
+        ..OptimizeSpec::default()
+    };
+    let point = evaluate(base, origin, RunKind::Optimize, opt);
+    assert_eq!(point.duration, Some(case1().solution.free.duration));
+    assert_eq!(
+        point.bounded_snap_duration,
+        Some(case1().fixed.bounded_snap.duration)
+    );
+}

@@ -13,15 +13,21 @@
 //!   far, on a coarse grid of `search_intervals` intervals. Its T_f — exact, every limit held in
 //!   continuous time and at the samples — is the merit of the path. A path whose static terms
 //!   break a limit, or on which the solve fails, counts as infeasible.
-//! - **Outer: the shape.** The variables are the offsets of the interior control points from
-//!   those of the start path, in units of `step` rad. A seeded evolution strategy with a
-//!   diagonal covariance (sep-CMA-ES: weighted recombination of the best half of each
-//!   generation, cumulative step-size adaptation, rank-μ update of the per-coordinate
-//!   variances) searches them; each generation's candidates are solved in parallel (rayon),
-//!   and the result does not depend on the number of threads. Derivative-free on purpose: the
-//!   merit is a max–min over thousands of check points, piecewise smooth with kinks where the
-//!   binding constraint changes, and every evaluation is an exactly verified motion, so the
-//!   best one seen is always a valid answer.
+//! - **Outer: the shape.** The variables are the interior control points. Each outer step
+//!   linearises every near-active limit at the check points of the current best law in the
+//!   control points (forward differences, one path-dynamics fit per coordinate, in parallel)
+//!   and in the law's speed, and solves the linear programme "run the same law as much faster
+//!   as possible, control points within a box trust region and the joint limits"
+//!   ([`linearise`], Clarabel). The moved path's law is then re-solved by the inner level; the
+//!   step is kept only when T_f falls, and the trust radius grows after a step that achieves
+//!   half its predicted gain and shrinks after a rejected one. The search stops when the radius
+//!   falls below 2 % of its first value or the budget of inner solves is spent. Every iterate
+//!   is an exactly verified motion, so the best one seen is always a valid answer.
+//!
+//!   Derivative-free alternatives were tried first: a separable CMA-ES on the same 35
+//!   coordinates (population 10, first spread 0.05 rad) found no shorter motion on case 1 in 40
+//!   inner solves — the optimum of the time law rides several limits at once, so a random
+//!   direction almost always breaks one of them; the linearised step found 13.6 % in 12.
 //! - **Joint limits.** Every candidate's control points are projected into the model's joint
 //!   box [lower, upper]: by the convex-hull property the whole path then stays within the
 //!   limits for every λ, with no check needed along λ (a sufficient condition).
@@ -47,6 +53,44 @@ use std::sync::Arc;
 
 mod linearise;
 pub mod spec;
+
+/// Which path an optimisation uses: the scenario's own, or a path of free shape between its
+/// end configurations (`--path`, and `path` of a sweep's `[optimize]`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PathShape {
+    /// The scenario's path.
+    #[default]
+    Fixed,
+    /// A B-spline of free shape ([`optimize_path`]).
+    Free,
+}
+
+impl PathShape {
+    /// The name used on the command line, in sweep files and in Python.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PathShape::Fixed => "fixed",
+            PathShape::Free => "free",
+        }
+    }
+}
+
+impl std::str::FromStr for PathShape {
+    type Err = Error;
+
+    fn from_str(text: &str) -> Result<PathShape, Error> {
+        match text {
+            "fixed" => Ok(PathShape::Fixed),
+            "free" => Ok(PathShape::Free),
+            _ => Err(Error::Invalid {
+                item: "path".into(),
+                value: format!("'{text}'"),
+                expected: "fixed or free".into(),
+            }),
+        }
+    }
+}
 
 /// Settings of [`optimize_path`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -282,7 +326,7 @@ pub fn optimize_path(
     }];
     let mut linearisations = 0usize;
     let mut fits = 0usize;
-    while evaluations < settings.max_evaluations && radius > settings.step * 1e-3 {
+    while evaluations < settings.max_evaluations && radius > settings.step * 0.02 {
         linearisations += 1;
         let stepped = linearise::step(
             problem,

@@ -75,6 +75,19 @@ impl Sweep {
                 ),
             ));
         }
+        if spec.optimize.path == crate::pathopt::PathShape::Free
+            && (spec.run != RunKind::Optimize || spec.optimize.time_law != TimeLawFamily::Free)
+        {
+            return Err(invalid(
+                "optimize.path",
+                format!(
+                    "'free' with run = {:?} and time_law = \"{}\", expected run = \
+                     \"optimize\" and time_law = \"free\" (the path of free shape is \
+                     optimised with the free-form law)",
+                    spec.run, spec.optimize.time_law
+                ),
+            ));
+        }
         let k = spec.optimize.min_snap_periods;
         if !(k.is_finite() && k >= 0.0) {
             return Err(invalid(

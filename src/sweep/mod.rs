@@ -25,6 +25,8 @@
 //! seed = 0
 //! # time_law = "free"            # "bounded-snap" (eq. 19, the default) or "free"
 //! # intervals = 300              # free: snap intervals M of the free-form law
+//! # path = "free"               # with time_law = "free": a path of free shape at every point
+//! # path_evaluations = 40       # its budget of inner solves
 //! # min_snap_periods = 0.0       # bounded snap: shortest snap phase, control periods
 //! ```
 //!

@@ -5,6 +5,7 @@
 use super::{OptimizeSpec, Row, RunKind, Status};
 use crate::optimize::constraints::Constraints;
 use crate::optimize::OptimizeError;
+use crate::pathopt::PathShape;
 use crate::scenario::{Origin, Scenario, ScenarioFile};
 use crate::study::{self, OptimizeOptions, PlanOptions, PlanStatus, TimeLawFamily};
 use crate::Error;
@@ -79,6 +80,9 @@ pub fn evaluate(file: ScenarioFile, origin: Origin, run: RunKind, opt: OptimizeS
     };
     let outcome = match (run, opt.time_law) {
         (RunKind::Optimize, TimeLawFamily::BoundedSnap) => optimize_point(&scenario, opt),
+        (RunKind::Optimize, TimeLawFamily::Free) if opt.path == PathShape::Free => {
+            free_path_point(&scenario, opt)
+        }
         (RunKind::Optimize, TimeLawFamily::Free) => free_point(&scenario, opt),
         (RunKind::Plan, _) => plan_point(&scenario),
     };
@@ -148,6 +152,36 @@ fn free_point(scenario: &Scenario, opt: OptimizeSpec) -> Result<Outcome, Error> 
         eta: Some(b.eta.to_array()),
         worst_ratio: Some(s.worst.ratio),
         binding: binding(&o.constraints, s.worst.channel),
+        reason: String::new(),
+    })
+}
+
+/// [`study::optimize_free_path`]: the shortest motion over path shapes, its law on
+/// `opt.intervals` intervals.
+fn free_path_point(scenario: &Scenario, opt: OptimizeSpec) -> Result<Outcome, Error> {
+    let settings = crate::pathopt::PathSettings {
+        max_evaluations: opt.path_evaluations,
+        ..crate::pathopt::PathSettings::default()
+    };
+    let o = study::optimize_free_path(
+        scenario,
+        &options(opt),
+        opt.intervals,
+        &settings,
+        &mut |_| {},
+    )?;
+    let s = &o.solution.free;
+    Ok(Outcome {
+        status: if s.converged {
+            Status::Converged
+        } else {
+            Status::BudgetExhausted
+        },
+        duration: Some(s.duration),
+        bounded_snap_duration: Some(o.fixed.bounded_snap.duration),
+        eta: Some(o.fixed.bounded_snap.eta.to_array()),
+        worst_ratio: Some(s.worst.ratio),
+        binding: binding(&o.fixed.constraints, s.worst.channel),
         reason: String::new(),
     })
 }

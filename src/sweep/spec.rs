@@ -76,6 +76,17 @@ pub struct OptimizeSpec {
     /// (`--min-snap-periods`; 0: no bound).
     #[serde(default)]
     pub min_snap_periods: f64,
+    /// The scenario's path or a path of free shape (`--path`; `free` needs
+    /// `time_law = "free"`).
+    #[serde(default)]
+    pub path: crate::pathopt::PathShape,
+    /// Most inner solves of the free path's search (`--path-evaluations`).
+    #[serde(default = "default_path_evaluations")]
+    pub path_evaluations: usize,
+}
+
+fn default_path_evaluations() -> usize {
+    crate::pathopt::PathSettings::default().max_evaluations
 }
 
 fn default_starts() -> usize {
@@ -94,6 +105,8 @@ impl Default for OptimizeSpec {
             time_law: TimeLawFamily::BoundedSnap,
             intervals: default_intervals(),
             min_snap_periods: 0.0,
+            path: crate::pathopt::PathShape::Fixed,
+            path_evaluations: default_path_evaluations(),
         }
     }
 }
