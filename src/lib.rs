@@ -32,6 +32,7 @@ pub mod bspline;
 pub mod chebyshev;
 mod error;
 pub mod feedforward;
+pub mod ik;
 pub mod inspect;
 pub mod io;
 pub mod limits;

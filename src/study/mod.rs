@@ -29,6 +29,7 @@
 
 mod compare;
 mod free;
+mod ik;
 mod optimize;
 mod pathopt;
 mod plan;
@@ -36,6 +37,7 @@ mod simulate;
 
 pub use compare::{compare, CompareOptions, CompareSummary, Comparison, ComparisonRow, RowSummary};
 pub use free::{optimize_free_law, FreeOutcome, FreeSummary, TimeLawFamily, WarmStartSummary};
+pub use ik::{ik, IkOptions, IkOutcome};
 pub use optimize::{optimize, OptimizeOptions, OptimizeOutcome, OptimizeSummary, SampledSummary};
 pub use pathopt::{
     optimize_free_path, start_path, JointLimitSummary, PathOutcome, PathSearchSummary, PathSummary,

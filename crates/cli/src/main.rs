@@ -7,6 +7,7 @@
 use clap::{Parser, Subcommand};
 
 mod compare;
+mod ik;
 mod inspect;
 mod optimize;
 mod plan;
@@ -30,6 +31,8 @@ struct Cli {
 enum Command {
     /// Rigid-body dynamics of a scenario's robot at one state, as JSON.
     Inspect(inspect::Args),
+    /// An end configuration for a goal pose of the payload or a link in the base frame.
+    Ik(ik::Args),
     /// Bounded-snap motion profile λ(t) for limits η = [v, a, j, s].
     Profile(profile::Args),
     /// Feedforward motor trajectory, motor torque and base wrench for one η.
@@ -68,6 +71,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Inspect(args) => inspect::run(args),
+        Command::Ik(args) => ik::run(args),
         Command::Profile(args) => profile::run(args),
         Command::Plan(args) => plan::run(args),
         Command::Optimize(args) => optimize::run(args),
