@@ -36,6 +36,18 @@
 //!   that M (the caller's `fixed_duration`); otherwise the start path is the answer. The
 //!   result is therefore never longer than the fixed path's optimum.
 //!
+//! # Measured (the three cases of section 6.1, 7 control points, search M = 60, final M = 300)
+//!
+//! | case | fixed path (free-form law) | free path | gain | inner solves | linearisations |
+//! |---|---|---|---|---|---|
+//! | 1: free base, τ_m | 9.3475 s | 7.2761 s | 22.2 % | 30 | 29 (1 044 fits) |
+//! | 2: + \|q̇\| ≤ 0.1 rad/s | 11.9587 s | 9.7095 s | 18.8 % | 19 | 18 (648 fits) |
+//! | 3: controlled base | 11.2420 s | 8.8321 s | 21.4 % | 29 | 28 (1 008 fits) |
+//!
+//! 13–29 s of CPU per case for the whole command (2 cores at load ≈ 10). At the optimum almost
+//! every motor limit binds (≥ 99.8 %), and case 3's base force f_z too: the path spreads the
+//! work over joints that the line left idle.
+//!
 //! The start path is the fixed path itself when it is a line (reproduced exactly by control
 //! points at the Greville abscissae), else control points sampled on it at the Greville
 //! abscissae (close, not exact; the final comparison keeps the guarantee).
