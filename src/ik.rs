@@ -67,6 +67,25 @@ pub fn frame_pose(model: &Model, frame: &IkFrame, q: &[f64]) -> Result<Transform
     Ok(model.base().root_pose * *ws.body_pose(body) * offset)
 }
 
+/// The geometric Jacobian of `frame` at `q` in B: 6 rows ([ω; v]) of one entry per joint.
+pub fn jacobian(model: &Model, frame: &IkFrame, q: &[f64]) -> Result<Vec<Vec<f64>>, Error> {
+    let mut ws = Workspace::new(model);
+    let (body, offset) = locate(model, frame)?;
+    forward_kinematics(model, &mut ws, q)?;
+    let root = model.base().root_pose;
+    let p = *(root * *ws.body_pose(body) * offset).translation();
+    let mut rows = vec![vec![0.0; q.len()]; 6];
+    for (i, joint) in model.chain().joints().iter().enumerate() {
+        let xi = root * *ws.body_pose(i);
+        let a = xi.rotation() * joint.axis;
+        let v = a.cross(&(p - xi.translation()));
+        for (r, x) in [a.x, a.y, a.z, v.x, v.y, v.z].into_iter().enumerate() {
+            rows[r][i] = x;
+        }
+    }
+    Ok(rows)
+}
+
 fn locate(model: &Model, frame: &IkFrame) -> Result<(usize, Transform), Error> {
     match frame {
         IkFrame::Payload => {

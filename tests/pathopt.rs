@@ -304,3 +304,42 @@ fn a_sweep_point_with_a_free_path_is_the_study_call() {
         Some(case1().fixed.bounded_snap.duration)
     );
 }
+
+#[test]
+fn a_goal_pose_is_reached_and_never_longer_than_with_the_ik_end() {
+    let sc = Scenario::load(Some(&scenario_file("case1_free.toml"))).unwrap();
+    let frame = flextraj::ik::IkFrame::Payload;
+    let target = flextraj::ik::frame_pose(&sc.model, &frame, &sc.file.path.waypoints[1]).unwrap();
+    let (roll, pitch, yaw) = nalgebra::Rotation3::from_matrix(target.rotation()).euler_angles();
+    let t = target.translation();
+    let goal = study::IkOptions {
+        link: None,
+        xyz: [t.x, t.y, t.z],
+        rpy: [roll, pitch, yaw],
+        start: None,
+    };
+    let out = study::optimize_free_path_to_pose(
+        &sc,
+        &OptimizeOptions::default(),
+        M,
+        &settings(),
+        &goal,
+        &mut |_| {},
+    )
+    .expect("goal pose");
+    let g = out.summary.goal.as_ref().expect("goal summary");
+    assert!(out.summary.t_f <= g.t_f_end_fixed);
+    assert!(out.summary.t_f <= out.summary.t_f_fixed_path);
+    // The end reaches the pose, recomputed from the exported scenario's last waypoint.
+    let end = out.scenario.file.path.waypoints.last().unwrap();
+    let x = flextraj::ik::frame_pose(&out.scenario.model, &frame, end).unwrap();
+    let goal_pose = flextraj::dynamics::Transform::from_xyz_rpy(
+        nalgebra::Vector3::from(goal.xyz),
+        nalgebra::Vector3::from(goal.rpy),
+    );
+    assert!((x.translation() - goal_pose.translation()).norm() < 1e-6);
+    assert!((x.rotation() - goal_pose.rotation()).norm() < 1e-6);
+    for (q, j) in end.iter().zip(out.scenario.model.chain().joints()) {
+        assert!(*q >= j.lower && *q <= j.upper);
+    }
+}

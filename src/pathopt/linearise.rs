@@ -146,6 +146,26 @@ pub fn step(
         vals.push(-1.0);
         rhs.push(lo.max(0.0));
     }
+    // A goal pose: the end configuration moves in the null space of the frame's Jacobian
+    // (to first order; the caller projects it back onto the pose).
+    if let Some((frame, _)) = &problem.goal {
+        let n = x.len() / dof;
+        let end = &x[(n - 1) * dof..];
+        let jac = crate::ik::jacobian(problem.model, frame, end).ok()?;
+        for row_j in &jac {
+            for sign in [1.0, -1.0] {
+                let row = rhs.len();
+                for (k, &idx) in free.iter().enumerate() {
+                    if idx >= (n - 1) * dof {
+                        rows.push(row);
+                        cols.push(k);
+                        vals.push(sign * radius * row_j[idx - (n - 1) * dof]);
+                    }
+                }
+                rhs.push(1e-9);
+            }
+        }
+    }
     rows.push(rhs.len());
     cols.push(nf);
     vals.push(1.0);

@@ -207,6 +207,10 @@ pub struct PathProblem<'a> {
     pub rate: f64,
     /// The scenario's η (only carried into the inner problems).
     pub eta: Limits,
+    /// A goal pose instead of a fixed end configuration: the end may move along the arm's
+    /// self-motion (the null space of the frame's Jacobian), projected back onto the pose by
+    /// [`crate::ik::solve`] after every step.
+    pub goal: Option<(crate::ik::IkFrame, flextraj_dynamics::Transform)>,
 }
 
 /// One generation of the search, in `summary.json`.
@@ -304,7 +308,8 @@ pub fn optimize_path(
             expected: "end configurations within the model's joint limits".into(),
         });
     }
-    let free: Vec<usize> = (dof..(n - 1) * dof).collect();
+    let last = if problem.goal.is_some() { n } else { n - 1 };
+    let free: Vec<usize> = (dof..last * dof).collect();
     let x0: Vec<f64> = start.points_flat().to_vec();
     let m_s = settings.search_intervals;
     let mut evaluations = 0usize;
@@ -350,10 +355,27 @@ pub fn optimize_path(
             1.0 - 1e-5,
             &mut fits,
         );
-        let Some((x_new, delta)) = stepped else {
+        let Some((mut x_new, delta)) = stepped else {
             radius *= 0.3;
             continue;
         };
+        if let Some((frame, target)) = &problem.goal {
+            // Back onto the goal pose from the moved end configuration.
+            let end = &x_new[(n - 1) * dof..];
+            match crate::ik::solve(
+                problem.model,
+                frame,
+                target,
+                end,
+                &crate::ik::IkSettings::default(),
+            ) {
+                Ok(s) => x_new[(n - 1) * dof..].copy_from_slice(&s.q),
+                Err(_) => {
+                    radius *= 0.3;
+                    continue;
+                }
+            }
+        }
         if delta <= 1e-7 {
             radius *= 0.3;
             continue;

@@ -40,7 +40,8 @@ pub use free::{optimize_free_law, FreeOutcome, FreeSummary, TimeLawFamily, WarmS
 pub use ik::{ik, IkOptions, IkOutcome};
 pub use optimize::{optimize, OptimizeOptions, OptimizeOutcome, OptimizeSummary, SampledSummary};
 pub use pathopt::{
-    optimize_free_path, start_path, JointLimitSummary, PathOutcome, PathSearchSummary, PathSummary,
+    optimize_free_path, optimize_free_path_to_pose, start_path, GoalSummary, JointLimitSummary,
+    PathOutcome, PathSearchSummary, PathSummary,
 };
 pub use plan::{
     binding, eta_from_values, peak_tables, plan, plan_law, plan_with, PeakEntry, PeakTables,

@@ -104,6 +104,9 @@ pub struct PathSummary {
     pub search: PathSearchSummary,
     /// The fixed path's free-form optimum (the warm start).
     pub fixed_path: FreeSummary,
+    /// The goal pose, when the end was given as one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub goal: Option<GoalSummary>,
     /// The limits (margin applied).
     pub limits: PlanLimits,
     /// Wall time, every stage, s.
@@ -164,6 +167,104 @@ pub fn optimize_free_path(
     settings: &PathSettings,
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<PathOutcome, Error> {
+    run(scenario, options, intervals, settings, None, on_progress)
+}
+
+/// The goal pose of [`optimize_free_path_to_pose`], in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GoalSummary {
+    /// `payload` or the link's name.
+    pub frame: String,
+    /// Position in B, m.
+    pub xyz: [f64; 3],
+    /// Orientation in B, roll-pitch-yaw, rad.
+    pub rpy: [f64; 3],
+    /// The end configuration `ik` finds from the start, rad.
+    pub ik_end: Vec<f64>,
+    /// The end configuration of the result, rad.
+    pub end: Vec<f64>,
+    /// Position error of the result's end, m.
+    pub position_error: f64,
+    /// Rotation error of the result's end, rad.
+    pub rotation_error: f64,
+    /// The free-path optimum with the end fixed at `ik_end`, s.
+    #[serde(rename = "T_f_end_fixed_by_ik")]
+    pub t_f_end_fixed: f64,
+    /// The free-path optimum with the end moving along the self-motion, s.
+    #[serde(rename = "T_f_end_on_self_motion")]
+    pub t_f_self_motion: f64,
+}
+
+/// The shortest motion over path shapes to a goal pose instead of the scenario's last
+/// waypoint: [`crate::study::ik`] gives an end configuration from the start, the free path is
+/// optimised with that end fixed, and again with the end free to move along the arm's
+/// self-motion (kept on the pose); the shorter of the two is the result, so it is never longer
+/// than the one with the end fixed by `ik`.
+pub fn optimize_free_path_to_pose(
+    scenario: &Scenario,
+    options: &OptimizeOptions,
+    intervals: usize,
+    settings: &PathSettings,
+    goal: &super::IkOptions,
+    on_progress: &mut dyn FnMut(&Progress),
+) -> Result<PathOutcome, Error> {
+    settings.validate()?;
+    let ik = super::ik(scenario, goal)?;
+    let mut file = scenario.file.clone();
+    file.path.bspline = None;
+    file.path.waypoints = vec![file.path.waypoints[0].clone(), ik.q.clone()];
+    let sc = Scenario::build(file, scenario.origin.clone())?;
+    let frame = match &goal.link {
+        Some(l) => crate::ik::IkFrame::Link(l.clone()),
+        None => crate::ik::IkFrame::Payload,
+    };
+    let target = flextraj_dynamics::Transform::from_xyz_rpy(
+        nalgebra::Vector3::from(goal.xyz),
+        nalgebra::Vector3::from(goal.rpy),
+    );
+    let fixed_end = run(&sc, options, intervals, settings, None, on_progress)?;
+    let redundant = run(
+        &sc,
+        options,
+        intervals,
+        settings,
+        Some((frame.clone(), target)),
+        on_progress,
+    )?;
+    let (t_fixed, t_free) = (fixed_end.summary.t_f, redundant.summary.t_f);
+    let mut best = if t_free < t_fixed {
+        redundant
+    } else {
+        fixed_end
+    };
+    let pts = best.solution.path.points();
+    let end = pts[pts.len() - 1].clone();
+    let x = crate::ik::frame_pose(&best.scenario.model, &frame, &end)?;
+    let position_error = (x.translation() - target.translation()).norm();
+    let rotation_error =
+        nalgebra::Rotation3::from_matrix(&(target.rotation() * x.rotation().transpose())).angle();
+    best.summary.goal = Some(GoalSummary {
+        frame: ik.frame.clone(),
+        xyz: goal.xyz,
+        rpy: goal.rpy,
+        ik_end: ik.q,
+        end,
+        position_error,
+        rotation_error,
+        t_f_end_fixed: t_fixed,
+        t_f_self_motion: t_free,
+    });
+    Ok(best)
+}
+
+fn run(
+    scenario: &Scenario,
+    options: &OptimizeOptions,
+    intervals: usize,
+    settings: &PathSettings,
+    goal: Option<(crate::ik::IkFrame, flextraj_dynamics::Transform)>,
+    on_progress: &mut dyn FnMut(&Progress),
+) -> Result<PathOutcome, Error> {
     let started = std::time::Instant::now();
     settings.validate()?;
     let lower: Vec<f64> = scenario
@@ -201,6 +302,7 @@ pub fn optimize_free_path(
         upper: &upper,
         rate,
         eta: fixed.scenario.eta,
+        goal,
     };
     let s = optimize_path(
         &problem,
@@ -282,6 +384,7 @@ pub fn optimize_free_path(
             path_dynamics_fits: s.fits,
         },
         fixed_path: fixed.summary.clone(),
+        goal: None,
         limits: new_scenario.limits.clone(),
         wall_time_s: started.elapsed().as_secs_f64(),
     };

@@ -83,6 +83,17 @@ pub struct Args {
     /// First trust radius of the free path's control points, rad.
     #[arg(long, value_name = "RAD", default_value_t = PathSettings::default().step)]
     pub path_step: f64,
+    /// With --path free: a goal pose of the payload (or of --goal-link) in the base frame
+    /// instead of the scenario's last waypoint, position X,Y,Z in m; the end configuration may
+    /// then move along the arm's self-motion.
+    #[arg(long, allow_hyphen_values = true, value_name = "X,Y,Z")]
+    pub goal_xyz: Option<String>,
+    /// Orientation of the goal pose, roll-pitch-yaw in rad (default zeros).
+    #[arg(long, allow_hyphen_values = true, value_name = "R,P,Y")]
+    pub goal_rpy: Option<String>,
+    /// The link the goal pose is of (default: the payload).
+    #[arg(long, value_name = "NAME")]
+    pub goal_link: Option<String>,
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -124,13 +135,42 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             step: args.path_step,
             ..PathSettings::default()
         };
-        let outcome = study::optimize_free_path(
-            &scenario,
-            &options,
-            args.intervals,
-            &settings,
-            &mut on_progress,
-        );
+        let outcome = match &args.goal_xyz {
+            None => study::optimize_free_path(
+                &scenario,
+                &options,
+                args.intervals,
+                &settings,
+                &mut on_progress,
+            ),
+            Some(xyz) => {
+                let three = |name: &str, v: Option<Vec<f64>>| -> anyhow::Result<[f64; 3]> {
+                    let v = v.unwrap_or_else(|| vec![0.0; 3]);
+                    <[f64; 3]>::try_from(v.as_slice())
+                        .map_err(|_| anyhow::anyhow!("--{name}: {} values, expected 3", v.len()))
+                };
+                let goal = study::IkOptions {
+                    link: args.goal_link.clone(),
+                    xyz: three(
+                        "goal-xyz",
+                        crate::inspect::parse_vector("goal-xyz", Some(xyz))?,
+                    )?,
+                    rpy: three(
+                        "goal-rpy",
+                        crate::inspect::parse_vector("goal-rpy", args.goal_rpy.as_deref())?,
+                    )?,
+                    start: None,
+                };
+                study::optimize_free_path_to_pose(
+                    &scenario,
+                    &options,
+                    args.intervals,
+                    &settings,
+                    &goal,
+                    &mut on_progress,
+                )
+            }
+        };
         bar.finish_and_clear();
         let outcome = outcome?;
         let s = &outcome.solution.free;
