@@ -328,6 +328,10 @@ fn a_goal_pose_is_reached_and_never_longer_than_with_the_ik_end() {
     )
     .expect("goal pose");
     let g = out.summary.goal.as_ref().expect("goal summary");
+    eprintln!(
+        "goal {:?} {:?}: end fixed by ik {} s, on the self-motion {} s, ik end {:?}, end {:?}",
+        goal.xyz, goal.rpy, g.t_f_end_fixed, g.t_f_self_motion, g.ik_end, g.end
+    );
     assert!(out.summary.t_f <= g.t_f_end_fixed);
     assert!(out.summary.t_f <= out.summary.t_f_fixed_path);
     // The end reaches the pose, recomputed from the exported scenario's last waypoint.
