@@ -11,8 +11,8 @@
 //! - **Joint limits.** Each piece is a convex combination of p + 1 consecutive control points
 //!   (Nᵢ,ₚ ≥ 0, Σ Nᵢ,ₚ = 1), so control points within [lower, upper] keep the whole path within
 //!   them for every λ ([`BSplinePath::hull_within`]): a sufficient condition in continuous λ, and
-//!   linear in the optimiser's variables. [`Path::first_exit`] also finds the exact excursions
-//!   of a spline whose control points leave the box.
+//!   linear in the optimiser's variables. A spline whose control points leave the box is
+//!   checked by the default [`Path::first_exit`] (2048 samples, crossings and extrema refined).
 //! - **The line is one of them.** B-splines reproduce linear functions: control points at the
 //!   Greville abscissae ξᵢ = (t_{i+1} + … + t_{i+p}) / p of the line, Pᵢ = q_a + ξᵢ (q_b − q_a),
 //!   give q_a + λ (q_b − q_a) exactly, with the same parametrisation ([`BSplinePath::line`]), so a

@@ -18,7 +18,7 @@
 //!   control points (forward differences, one path-dynamics fit per coordinate, in parallel)
 //!   and in the law's speed, and solves the linear programme "run the same law as much faster
 //!   as possible, control points within a box trust region and the joint limits"
-//!   ([`linearise`], Clarabel). The moved path's law is then re-solved by the inner level; the
+//!   (`linearise.rs`, Clarabel). The moved path's law is then re-solved by the inner level; the
 //!   step is kept only when T_f falls, and the trust radius grows after a step that achieves
 //!   half its predicted gain and shrinks after a rejected one. The search stops when the radius
 //!   falls below 2 % of its first value or the budget of inner solves is spent. Every iterate
