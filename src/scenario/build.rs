@@ -278,6 +278,10 @@ impl Scenario {
                     .map_err(path_err)?,
             ),
         };
+        let path = match &file.path.bspline {
+            None => path,
+            Some(spec) => ScenarioPath::BSpline(crate::pathopt::spec::build(spec, wp)?),
+        };
         let lower: Vec<f64> = chain.joints().iter().map(|j| j.lower).collect();
         let upper: Vec<f64> = chain.joints().iter().map(|j| j.upper).collect();
         crate::path::check_limits(path.as_path(), &lower, &upper, &joint_names)

@@ -364,6 +364,22 @@ pub struct PathSpec {
     /// [`MAX_WAYPOINTS`](crate::limits::MAX_WAYPOINTS)).
     #[serde(deserialize_with = "exact::waypoints")]
     pub waypoints: Vec<Vec<f64>>,
+    /// A clamped B-spline path instead of the line or spline through the waypoints (what
+    /// `optimize --path free` writes): the waypoints are then its two ends.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bspline: Option<BSplineSpec>,
+}
+
+/// `[path.bspline]`: a clamped B-spline path ([`crate::bspline::BSplinePath`]), exactly.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BSplineSpec {
+    /// Degree (≥ 5).
+    pub degree: usize,
+    /// Knot vector, clamped on [0, 1].
+    pub knots: Vec<f64>,
+    /// Control points, rad, one value per joint each.
+    pub control_points: Vec<Vec<f64>>,
 }
 
 /// `[profile]`.

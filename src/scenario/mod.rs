@@ -71,8 +71,8 @@ mod load;
 
 pub use builtin::{BUILTIN_NAME, BUILTIN_SCENARIO};
 pub use format::{
-    BaseSpec, BodySpec, ControlSpec, DrivesSpec, LimitsSpec, PathSpec, PayloadSpec, PerAxis,
-    PerJoint, PoseSpec, ProfileSpec, RobotSpec, ScenarioFile,
+    BSplineSpec, BaseSpec, BodySpec, ControlSpec, DrivesSpec, LimitsSpec, PathSpec, PayloadSpec,
+    PerAxis, PerJoint, PoseSpec, ProfileSpec, RobotSpec, ScenarioFile,
 };
 
 use serde::{Deserialize, Serialize};
@@ -172,6 +172,8 @@ pub enum ScenarioPath {
     Line(crate::path::JointLine),
     /// Three or more waypoints: the C⁴ quintic spline through them (chord-length knots).
     Spline(crate::path::QuinticSpline),
+    /// `[path.bspline]`: a clamped B-spline.
+    BSpline(crate::bspline::BSplinePath),
 }
 
 impl ScenarioPath {
@@ -180,6 +182,7 @@ impl ScenarioPath {
         match self {
             ScenarioPath::Line(p) => p,
             ScenarioPath::Spline(p) => p,
+            ScenarioPath::BSpline(p) => p,
         }
     }
 
