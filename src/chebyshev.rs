@@ -29,11 +29,14 @@
 //!
 //! # Evaluation cost
 //!
-//! The coefficients are stored degree-major, value and derivative series interleaved
-//! (`[k][series][component]`), so evaluation computes the T_k(x) once by their three-term
-//! recurrence and then accumulates one contiguous row per degree: 3 · (n + 1) · m
-//! multiply–adds for the value and two derivatives of m components, in a loop the compiler
-//! vectorises.
+//! The value series of every component and the two derivative series of the first `deriv`
+//! components (the ones a caller differentiates: [`Chebyshev::fit_with_derivatives`]) are
+//! *lanes*; each piece stores its coefficients lane-blocked, four lanes per block and degree
+//! after degree within a block (`[block][k][lane]`). Evaluation computes the T_k(x) once by
+//! their three-term recurrence, then runs each block's four accumulators through the degrees in
+//! registers: (n + 1) multiply–adds per lane, no load or store of an accumulator in the degree
+//! loop, and the four lanes of a block in one or two vector registers. Each lane is summed in
+//! the order T_0, T_1, …, T_n, the order of the plain row-by-row sum.
 //!
 //! This small module is written here rather than taken from a crate because no maintained Rust
 //! crate offers adaptive vector-valued Chebyshev interpolation with derivative series and an
@@ -69,29 +72,36 @@ impl Default for FitSettings {
     }
 }
 
-/// One Chebyshev piece on [lo, hi] for `dim` components.
+/// Lanes per coefficient block (module doc).
+const BLOCK: usize = 4;
+
+/// One Chebyshev piece on [lo, hi].
 #[derive(Clone, Debug)]
 struct Piece {
     lo: f64,
     hi: f64,
-    /// Number of coefficients per component (degree + 1).
+    /// Number of coefficients per series (degree + 1).
     len: usize,
-    /// Coefficients of the value and of the first and second λ-derivatives, interleaved by
-    /// degree: row k holds `[c0_k(0..dim), c1_k(0..dim), c2_k(0..dim)]`, so that evaluation is
-    /// one contiguous multiply–add per row.
-    rows: Vec<f64>,
+    /// Coefficients lane-blocked (module doc): entry `b * len + k` holds degree k of lanes
+    /// 4b … 4b + 3, the lanes being the values of all `dim` components, then the first
+    /// derivatives of the first `deriv` components, then their second derivatives; lanes past
+    /// the last are zero.
+    blocks: Vec<[f64; BLOCK]>,
 }
 
-/// A piecewise Chebyshev interpolant of a function R → R^dim on [lo, hi].
+/// A piecewise Chebyshev interpolant of a function R → R^dim on [lo, hi], with the first two
+/// derivatives of its first `deriv` components.
 #[derive(Clone, Debug)]
 pub struct Chebyshev {
     dim: usize,
+    deriv: usize,
     pieces: Vec<Piece>,
     max_len: usize,
 }
 
 /// The interpolant's value and first two derivatives at one point, written by
-/// [`Chebyshev::eval_into`]; each slice has `dim` entries.
+/// [`Chebyshev::eval_into`]: `value` has `dim` entries, `d1` and `d2` one per component with
+/// derivatives.
 pub struct Jet<'a> {
     /// f(λ).
     pub value: &'a mut [f64],
@@ -103,21 +113,39 @@ pub struct Jet<'a> {
 
 impl Chebyshev {
     /// Fits `f` on each interval `[breaks[i], breaks[i+1]]` separately (the function need only
-    /// be smooth inside each interval). `f(λ, out)` writes the `dim` components at λ.
+    /// be smooth inside each interval), with the derivatives of every component. `f(λ, out)`
+    /// writes the `dim` components at λ.
     ///
     /// `breaks` must be strictly increasing with at least two entries; the caller guarantees it.
-    pub fn fit<F>(breaks: &[f64], dim: usize, settings: FitSettings, mut f: F) -> Self
+    pub fn fit<F>(breaks: &[f64], dim: usize, settings: FitSettings, f: F) -> Self
+    where
+        F: FnMut(f64, &mut [f64]),
+    {
+        Self::fit_with_derivatives(breaks, dim, dim, settings, f)
+    }
+
+    /// [`Self::fit`], keeping the derivative series of the first `deriv` ≤ `dim` components only
+    /// (the others are evaluated as values alone). The pieces and coefficients are those of
+    /// [`Self::fit`]: the fit judges every component.
+    pub fn fit_with_derivatives<F>(
+        breaks: &[f64],
+        dim: usize,
+        deriv: usize,
+        settings: FitSettings,
+        mut f: F,
+    ) -> Self
     where
         F: FnMut(f64, &mut [f64]),
     {
         debug_assert!(breaks.len() >= 2);
+        let deriv = deriv.min(dim);
         let mut pieces = Vec::new();
         let mut buf = vec![0.0; dim];
         for w in breaks.windows(2) {
             fit_interval(
                 w[0],
                 w[1],
-                dim,
+                (dim, deriv),
                 &settings,
                 &mut f,
                 &mut buf,
@@ -129,6 +157,7 @@ impl Chebyshev {
         let max_len = pieces.iter().map(|p| p.len).max().unwrap_or(1);
         Self {
             dim,
+            deriv,
             pieces,
             max_len,
         }
@@ -139,40 +168,54 @@ impl Chebyshev {
         self.dim
     }
 
+    /// Number of components with derivative series (the first ones).
+    pub fn deriv(&self) -> usize {
+        self.deriv
+    }
+
     /// Number of pieces and the largest number of coefficients on one piece.
     pub fn size(&self) -> (usize, usize) {
         (self.pieces.len(), self.max_len)
     }
 
+    fn lanes(&self) -> usize {
+        self.dim + 2 * self.deriv
+    }
+
     /// Length of the scratch buffer [`Self::eval_into`] needs.
     pub fn scratch_len(&self) -> usize {
-        self.max_len + 3 * self.dim
+        self.max_len + self.lanes().div_ceil(BLOCK) * BLOCK
     }
 
     /// Evaluates value and first two derivatives at `lambda` (clamped to the fitted range) into
     /// `jet`. `scratch` holds at least [`Self::scratch_len`] entries. Allocation-free.
     pub fn eval_into(&self, lambda: f64, scratch: &mut [f64], jet: Jet<'_>) {
+        let lanes = self.eval_lanes(lambda, scratch);
+        let (d, e) = (self.dim, self.deriv);
+        jet.value.copy_from_slice(&lanes[..d]);
+        jet.d1.copy_from_slice(&lanes[d..d + e]);
+        jet.d2.copy_from_slice(&lanes[d + e..d + 2 * e]);
+    }
+
+    /// Evaluates every lane at `lambda` (clamped to the fitted range) and returns them, in
+    /// `scratch` (at least [`Self::scratch_len`] entries): the `dim` values, then the first
+    /// derivatives of the first [`Self::deriv`] components, then their second derivatives.
+    /// Allocation-free.
+    pub fn eval_lanes<'s>(&self, lambda: f64, scratch: &'s mut [f64]) -> &'s [f64] {
         let piece = self.piece_at(lambda);
         let x = ((2.0 * lambda - piece.lo - piece.hi) / (piece.hi - piece.lo)).clamp(-1.0, 1.0);
-        let (t, acc) = scratch.split_at_mut(piece.len);
+        let len = piece.len;
+        let (t, acc) = scratch.split_at_mut(self.max_len);
+        let t = &mut t[..len];
         t[0] = 1.0;
-        if piece.len > 1 {
+        if len > 1 {
             t[1] = x;
         }
-        for k in 2..piece.len {
+        for k in 2..len {
             t[k] = 2.0 * x * t[k - 1] - t[k - 2];
         }
-        let d = self.dim;
-        let acc = &mut acc[..3 * d];
-        acc.fill(0.0);
-        for (row, &tk) in piece.rows.chunks_exact(3 * d).zip(t.iter()) {
-            for (a, c) in acc.iter_mut().zip(row) {
-                *a += c * tk;
-            }
-        }
-        jet.value.copy_from_slice(&acc[..d]);
-        jet.d1.copy_from_slice(&acc[d..2 * d]);
-        jet.d2.copy_from_slice(&acc[2 * d..]);
+        accumulate(&piece.blocks, t, acc);
+        &acc[..self.lanes()]
     }
 
     fn piece_at(&self, lambda: f64) -> &Piece {
@@ -182,6 +225,46 @@ impl Chebyshev {
             .partition_point(|p| p.hi < lambda)
             .min(self.pieces.len() - 1);
         &self.pieces[idx]
+    }
+}
+
+/// `acc[4b + l] = Σ_k blocks[b len + k][l] T_k` for every block b (len = `t.len()`).
+///
+/// On x86-64 processors with AVX the same loop is compiled for 256-bit registers and chosen at
+/// run time: one multiply and one add per block and degree instead of two of each. The sums are
+/// the same, in the same order and without fused multiply–adds, so both versions give the same
+/// bits.
+#[inline]
+fn accumulate(blocks: &[[f64; BLOCK]], t: &[f64], acc: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the processor supports AVX (checked just above), the only requirement of
+        // `accumulate_avx`.
+        unsafe { accumulate_avx(blocks, t, acc) };
+        return;
+    }
+    accumulate_blocks(blocks, t, acc);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn accumulate_avx(blocks: &[[f64; BLOCK]], t: &[f64], acc: &mut [f64]) {
+    accumulate_blocks(blocks, t, acc);
+}
+
+#[inline(always)]
+fn accumulate_blocks(blocks: &[[f64; BLOCK]], t: &[f64], acc: &mut [f64]) {
+    let len = t.len();
+    for (out, coefs) in acc.chunks_exact_mut(BLOCK).zip(blocks.chunks_exact(len)) {
+        // Four independent sums in registers, each in the order T_0 … T_n.
+        let mut a = [0.0f64; BLOCK];
+        for (c, &tk) in coefs.iter().zip(t) {
+            a[0] += c[0] * tk;
+            a[1] += c[1] * tk;
+            a[2] += c[2] * tk;
+            a[3] += c[3] * tk;
+        }
+        out.copy_from_slice(&a);
     }
 }
 
@@ -201,7 +284,7 @@ const MAX_DEPTH: u32 = 12;
 fn fit_interval<F>(
     lo: f64,
     hi: f64,
-    dim: usize,
+    (dim, deriv): (usize, usize),
     settings: &FitSettings,
     f: &mut F,
     buf: &mut [f64],
@@ -253,13 +336,33 @@ fn fit_interval<F>(
             || hopeless
             || (n * 2 > settings.max_degree && hi - lo <= settings.min_width)
         {
-            out.push(make_piece(lo, hi, len, dim, coeffs));
+            out.push(make_piece(lo, hi, len, (dim, deriv), coeffs));
             return;
         }
         if n * 2 > settings.max_degree {
             let mid = 0.5 * (lo + hi);
-            fit_interval(lo, mid, dim, settings, f, buf, out, tail, depth + 1);
-            fit_interval(mid, hi, dim, settings, f, buf, out, tail, depth + 1);
+            fit_interval(
+                lo,
+                mid,
+                (dim, deriv),
+                settings,
+                f,
+                buf,
+                out,
+                tail,
+                depth + 1,
+            );
+            fit_interval(
+                mid,
+                hi,
+                (dim, deriv),
+                settings,
+                f,
+                buf,
+                out,
+                tail,
+                depth + 1,
+            );
             return;
         }
         n *= 2;
@@ -324,17 +427,35 @@ fn derivative(coeffs: &[f64], len: usize, dim: usize, scale: f64) -> Vec<f64> {
     d
 }
 
-fn make_piece(lo: f64, hi: f64, len: usize, dim: usize, c0: Vec<f64>) -> Piece {
+fn make_piece(lo: f64, hi: f64, len: usize, (dim, deriv): (usize, usize), c0: Vec<f64>) -> Piece {
     let scale = 2.0 / (hi - lo);
     let c1 = derivative(&c0, len, dim, scale);
     let c2 = derivative(&c1, len, dim, scale);
-    let mut rows = Vec::with_capacity(3 * len * dim);
-    for k in 0..len {
-        for c in [&c0, &c1, &c2] {
-            rows.extend_from_slice(&c[k * dim..(k + 1) * dim]);
+    // Lane l at degree k: values of every component, then the derivatives of the first `deriv`.
+    let coefficient = |lane: usize, k: usize| {
+        if lane < dim {
+            c0[k * dim + lane]
+        } else if lane < dim + deriv {
+            c1[k * dim + lane - dim]
+        } else if lane < dim + 2 * deriv {
+            c2[k * dim + lane - dim - deriv]
+        } else {
+            0.0
+        }
+    };
+    let blocks = (dim + 2 * deriv).div_ceil(BLOCK);
+    let mut out = Vec::with_capacity(blocks * len);
+    for b in 0..blocks {
+        for k in 0..len {
+            out.push(std::array::from_fn(|l| coefficient(b * BLOCK + l, k)));
         }
     }
-    Piece { lo, hi, len, rows }
+    Piece {
+        lo,
+        hi,
+        len,
+        blocks: out,
+    }
 }
 
 #[cfg(test)]
@@ -401,6 +522,57 @@ mod tests {
                     d2[c],
                     ex[c].2
                 );
+            }
+        }
+    }
+
+    /// The blocked evaluation gives the bits of the plain row-by-row sum
+    /// Σ_k c_k T_k (accumulated from 0 in the order k = 0 … n), for values and derivatives.
+    #[test]
+    fn blocked_evaluation_equals_the_row_by_row_sum_bit_for_bit() {
+        let f = |x: f64, out: &mut [f64]| {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = (1.0 + i as f64 * x).sin() * (0.3 * x * i as f64).exp();
+            }
+        };
+        let (lo, hi, dim) = (0.2, 0.9, 7);
+        for deriv in [7, 3, 0] {
+            // A loose tolerance: one piece of degree 8, whose nodes the test knows.
+            let settings = FitSettings {
+                max_degree: 8,
+                tol: 1e-3,
+                ..FitSettings::default()
+            };
+            let ch = Chebyshev::fit_with_derivatives(&[lo, hi], dim, deriv, settings, f);
+            assert_eq!(ch.size().0, 1, "one piece on a short interval");
+            let len = ch.size().1;
+            let mut buf = vec![0.0; dim];
+            let c0 = chebyshev_coefficients(lo, hi, len - 1, dim, &mut { f }, &mut buf);
+            let c1 = derivative(&c0, len, dim, 2.0 / (hi - lo));
+            let c2 = derivative(&c1, len, dim, 2.0 / (hi - lo));
+            let mut scratch = vec![0.0; ch.scratch_len()];
+            for j in 0..=40 {
+                let lambda = lo + (hi - lo) * j as f64 / 40.0;
+                let x = ((2.0 * lambda - lo - hi) / (hi - lo)).clamp(-1.0, 1.0);
+                let mut t = vec![1.0, x];
+                for k in 2..len {
+                    t.push(2.0 * x * t[k - 1] - t[k - 2]);
+                }
+                let sum = |c: &[f64], i: usize| {
+                    let mut acc = 0.0;
+                    for (k, tk) in t.iter().enumerate().take(len) {
+                        acc += c[k * dim + i] * tk;
+                    }
+                    acc
+                };
+                let lanes = ch.eval_lanes(lambda, &mut scratch).to_vec();
+                for i in 0..dim {
+                    assert_eq!(lanes[i].to_bits(), sum(&c0, i).to_bits(), "value {i}");
+                }
+                for i in 0..deriv {
+                    assert_eq!(lanes[dim + i].to_bits(), sum(&c1, i).to_bits(), "d1 {i}");
+                    assert_eq!(lanes[dim + deriv + i].to_bits(), sum(&c2, i).to_bits());
+                }
             }
         }
     }

@@ -322,7 +322,7 @@ impl Feedforward {
         Scratch {
             path: Jet::new(self.n),
             pd: self.pathdyn.scratch(),
-            y: OutputJet::new(self.pathdyn.dim()),
+            y: self.pathdyn.output(),
             moving: self
                 .moving
                 .as_ref()
@@ -394,16 +394,19 @@ impl Feedforward {
         self.path.eval(lambda[0], &mut s.path);
         crate::trajectory::chain_rule(&s.path, lambda, &mut out.q);
         self.pathdyn.eval(lambda, &mut s.pd, &mut s.y);
-        let [q, q1, q2, q3, _] = [0, 1, 2, 3, 4].map(|k| out.q.order(k));
-        for (i, d) in self.drives.iter().enumerate() {
+        let (q, q1) = (&out.q.order(0)[..n], &out.q.order(1)[..n]);
+        let (q2, q3) = (&out.q.order(2)[..n], &out.q.order(3)[..n]);
+        let (y, y1, y2) = (&s.y.y[..n], &s.y.y_d1[..n], &s.y.y_d2[..n]);
+        let (taus, demand) = (&mut out.tau[..n], &mut out.demand[..n]);
+        for (i, d) in self.drives[..n].iter().enumerate() {
             let (k, bl) = (d.stiffness, d.link_damping);
-            let tau = s.y.y[i];
+            let tau = y[i];
             // v = τ + K q + b_l q̇ and its derivatives.
-            out.tau[i] = tau;
-            out.demand[i] = [
+            taus[i] = tau;
+            demand[i] = [
                 tau + k * q[i] + bl * q1[i],
-                s.y.y_d1[i] + k * q1[i] + bl * q2[i],
-                s.y.y_d2[i] + k * q2[i] + bl * q3[i],
+                y1[i] + k * q1[i] + bl * q2[i],
+                y2[i] + k * q2[i] + bl * q3[i],
             ];
         }
         if self.mode == BaseMode::Controlled {

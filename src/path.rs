@@ -396,13 +396,13 @@ impl Path for JointLine {
 
     fn eval(&self, lambda: f64, out: &mut Jet) {
         let [q, d1, d2, d3, d4] = out.orders_mut();
-        for j in 0..self.start.len() {
-            q[j] = self.start[j] + lambda * self.delta[j];
-            d1[j] = self.delta[j];
-            d2[j] = 0.0;
-            d3[j] = 0.0;
-            d4[j] = 0.0;
+        for ((q, a), d) in q.iter_mut().zip(&self.start).zip(&self.delta) {
+            *q = a + lambda * d;
         }
+        d1.copy_from_slice(&self.delta);
+        d2.fill(0.0);
+        d3.fill(0.0);
+        d4.fill(0.0);
     }
 
     /// Exact: joint j is linear in λ, so it is monotone on [0, 1], crosses a limit at most once,

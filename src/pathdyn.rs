@@ -53,7 +53,7 @@
 //! About 75 pieces of degree 8 per random knot interval remain (their dynamics vary fast), so
 //! the number of waypoints is bounded by [`crate::limits::MAX_WAYPOINTS`].
 
-use crate::chebyshev::{Chebyshev, FitSettings, Jet as ChebJet};
+use crate::chebyshev::{Chebyshev, FitSettings};
 use crate::path::{Jet, Path};
 
 /// One rigid-body evaluation at a path point: `(q, q̇, q̈, gravity_on, y_out)` writes the
@@ -66,52 +66,56 @@ pub trait RigidEval {
 }
 
 /// The terms A, B and G of every rigid-body output along a path (module doc).
+///
+/// Only the joint torques (the first [`Path::dof`] outputs) need time derivatives (the motor
+/// torque takes ÿ); the base wrench is needed as a value. The interpolant of A and B holds its
+/// components as `[A_joints, B_joints, A_wrench, B_wrench]`, with derivative series for the
+/// first two groups only ([`Chebyshev::fit_with_derivatives`]: the same pieces and coefficients
+/// as a fit of all of them).
 #[derive(Clone, Debug)]
 pub struct PathDynamics {
     dim: usize,
-    /// A and B side by side: components `[A_0..A_dim, B_0..B_dim]`.
+    /// Joint outputs (the first `joints` of the `dim`).
+    joints: usize,
+    /// A and B: components `[A_0..A_n, B_0..B_n, A_n..A_dim, B_n..B_dim]` (n = `joints`).
     ab: Chebyshev,
-    /// G, when gravity acts.
+    /// G, when gravity acts; derivatives of the joint outputs.
     g: Option<Chebyshev>,
 }
 
 /// Scratch buffers for [`PathDynamics::eval`]; build once with [`PathDynamics::scratch`].
 #[derive(Clone, Debug)]
 pub struct PathDynScratch {
-    cheb: Vec<f64>,
-    v: Vec<f64>,
-    d1: Vec<f64>,
-    d2: Vec<f64>,
-    gv: Vec<f64>,
-    gd1: Vec<f64>,
-    gd2: Vec<f64>,
+    ab: Vec<f64>,
+    g: Vec<f64>,
 }
 
-/// y, ẏ and ÿ of every output at one instant.
+/// y of every output and ẏ, ÿ of the joint outputs at one instant.
 #[derive(Clone, Debug)]
 pub struct OutputJet {
-    /// y.
+    /// y, one entry per output (joint torques, then any base wrench).
     pub y: Vec<f64>,
-    /// ẏ.
+    /// ẏ of the joint torques.
     pub y_d1: Vec<f64>,
-    /// ÿ.
+    /// ÿ of the joint torques.
     pub y_d2: Vec<f64>,
 }
 
 impl OutputJet {
-    /// Zeros for `dim` outputs.
-    pub fn new(dim: usize) -> Self {
+    /// Zeros for `dim` outputs of which the first `joints` are joint torques.
+    pub fn new(dim: usize, joints: usize) -> Self {
         Self {
             y: vec![0.0; dim],
-            y_d1: vec![0.0; dim],
-            y_d2: vec![0.0; dim],
+            y_d1: vec![0.0; joints],
+            y_d2: vec![0.0; joints],
         }
     }
 }
 
 impl PathDynamics {
     /// Fits A, B (and G when `with_gravity`) along `path`, smooth between consecutive `breaks`
-    /// (0 and 1 included). `rigid` evaluates the inverse dynamics.
+    /// (0 and 1 included). `rigid` evaluates the inverse dynamics; its first [`Path::dof`]
+    /// outputs are the joint torques.
     pub fn fit<R: RigidEval>(
         path: &dyn Path,
         breaks: &[f64],
@@ -120,6 +124,8 @@ impl PathDynamics {
     ) -> Self {
         let n = path.dof();
         let dim = rigid.dim();
+        let joints = n.min(dim);
+        let wrench = dim - joints;
         let mut jet = Jet::new(n);
         let zeros = vec![0.0; n];
         let mut out = vec![0.0; dim];
@@ -131,20 +137,31 @@ impl PathDynamics {
             max_degree: 8,
             ..FitSettings::default()
         };
-        let ab = Chebyshev::fit(breaks, 2 * dim, settings, |lambda, y| {
-            path.eval(lambda, &mut jet);
-            rigid.eval(jet.order(0), &zeros, jet.order(1), false, &mut out);
-            y[..dim].copy_from_slice(&out);
-            rigid.eval(jet.order(0), jet.order(1), jet.order(2), false, &mut out);
-            y[dim..].copy_from_slice(&out);
-        });
+        // [A_joints, B_joints, A_wrench, B_wrench] from the outputs of A (`a`) and B (`b`).
+        let place = |y: &mut [f64], a: bool, out: &[f64]| {
+            let (j0, w0) = if a {
+                (0, 2 * joints)
+            } else {
+                (joints, 2 * joints + wrench)
+            };
+            y[j0..j0 + joints].copy_from_slice(&out[..joints]);
+            y[w0..w0 + wrench].copy_from_slice(&out[joints..]);
+        };
+        let ab =
+            Chebyshev::fit_with_derivatives(breaks, 2 * dim, 2 * joints, settings, |lambda, y| {
+                path.eval(lambda, &mut jet);
+                rigid.eval(jet.order(0), &zeros, jet.order(1), false, &mut out);
+                place(y, true, &out);
+                rigid.eval(jet.order(0), jet.order(1), jet.order(2), false, &mut out);
+                place(y, false, &out);
+            });
         let g = with_gravity.then(|| {
-            Chebyshev::fit(breaks, dim, settings, |lambda, y| {
+            Chebyshev::fit_with_derivatives(breaks, dim, joints, settings, |lambda, y| {
                 path.eval(lambda, &mut jet);
                 rigid.eval(jet.order(0), &zeros, &zeros, true, y);
             })
         });
-        Self { dim, ab, g }
+        Self { dim, joints, ab, g }
     }
 
     /// Number of outputs.
@@ -152,69 +169,71 @@ impl PathDynamics {
         self.dim
     }
 
+    /// Number of joint outputs (the first ones), whose time derivatives [`Self::eval`] gives.
+    pub fn joints(&self) -> usize {
+        self.joints
+    }
+
     /// Size of the interpolants: (pieces, largest number of coefficients).
     pub fn size(&self) -> (usize, usize) {
         self.ab.size()
     }
 
+    /// An output jet sized for [`Self::eval`].
+    pub fn output(&self) -> OutputJet {
+        OutputJet::new(self.dim, self.joints)
+    }
+
     /// Scratch buffers for [`Self::eval`].
     pub fn scratch(&self) -> PathDynScratch {
-        let d = self.dim;
-        let len = self
-            .ab
-            .scratch_len()
-            .max(self.g.as_ref().map_or(0, |g| g.scratch_len()));
         PathDynScratch {
-            cheb: vec![0.0; len],
-            v: vec![0.0; 2 * d],
-            d1: vec![0.0; 2 * d],
-            d2: vec![0.0; 2 * d],
-            gv: vec![0.0; d],
-            gd1: vec![0.0; d],
-            gd2: vec![0.0; d],
+            ab: vec![0.0; self.ab.scratch_len()],
+            g: vec![0.0; self.g.as_ref().map_or(0, |g| g.scratch_len())],
         }
     }
 
-    /// y, ẏ, ÿ of every output for the time-law state `lam` = [λ, λ̇, λ̈, λ⃛, λ⁗]. Allocation-free.
+    /// y of every output, ẏ and ÿ of the joint outputs, for the time-law state `lam` =
+    /// [λ, λ̇, λ̈, λ⃛, λ⁗], into `out` (from [`Self::output`]). Allocation-free.
     pub fn eval(&self, lam: &[f64; 5], s: &mut PathDynScratch, out: &mut OutputJet) {
         let [l, l1, l2, l3, l4] = *lam;
-        self.ab.eval_into(
-            l,
-            &mut s.cheb,
-            ChebJet {
-                value: &mut s.v,
-                d1: &mut s.d1,
-                d2: &mut s.d2,
-            },
-        );
-        let d = self.dim;
+        let (d, n) = (self.dim, self.joints);
+        let w = d - n;
+        // Lanes: values [A_j, B_j, A_w, B_w], then A_j′, B_j′, then A_j″, B_j″.
+        let lanes = self.ab.eval_lanes(l, &mut s.ab);
         let (l1s, l2s) = (l1 * l1, l2 * l2);
-        for i in 0..d {
-            let (a, a1, a2) = (s.v[i], s.d1[i], s.d2[i]);
-            let (b, b1, b2) = (s.v[d + i], s.d1[d + i], s.d2[d + i]);
-            out.y[i] = a * l2 + b * l1s;
-            out.y_d1[i] = a1 * l1 * l2 + a * l3 + b1 * l1s * l1 + 2.0 * b * l1 * l2;
-            out.y_d2[i] = a2 * l1s * l2
-                + a1 * (l2s + 2.0 * l1 * l3)
-                + a * l4
-                + b2 * l1s * l1s
-                + 5.0 * b1 * l1s * l2
-                + 2.0 * b * (l2s + l1 * l3);
+        // Slices of exactly n entries: the loops below run without bounds checks.
+        let (a, b) = (&lanes[..n], &lanes[n..2 * n]);
+        let (aw, bw) = (&lanes[2 * n..2 * n + w], &lanes[2 * n + w..2 * d]);
+        let (a1, b1) = (&lanes[2 * d..2 * d + n], &lanes[2 * d + n..2 * d + 2 * n]);
+        let (a2, b2) = (
+            &lanes[2 * d + 2 * n..2 * d + 3 * n],
+            &lanes[2 * d + 3 * n..2 * d + 4 * n],
+        );
+        let (y, y1, y2) = (&mut out.y[..n], &mut out.y_d1[..n], &mut out.y_d2[..n]);
+        for i in 0..n {
+            y[i] = a[i] * l2 + b[i] * l1s;
+            y1[i] = a1[i] * l1 * l2 + a[i] * l3 + b1[i] * l1s * l1 + 2.0 * b[i] * l1 * l2;
+            y2[i] = a2[i] * l1s * l2
+                + a1[i] * (l2s + 2.0 * l1 * l3)
+                + a[i] * l4
+                + b2[i] * l1s * l1s
+                + 5.0 * b1[i] * l1s * l2
+                + 2.0 * b[i] * (l2s + l1 * l3);
+        }
+        for ((y, a), b) in out.y[n..d].iter_mut().zip(aw).zip(bw) {
+            *y = a * l2 + b * l1s;
         }
         if let Some(g) = &self.g {
-            g.eval_into(
-                l,
-                &mut s.cheb,
-                ChebJet {
-                    value: &mut s.gv,
-                    d1: &mut s.gd1,
-                    d2: &mut s.gd2,
-                },
-            );
-            for i in 0..d {
-                out.y[i] += s.gv[i];
-                out.y_d1[i] += s.gd1[i] * l1;
-                out.y_d2[i] += s.gd2[i] * l1s + s.gd1[i] * l2;
+            // Lanes: G (d values), G′ and G″ of the joint outputs.
+            let lanes = g.eval_lanes(l, &mut s.g);
+            for (y, g) in out.y.iter_mut().zip(&lanes[..d]) {
+                *y += g;
+            }
+            let (g1, g2) = (&lanes[d..d + n], &lanes[d + n..d + 2 * n]);
+            let (y1, y2) = (&mut out.y_d1[..n], &mut out.y_d2[..n]);
+            for i in 0..n {
+                y1[i] += g1[i] * l1;
+                y2[i] += g2[i] * l1s + g1[i] * l2;
             }
         }
     }
@@ -263,7 +282,7 @@ mod tests {
         let path = JointLine::new(&[0.2, -0.5], &[1.1, 0.7]).unwrap();
         let pd = PathDynamics::fit(&path, &[0.0, 1.0], &mut Toy, true);
         let mut s = pd.scratch();
-        let mut out = OutputJet::new(2);
+        let mut out = pd.output();
         let direct = |t: f64| {
             let l = lam(t);
             let mut jet = Jet::new(2);

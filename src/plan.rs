@@ -127,8 +127,8 @@ pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, Pl
     let mut s = ff.scratch();
     let mut at = Instant::new(n);
     let controlled = ff.base_mode() == BaseMode::Controlled;
-    let mut inversion = MotorInversion::new(ff.drives(), h, HoldInstant::CompensatedMidpoint)?;
-    let mut discrete = if ff.drives().iter().all(|d| d.motor_inertia > 0.0) {
+    let inversion = MotorInversion::new(ff.drives(), h, HoldInstant::CompensatedMidpoint)?;
+    let discrete = if ff.drives().iter().all(|d| d.motor_inertia > 0.0) {
         Some(DiscreteTorque::new(ff.drives(), h, LinkHold::Linear)?)
     } else {
         None
@@ -148,10 +148,17 @@ pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, Pl
         f_b: Vec::with_capacity(if controlled { count * 6 } else { 0 }),
         q_m_naive: Vec::with_capacity(count * n),
     };
+    // The per-joint steps of `MotorInversion` and `DiscreteTorque`, run here joint by joint on
+    // state kept in this loop (the same arithmetic as their `start` / `advance`).
+    let joints = inversion.joints();
+    let motors = discrete.as_ref().map(|d| d.motors());
+    let drives = &ff.drives()[..n];
+    // Motor jet, demand and link state at the last sample; the discrete motor's state.
     let mut motor = vec![[0.0; 3]; n];
+    let mut demand = vec![[0.0; 3]; n];
     let mut link = vec![[0.0; 2]; n];
-    let mut held = vec![0.0; n];
-    let mut tau_d = vec![0.0; n];
+    let mut state = vec![[0.0; 2]; n];
+    let mut cursor = Cursor::new(profile);
     // With b_l > 0 the motor keeps relaxing after the link has stopped: keep sampling (the
     // command then converges to N q_final) until every motor is within SETTLE_TOL of its final
     // angle, at most MAX_SETTLE_S longer. One sample past the last closes the last hold.
@@ -159,28 +166,44 @@ pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, Pl
     let mut k = 0;
     loop {
         let t = k as f64 * h;
-        ff.eval_demand_at(t, &profile.eval(t), &mut s, &mut at);
-        for (l, (q, qd)) in link.iter_mut().zip(at.q.order(0).iter().zip(at.q.order(1))) {
-            *l = [*q, *qd];
-        }
+        ff.eval_demand_at(t, &cursor.eval(t), &mut s, &mut at);
+        let (q, qd) = (&at.q.order(0)[..n], &at.q.order(1)[..n]);
+        let demand_now = &at.demand[..n];
         if k == 0 {
-            inversion.start(&at.demand, &mut motor)?;
-            if let Some(d) = discrete.as_mut() {
-                d.start(&motor, &link)?;
+            for j in 0..n {
+                motor[j] = joints[j].start(&demand_now[j]);
+                state[j] = [motor[j][0], motor[j][1]];
             }
         } else {
-            inversion.advance(&at.demand, &mut motor, &mut held)?;
-            plan.q_m.extend_from_slice(&held);
-            if let Some(d) = discrete.as_mut() {
-                d.advance(&motor, &link, &mut tau_d)?;
-                plan.tau_m_discrete.extend_from_slice(&tau_d);
+            for j in 0..n {
+                let joint = &joints[j];
+                let next = joint.advance(&motor[j], &demand[j], &demand_now[j]);
+                plan.q_m.push(joint.hold(
+                    HoldInstant::CompensatedMidpoint,
+                    &motor[j],
+                    &next,
+                    &demand[j],
+                    &demand_now[j],
+                ));
+                motor[j] = next;
+            }
+            if let Some(motors) = motors {
+                for j in 0..n {
+                    let z = [q[j], qd[j]];
+                    let (tau, x) = motors[j].torque_step(&state[j], motor[j][0], &link[j], &z);
+                    plan.tau_m_discrete.push(tau);
+                    state[j] = x;
+                }
             }
         }
+        for j in 0..n {
+            demand[j] = demand_now[j];
+            link[j] = [q[j], qd[j]];
+        }
         if k == last {
-            let settled = inversion
-                .joints()
+            let settled = joints
                 .iter()
-                .zip(motor.iter().zip(&at.demand))
+                .zip(motor.iter().zip(demand_now))
                 .all(|(j, (m, d))| j.settling_time(m, d[0], SETTLE_TOL) == 0.0);
             if settled || (k - count) as f64 * h >= MAX_SETTLE_S {
                 break;
@@ -189,20 +212,13 @@ pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, Pl
         }
         plan.t.push(t);
         plan.lambda.push(at.lambda[0]);
-        plan.q.extend_from_slice(at.q.order(0));
-        plan.qd.extend_from_slice(at.q.order(1));
-        plan.q_m_naive.extend(
-            at.q.order(0)
-                .iter()
-                .zip(ff.drives())
-                .map(|(q, d)| d.gear_ratio * q),
-        );
-        plan.tau_m.extend(
-            ff.drives()
-                .iter()
-                .zip(motor.iter().zip(&link))
-                .map(|(d, (m, l))| motor_torque(d, m, l)),
-        );
+        plan.q.extend_from_slice(q);
+        plan.qd.extend_from_slice(qd);
+        for j in 0..n {
+            plan.q_m_naive.push(drives[j].gear_ratio * q[j]);
+            plan.tau_m
+                .push(motor_torque(&drives[j], &motor[j], &link[j]));
+        }
         if controlled {
             plan.f_b.extend_from_slice(&at.f_b);
         }
@@ -210,6 +226,42 @@ pub fn sample(ff: &Feedforward, profile: &Profile, rate: f64) -> Result<Plan, Pl
     }
     check_finite(&plan)?;
     Ok(plan)
+}
+
+/// The time law at increasing times, as [`Profile::eval`] gives it (the same segment and the
+/// same arithmetic), without a search per instant: the segment is found by walking forward.
+struct Cursor<'a> {
+    segments: &'a [Segment],
+    index: usize,
+    duration: f64,
+    distance: f64,
+}
+
+impl<'a> Cursor<'a> {
+    fn new(profile: &'a Profile) -> Self {
+        Self {
+            segments: profile.segments(),
+            index: 0,
+            duration: profile.duration(),
+            distance: profile.distance(),
+        }
+    }
+
+    /// [λ, λ̇, λ̈, λ⃛, λ⁗] at `t` ≥ the previous call's time.
+    fn eval(&mut self, t: f64) -> [f64; 5] {
+        if !(t >= 0.0) || self.segments.is_empty() {
+            return if t.is_nan() { [f64::NAN; 5] } else { [0.0; 5] };
+        }
+        if t >= self.duration {
+            return [self.distance, 0.0, 0.0, 0.0, 0.0];
+        }
+        // The last segment starting at or before t (Profile::eval's partition point).
+        while self.index + 1 < self.segments.len() && self.segments[self.index + 1].t0 <= t {
+            self.index += 1;
+        }
+        let segment = &self.segments[self.index];
+        segment.state_at(t - segment.t0)
+    }
 }
 
 /// Why a plan could not be sampled.

@@ -30,20 +30,23 @@ pub fn chain_rule(path_jet: &Jet, law: &TimeLaw, out: &mut Jet) {
     let l1_2 = l1 * l1;
     let (c3_2, c3_1) = (l1_2 * l1, 3.0 * l1 * l2);
     let (c4_4, c4_3, c4_2) = (l1_2 * l1_2, 6.0 * l1_2 * l2, 3.0 * l2 * l2 + 4.0 * l1 * l3);
-    let [p0, p1, p2, p3, p4] = [0, 1, 2, 3, 4].map(|k| path_jet.order(k));
+    let n = out.dof();
+    let (p0, p1, p2) = (
+        &path_jet.order(0)[..n],
+        &path_jet.order(1)[..n],
+        &path_jet.order(2)[..n],
+    );
+    let (p3, p4) = (&path_jet.order(3)[..n], &path_jet.order(4)[..n]);
     let [o0, o1, o2, o3, o4] = out.orders_mut();
-    o0.copy_from_slice(p0);
-    let outputs = o1
-        .iter_mut()
-        .zip(o2.iter_mut())
-        .zip(o3.iter_mut())
-        .zip(o4.iter_mut());
-    let inputs = p1.iter().zip(p2).zip(p3).zip(p4);
-    for ((((o1, o2), o3), o4), (((d1, d2), d3), d4)) in outputs.zip(inputs) {
-        *o1 = d1 * l1;
-        *o2 = d2 * l1_2 + d1 * l2;
-        *o3 = d3 * c3_2 + d2 * c3_1 + d1 * l3;
-        *o4 = d4 * c4_4 + d3 * c4_3 + d2 * c4_2 + d1 * l4;
+    let (o0, o1, o2) = (&mut o0[..n], &mut o1[..n], &mut o2[..n]);
+    let (o3, o4) = (&mut o3[..n], &mut o4[..n]);
+    for j in 0..n {
+        let (d1, d2, d3, d4) = (p1[j], p2[j], p3[j], p4[j]);
+        o0[j] = p0[j];
+        o1[j] = d1 * l1;
+        o2[j] = d2 * l1_2 + d1 * l2;
+        o3[j] = d3 * c3_2 + d2 * c3_1 + d1 * l3;
+        o4[j] = d4 * c4_4 + d3 * c4_3 + d2 * c4_2 + d1 * l4;
     }
 }
 
