@@ -1,7 +1,11 @@
 //! Cost of the feedforward on the built-in case study at η0, 400 Hz, per base mode: what
 //! depends on the path only (fitting the rigid-body terms, once per path), the whole sampled
-//! plan (about 11 000 samples), and the continuous-time peak search (once per optimiser
+//! plan (about 11 000 samples) beside the sampling loop it replaced, the feedforward at one
+//! instant (the optimisers' kernel), and the continuous-time peak search (once per optimiser
 //! candidate).
+
+#[path = "../tests/common/reference_plan.rs"]
+mod reference_plan;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use flextraj::feedforward::Feedforward;
@@ -21,6 +25,19 @@ fn feedforward(c: &mut Criterion) {
         let ff = Feedforward::new(&s.model, &s.path, mode).unwrap();
         g.bench_function("sample plan at 400 Hz", |b| {
             b.iter(|| sample(black_box(&ff), &profile, 400.0).unwrap())
+        });
+        // The sampling loop as it was before (tests/common/reference_plan.rs), on the same
+        // feedforward: the gain of the loop itself, beside the one above.
+        g.bench_function("sample plan at 400 Hz, previous loop", |b| {
+            b.iter(|| reference_plan::reference(black_box(&ff), &profile, 400.0))
+        });
+        let (mut scratch, mut at) = (ff.scratch(), flextraj::feedforward::Instant::new(ff.dof()));
+        let lam = profile.eval(0.4 * profile.duration());
+        g.bench_function("feedforward at one instant", |b| {
+            b.iter(|| {
+                ff.eval(black_box(&lam), &mut scratch, &mut at);
+                at.tau_m[0]
+            })
         });
         let mut ps = PeakScratch::new(&ff);
         g.bench_function("continuous-time peaks", |b| {

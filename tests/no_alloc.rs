@@ -96,3 +96,65 @@ fn motor_hot_loops_do_not_allocate() {
     // The counter does see allocations.
     assert!(allocations_in(|| drop(std::hint::black_box(vec![1.0; 4]))) >= 1);
 }
+
+/// A plan allocates its columns once, sized before the loop: the same number of allocations
+/// for a plan twice as long, on every base (so none per sample).
+#[test]
+fn sampling_a_plan_allocates_the_same_whatever_its_length() {
+    use flextraj::feedforward::Feedforward;
+    use flextraj::optimize::scaling::scaled;
+    use flextraj::plan::sample;
+    use flextraj::profile::Profile;
+    use flextraj::scenario::Scenario;
+    let s = Scenario::load(None).unwrap();
+    let fast = Profile::recursive(scaled(s.eta, 4.0), 1.0).unwrap();
+    let slow = Profile::recursive(scaled(s.eta, 2.0), 1.0).unwrap();
+    for mode in [BaseMode::Fixed, BaseMode::Controlled, BaseMode::Free] {
+        let ff = Feedforward::new(&s.model, &s.path, mode).unwrap();
+        let count = |p: &Profile| allocations_in(|| drop(sample(&ff, p, 400.0).unwrap()));
+        let (short, long) = (count(&fast), count(&slow));
+        assert_eq!(
+            short, long,
+            "{mode}: {short} allocations for a plan, {long} for one twice as long"
+        );
+    }
+}
+
+/// The optimiser's per-candidate work allocates nothing once its workspaces exist: the
+/// feedforward at one instant, the fast peak estimate of a whole candidate (after a first call
+/// on the longest candidate has sized its grid).
+#[test]
+fn evaluating_a_candidate_does_not_allocate() {
+    use flextraj::feedforward::{Feedforward, Instant};
+    use flextraj::optimize::constraints::Constraints;
+    use flextraj::optimize::scaling::scaled;
+    use flextraj::optimize::surrogate::{GridDensity, GridPeaks};
+    use flextraj::profile::Profile;
+    use flextraj::scenario::Scenario;
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    for case in ["case1_free.toml", "case3_controlled.toml"] {
+        let s = Scenario::load(Some(&file.join(case))).unwrap();
+        let ff = Feedforward::new(&s.model, &s.path, s.base_mode).unwrap();
+        let constraints = Constraints::new(&s.limits, &s.joint_names, s.base_mode).unwrap();
+        let mut grid = GridPeaks::new(&ff, &constraints, GridDensity::default());
+        let candidates: Vec<Profile> = [1.0, 1.7, 2.9]
+            .iter()
+            .map(|&c| Profile::recursive(scaled(s.eta, c), 1.0).unwrap())
+            .collect();
+        grid.worst(&ff, &constraints, &candidates[0]);
+        let (mut scratch, mut at) = (ff.scratch(), Instant::new(ff.dof()));
+        let mut sum = 0.0;
+        let count = allocations_in(|| {
+            for p in &candidates {
+                sum += grid.worst(&ff, &constraints, p).ratio;
+                for k in 0..=100 {
+                    let t = p.duration() * k as f64 / 100.0;
+                    ff.eval_at(t, &p.eval(t), &mut scratch, &mut at);
+                    sum += at.tau_m[0];
+                }
+            }
+        });
+        assert!(sum.is_finite());
+        assert_eq!(count, 0, "{case}: allocations per candidate");
+    }
+}
