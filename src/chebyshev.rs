@@ -566,8 +566,8 @@ mod tests {
                     acc
                 };
                 let lanes = ch.eval_lanes(lambda, &mut scratch).to_vec();
-                for i in 0..dim {
-                    assert_eq!(lanes[i].to_bits(), sum(&c0, i).to_bits(), "value {i}");
+                for (i, v) in lanes[..dim].iter().enumerate() {
+                    assert_eq!(v.to_bits(), sum(&c0, i).to_bits(), "value {i}");
                 }
                 for i in 0..deriv {
                     assert_eq!(lanes[dim + i].to_bits(), sum(&c1, i).to_bits(), "d1 {i}");

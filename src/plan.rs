@@ -249,8 +249,11 @@ impl<'a> Cursor<'a> {
 
     /// [λ, λ̇, λ̈, λ⃛, λ⁗] at `t` ≥ the previous call's time.
     fn eval(&mut self, t: f64) -> [f64; 5] {
-        if !(t >= 0.0) || self.segments.is_empty() {
-            return if t.is_nan() { [f64::NAN; 5] } else { [0.0; 5] };
+        if t.is_nan() {
+            return [f64::NAN; 5];
+        }
+        if t < 0.0 || self.segments.is_empty() {
+            return [0.0; 5];
         }
         if t >= self.duration {
             return [self.distance, 0.0, 0.0, 0.0, 0.0];
