@@ -170,6 +170,21 @@ pub fn read_text(path: &Path) -> Result<String, IoError> {
     })
 }
 
+/// Reads a time-law record (`timelaw.json`, [`flextraj_profile::TimeLaw`]) and rebuilds the law
+/// from it (checked by [`flextraj_profile::Profile::from_record`]); every error names the file.
+pub fn read_time_law(path: &Path) -> Result<flextraj_profile::Profile, crate::Error> {
+    use crate::Error;
+    let name = path.display();
+    let text = read_string(path).map_err(|e| {
+        Error::Usage(e.to_string()).context(format!("cannot read time law '{name}'"))
+    })?;
+    let record: flextraj_profile::TimeLaw = serde_json::from_str(&text).map_err(|e| {
+        Error::Usage(e.to_string()).context(format!("'{name}': not a time-law record"))
+    })?;
+    flextraj_profile::Profile::from_record(&record)
+        .map_err(|e| Error::from(e).context(format!("'{name}'")))
+}
+
 /// Pretty JSON of a record, with a final newline: the text of every JSON file flextraj writes.
 pub fn json_text(record: &impl serde::Serialize) -> String {
     // Records are plain data (numbers, strings, maps with string keys): serialisation cannot

@@ -99,8 +99,17 @@ pub(super) fn chain(
             let path = resolve_relative(origin, u);
             let frozen: Vec<(String, f64)> =
                 robot.frozen.iter().map(|(k, v)| (k.clone(), *v)).collect();
-            let (chain, warnings) = Chain::from_urdf_file_frozen(&path, root, tip, &frozen)
-                .map_err(|e| ScenarioError::Model(format!("URDF '{}': {e}", path.display())))?;
+            let urdf_err = |e: flextraj_dynamics::Error| {
+                ScenarioError::Model(format!("URDF '{}': {e}", path.display()))
+            };
+            let xml = crate::io::read_string(&path).map_err(|e| {
+                urdf_err(flextraj_dynamics::Error::Io {
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                })
+            })?;
+            let (chain, warnings) =
+                Chain::from_urdf_str_frozen(&xml, root, tip, &frozen).map_err(urdf_err)?;
             Ok((
                 chain,
                 warnings

@@ -36,8 +36,8 @@ pub use compare::{compare, CompareOptions, CompareSummary, Comparison, Compariso
 pub use free::{optimize_free_law, FreeOutcome, FreeSummary, TimeLawFamily, WarmStartSummary};
 pub use optimize::{optimize, OptimizeOptions, OptimizeOutcome, OptimizeSummary, SampledSummary};
 pub use plan::{
-    binding, eta_from_values, peak_tables, plan, plan_law, plan_with, PeakEntry, PeakTables,
-    PlanOptions, PlanOutcome, PlanRecord, PlanStatus, PlanSummary,
+    binding, eta_from_values, peak_tables, plan, plan_law, plan_time_law, plan_with, PeakEntry,
+    PeakTables, PlanOptions, PlanOutcome, PlanRecord, PlanStatus, PlanSummary,
 };
 pub use simulate::{
     simulate, CommandKind, Drive, SimOutcome, SimProgress, SimSummary, SimulateOptions,

@@ -313,6 +313,20 @@ pub fn plan_law(
     plan_along(ff, scenario, law, None, rate, started)
 }
 
+/// The plan of `scenario` along a given time law `law` (a `timelaw.json` record read back by
+/// [`crate::io::read_time_law`]): the feedforward for the scenario's path and the base mode of
+/// `options`, at its rate (its η and kind are not used: the law is given).
+pub fn plan_time_law(
+    scenario: &Scenario,
+    options: &PlanOptions,
+    law: Profile,
+) -> Result<PlanOutcome, Error> {
+    let started = std::time::Instant::now();
+    let base = options.base.unwrap_or(scenario.base_mode);
+    let ff = Feedforward::new(&scenario.model, &scenario.path, base)?;
+    plan_law(&ff, scenario, law, options.rate, started)
+}
+
 /// `ff` for the scenario's moving free base along `profile`: the base's momentum and pose on a
 /// grid of one control period, up to T_f plus a second (plus the motors' settling time when
 /// b_l > 0).

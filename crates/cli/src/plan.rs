@@ -2,7 +2,7 @@
 //! `summary.json`.
 
 use anyhow::Context;
-use flextraj::io::{write_plan_folder, FolderKind};
+use flextraj::io::{read_time_law, write_plan_folder, FolderKind};
 use flextraj::profile::{Kind, Limits};
 use flextraj::scenario::{BaseMode, Scenario};
 use flextraj::study::{self, PlanOptions, PlanStatus};
@@ -31,7 +31,7 @@ pub struct Args {
     #[arg(long, value_name = "V,A,J,S", allow_hyphen_values = true)]
     pub eta: Option<String>,
     /// Base mode; the scenario's when omitted.
-    #[arg(long, value_parser = crate::values::base_mode())]
+    #[arg(long, value_parser = crate::values::named::<flextraj::scenario::BaseMode>())]
     pub base: Option<BaseMode>,
     /// Motor control rate, Hz; the scenario's when omitted.
     #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
@@ -73,19 +73,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let outcome = match &args.time_law {
         None => study::plan(&scenario, &options)?,
-        Some(file) => {
-            let started = std::time::Instant::now();
-            let text = std::fs::read_to_string(file)
-                .with_context(|| format!("cannot read time law '{}'", file.display()))?;
-            let record: flextraj::profile::TimeLaw = serde_json::from_str(&text)
-                .with_context(|| format!("'{}': not a time-law record", file.display()))?;
-            let law = flextraj::profile::Profile::from_record(&record)
-                .with_context(|| format!("'{}'", file.display()))?;
-            let base = args.base.unwrap_or(scenario.base_mode);
-            let ff =
-                flextraj::feedforward::Feedforward::new(&scenario.model, &scenario.path, base)?;
-            study::plan_law(&ff, &scenario, law, args.rate, started)?
-        }
+        Some(file) => study::plan_time_law(&scenario, &options, read_time_law(file)?)?,
     };
     let mut inputs: Vec<&std::path::Path> = args.scenario.as_deref().into_iter().collect();
     inputs.extend(args.time_law.as_deref());

@@ -15,7 +15,14 @@ fn main() {
         eprintln!("usage: export_chain URDF ROOT TIP > chain.toml");
         std::process::exit(2);
     };
-    match Chain::from_urdf_file(urdf, root, tip).and_then(|c| c.to_toml()) {
+    let xml = match std::fs::read_to_string(urdf) {
+        Ok(xml) => xml,
+        Err(e) => {
+            eprintln!("cannot read '{urdf}': {e}");
+            std::process::exit(1);
+        }
+    };
+    match Chain::from_urdf_str(&xml, root, tip).and_then(|c| c.to_toml()) {
         Ok(text) => {
             let file = std::path::Path::new(urdf)
                 .file_name()

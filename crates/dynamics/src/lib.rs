@@ -16,7 +16,7 @@
 //! origin at its centre of mass.
 //!
 //! Invalid input is an [`Error`] naming the item, the value and what was expected; nothing
-//! panics on user data, prints, or touches files unless asked (`from_urdf_file`).
+//! panics on user data, prints, or touches files (a URDF is given as text).
 //!
 //! # Example: a pendulum on a free-floating base
 //!

@@ -43,7 +43,8 @@ fn assert_transform_close(a: &Transform, b: &Transform, what: &str) {
 #[allow(clippy::approx_constant)] // the URDF's own figure for left_w1's lower limit
 fn baxter_urdf_agrees_with_model_file() {
     let Some(path) = shared_urdf() else { return };
-    let from_urdf = Chain::from_urdf_file(&path, "left_arm_mount", "left_hand").unwrap();
+    let xml = std::fs::read_to_string(&path).unwrap();
+    let from_urdf = Chain::from_urdf_str(&xml, "left_arm_mount", "left_hand").unwrap();
     let from_file = Chain::from_toml_str(common::BAXTER_LEFT_ARM).unwrap();
 
     let names: Vec<&str> = from_urdf.joints().iter().map(|j| j.name.as_str()).collect();
@@ -341,11 +342,6 @@ fn urdf_errors_name_the_item() {
 
     let (e, _) = error("<robot name='x'><link", "a", "b");
     assert!(matches!(e, Error::UrdfParse(_)));
-    let e = Chain::from_urdf_file("no/such/file.urdf", "a", "b").unwrap_err();
-    assert!(
-        matches!(e, Error::Io { .. }) && e.to_string().contains("no/such/file.urdf"),
-        "{e}"
-    );
 }
 
 #[test]

@@ -36,10 +36,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             )
             .section("Figures");
     for (stem, figure) in case.figures() {
-        flextraj_plot::render_png(&figure, dir.join(format!("{stem}.png")))?;
-        flextraj_plot::render_svg(&figure, dir.join(format!("{stem}.svg")))?;
+        std::fs::write(
+            dir.join(format!("{stem}.png")),
+            flextraj_plot::to_png_bytes(&figure)?,
+        )?;
+        std::fs::write(
+            dir.join(format!("{stem}.svg")),
+            flextraj_plot::to_svg_string(&figure)?,
+        )?;
         report = report.figure(figure, stem);
     }
-    report.write(dir.join("report.html"))?;
+    std::fs::write(dir.join("report.html"), report.to_html()?)?;
     Ok(())
 }

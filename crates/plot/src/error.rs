@@ -3,9 +3,7 @@
 //! Every variant names the item at fault (figure, panel, series, table), the offending value and
 //! what was expected, so that a message can be shown to a user as it is.
 
-use std::path::PathBuf;
-
-/// Everything that can go wrong when a figure, a report or a spectrum is built or written.
+/// Everything that can go wrong when a figure, a report or a spectrum is built.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
@@ -116,14 +114,5 @@ pub enum Error {
         figure: String,
         /// Backend message.
         message: String,
-    },
-    /// Reading or writing a file failed.
-    #[error("{path}")]
-    Io {
-        /// File concerned.
-        path: PathBuf,
-        /// Underlying error.
-        #[source]
-        source: std::io::Error,
     },
 }

@@ -24,8 +24,8 @@
 //! # Ok::<(), flextraj_plot::Error>(())
 //! ```
 //!
-//! Modules: [`figure`] (the model and its data rules), [`render`] (layout, PNG, SVG, atomic
-//! files), [`figures`] (ready-made figures of the paper), [`spectrum`] (Fourier magnitude of a
+//! Modules: [`figure`] (the model and its data rules), [`render`] (layout, PNG and SVG in
+//! memory: the crate writes no file), [`figures`] (ready-made figures of the paper), [`spectrum`] (Fourier magnitude of a
 //! sampled motion), [`report`] (HTML), [`color`] (palette).
 //!
 //! # Rendering
@@ -80,7 +80,7 @@
 //! # Tests
 //!
 //! `cargo test -p flextraj-plot` renders every ready-made figure on data shaped like the case
-//! study and checks the files (PNG header and size, SVG as XML, the report's lack of external
+//! study and checks the images (PNG header and size, SVG as XML, the report's lack of external
 //! references). The seeded stress test of hostile figures runs `FLEXTRAJ_STRESS_CASES` cases
 //! (default 40), e.g. `FLEXTRAJ_STRESS_CASES=5000 cargo test -p flextraj-plot --release --test
 //! stress`. `cargo run -p flextraj-plot --example gallery -- DIR` writes every figure and a
@@ -104,5 +104,5 @@ pub use color::Color;
 pub use error::Error;
 pub use figure::{Figure, FigureLegend, LegendPosition, Panel, RefLine, Scale, Series, Style};
 pub use font::DEJAVU_SANS;
-pub use render::{render_png, render_svg, to_png_bytes, to_svg_string};
+pub use render::{to_png_bytes, to_svg_string};
 pub use report::{Embed, Report, Table};

@@ -1,4 +1,4 @@
-//! Rendering a [`Figure`] to PNG or SVG, in memory or to a file.
+//! Rendering a [`Figure`] to PNG or SVG, in memory.
 //!
 //! # Layout
 //!
@@ -13,13 +13,8 @@
 //! seconds) are reduced by min/max decimation before drawing, which leaves the drawn envelope
 //! unchanged and keeps SVG files small. Everything is clipped to the plot area.
 //!
-//! # Files
-//!
-//! [`render_png`] and [`render_svg`] write atomically: the image goes to a temporary file in
-//! the target's folder, which is then renamed over the target, so a reader never sees a
-//! half-written figure. The folder must exist.
-
-use std::path::Path;
+//! The crate writes no file: [`to_png_bytes`] and [`to_svg_string`] return the image, and the
+//! caller writes it (in flextraj, through `flextraj::io`).
 
 use crate::axis::{ticks, Axis, Ticks};
 use crate::canvas::raster::{encode_png, Raster};
@@ -80,38 +75,6 @@ pub fn to_svg_string(figure: &Figure) -> Result<String, Error> {
     );
     draw_figure(figure, &mut svg)?;
     Ok(svg.finish())
-}
-
-/// Renders `figure` as PNG into the file `path` (atomically; see the module docs).
-pub fn render_png(figure: &Figure, path: impl AsRef<Path>) -> Result<(), Error> {
-    write_atomic(path.as_ref(), &to_png_bytes(figure)?)
-}
-
-/// Renders `figure` as SVG into the file `path` (atomically; see the module docs).
-pub fn render_svg(figure: &Figure, path: impl AsRef<Path>) -> Result<(), Error> {
-    write_atomic(path.as_ref(), to_svg_string(figure)?.as_bytes())
-}
-
-/// Writes `bytes` to a temporary file beside `path`, then renames it to `path`.
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    let io = |source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| io(std::io::Error::other("not a file name")))?;
-    let mut temp_name = std::ffi::OsString::from(".");
-    temp_name.push(name);
-    temp_name.push(format!(".{}.tmp", std::process::id()));
-    let temp = path.with_file_name(temp_name);
-    // A failed write (a full disk) or rename leaves no temporary behind.
-    std::fs::write(&temp, bytes)
-        .and_then(|()| std::fs::rename(&temp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&temp);
-            io(e)
-        })
 }
 
 /// A legend entry: a sample of how something is drawn, and its text.

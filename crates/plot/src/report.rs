@@ -23,13 +23,12 @@
 //! ```
 
 use std::fmt::Write;
-use std::path::Path;
 
-use crate::canvas::svg::escape_xml;
 use crate::error::Error;
 use crate::figure::Figure;
 use crate::font::FONT_FAMILY;
-use crate::render::{to_png_bytes, to_svg_string, write_atomic};
+use crate::markup::escape_xml;
+use crate::render::{to_png_bytes, to_svg_string};
 
 /// How figures are embedded in the page.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -324,11 +323,6 @@ impl Report {
         }
         html.push_str("</body>\n</html>\n");
         Ok(html)
-    }
-
-    /// Builds the page and writes it to `path` atomically (temporary file, then rename).
-    pub fn write(&self, path: impl AsRef<Path>) -> Result<(), Error> {
-        write_atomic(path.as_ref(), self.to_html()?.as_bytes())
     }
 }
 

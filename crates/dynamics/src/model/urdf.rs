@@ -72,30 +72,6 @@ impl Chain {
         let robot = urdf_rs::read_from_string(xml).map_err(|e| Error::UrdfParse(e.to_string()))?;
         from_robot(&robot, root, tip, frozen)
     }
-
-    /// Like [`Chain::from_urdf_str`], reading the URDF from the file at `path`.
-    pub fn from_urdf_file(
-        path: impl AsRef<std::path::Path>,
-        root: &str,
-        tip: &str,
-    ) -> Result<Chain, Error> {
-        Self::from_urdf_file_frozen(path, root, tip, &[]).map(|(chain, _)| chain)
-    }
-
-    /// Like [`Chain::from_urdf_str_frozen`], reading the URDF from the file at `path`.
-    pub fn from_urdf_file_frozen(
-        path: impl AsRef<std::path::Path>,
-        root: &str,
-        tip: &str,
-        frozen: &[(String, f64)],
-    ) -> Result<(Chain, Vec<UrdfWarning>), Error> {
-        let path = path.as_ref();
-        let xml = std::fs::read_to_string(path).map_err(|e| Error::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::from_urdf_str_frozen(&xml, root, tip, frozen)
-    }
 }
 
 /// The pose of a URDF `<origin>`.
