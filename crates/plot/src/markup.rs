@@ -85,7 +85,7 @@ pub(crate) fn to_html(text: &str) -> String {
     spans(text)
         .into_iter()
         .map(|(run, kind)| {
-            let run = crate::canvas::svg::escape_xml(run);
+            let run = escape_xml(run);
             match kind {
                 Script::Normal => run,
                 Script::Sub => format!("<sub>{run}</sub>"),
@@ -93,6 +93,22 @@ pub(crate) fn to_html(text: &str) -> String {
             }
         })
         .collect()
+}
+
+/// Escapes the five XML special characters.
+pub(crate) fn escape_xml(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@ use super::{Canvas, HAlign, Label, Stroke};
 use crate::color::Color;
 use crate::font::FONT_FAMILY;
 use crate::geometry::{Pt, Rect};
+use crate::markup::escape_xml;
 use crate::markup::{spans, Script};
 
 /// An SVG document being written.
@@ -26,22 +27,6 @@ fn num(v: f64) -> String {
     } else {
         s.into()
     }
-}
-
-/// Escapes the five XML special characters.
-pub(crate) fn escape_xml(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            c => out.push(c),
-        }
-    }
-    out
 }
 
 impl Svg {
