@@ -2,7 +2,7 @@
 //!
 //! Each stage keeps its own error enum, which names the item, the value and what was expected
 //! ([`ScenarioError`], [`PathError`], [`FeedforwardError`], [`MotorError`], [`OptimizeError`],
-//! [`SimError`], [`IoError`], and those of the dynamics, profile, testbed and plot crates);
+//! [`SimError`], [`SweepError`], [`RobustnessError`], [`IoError`], and those of the dynamics, profile, testbed and plot crates);
 //! `Error` wraps them without changing their messages, so that a caller can match on the stage
 //! or print the message as it is.
 
@@ -11,8 +11,10 @@ use crate::io::IoError;
 use crate::motor::MotorError;
 use crate::optimize::OptimizeError;
 use crate::path::PathError;
+use crate::robustness::RobustnessError;
 use crate::scenario::ScenarioError;
 use crate::sim::SimError;
+use crate::sweep::SweepError;
 
 /// Any error of flextraj's library calls.
 #[derive(Debug, thiserror::Error)]
@@ -48,6 +50,12 @@ pub enum Error {
     /// The simulator's input.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// A design sweep as a whole (its file, fields, table).
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
+    /// A robustness analysis (its uncertainty file, settings, perturbed models).
+    #[error(transparent)]
+    Robustness(#[from] RobustnessError),
     /// Reading or writing files.
     #[error(transparent)]
     Io(#[from] IoError),

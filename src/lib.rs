@@ -36,6 +36,7 @@ pub mod io;
 pub mod limits;
 pub mod motor;
 pub mod moving_base;
+pub mod named;
 pub mod optimize;
 pub mod path;
 pub mod pathdyn;

@@ -9,7 +9,6 @@
 use crate::compute::{matrix, parse_kind};
 use crate::scenario::PyScenario;
 use crate::{json_to_py, OrPy, Res};
-use anyhow::bail;
 use flextraj::plan::Plan;
 use flextraj::profile::Profile;
 use flextraj::scenario::BaseMode;
@@ -186,13 +185,7 @@ impl PyPlan {
 
 /// The base mode named by `base` (`None`: the scenario's).
 fn base_opt(base: Option<&str>) -> Res<Option<BaseMode>> {
-    Ok(match base {
-        None => None,
-        Some("fixed") => Some(BaseMode::Fixed),
-        Some("controlled") => Some(BaseMode::Controlled),
-        Some("free") => Some(BaseMode::Free),
-        Some(other) => bail!("base '{other}': expected fixed, controlled or free"),
-    })
+    Ok(base.map(flextraj::named::parse::<BaseMode>).transpose()?)
 }
 
 /// The feedforward of `scenario` at η (the scenario's when omitted), as `flextraj plan`

@@ -8,6 +8,7 @@ use crate::plan::PyPlan;
 use crate::scenario::PyScenario;
 use crate::{json_to_py, OrPy, Res};
 use anyhow::bail;
+use flextraj::named::parse;
 use flextraj::plan::Plan;
 use flextraj::scenario::BaseMode;
 use flextraj::sim::{Hold, Integrator};
@@ -67,15 +68,6 @@ fn plan_of(py: Python<'_>, plan: &Bound<'_, PyAny>) -> PyResult<(Plan, PathBuf, 
     Ok((p, dir, header.scenario))
 }
 
-fn hold_of(s: &str) -> Res<Hold> {
-    Ok(match s {
-        "zoh" => Hold::Zoh,
-        "linear" => Hold::Linear,
-        "cubic" => Hold::Cubic,
-        _ => bail!("hold '{s}': expected zoh, linear or cubic"),
-    })
-}
-
 /// Simulates the command of `plan` (a `Plan` or a plan folder) on the elastic system of
 /// `scenario`, as `flextraj simulate`: `command` "feedforward" (the plan's q_m), "naive"
 /// (q_m = N q_d) or "fixed-base" (a fixed-base plan flown on a free base); `drive` "position"
@@ -101,35 +93,14 @@ fn simulate(
     type Out = (Vec<(String, Vec<f64>)>, serde_json::Value);
     let (cols, summary) = py
         .detach(|| -> Res<Out> {
-            let base = match base.as_deref() {
-                None => None,
-                Some("fixed") => Some(BaseMode::Fixed),
-                Some("controlled") => Some(BaseMode::Controlled),
-                Some("free") => Some(BaseMode::Free),
-                Some(o) => bail!("base '{o}': expected fixed, controlled or free"),
-            };
-            let command = match command {
-                "feedforward" => CommandKind::Feedforward,
-                "naive" => CommandKind::Naive,
-                "fixed-base" => CommandKind::FixedBase,
-                o => bail!("command '{o}': expected feedforward, naive or fixed-base"),
-            };
-            let drive = match drive {
-                "position" => Drive::Position,
-                "torque" => Drive::Torque,
-                "loop" => Drive::Loop,
-                o => bail!("drive '{o}': expected position, torque or loop"),
-            };
-            let Some(integrator) = Integrator::ALL
-                .into_iter()
-                .find(|i| i.as_str() == integrator)
-            else {
-                bail!("integrator '{integrator}': expected rk6, rk4 or modal");
-            };
+            let base = base.as_deref().map(parse::<BaseMode>).transpose()?;
+            let command = parse::<CommandKind>(command)?;
+            let drive = parse::<Drive>(drive)?;
+            let integrator = parse::<Integrator>(integrator)?;
             let options = SimulateOptions {
                 command,
                 drive,
-                hold: hold_of(hold)?,
+                hold: parse::<Hold>(hold)?,
                 settle,
                 base,
                 substeps,

@@ -84,17 +84,9 @@ impl PySweep {
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         py.detach(|| -> Res<Self> {
-            let text = std::fs::read_to_string(&path)
-                .with_context(|| format!("cannot read sweep file '{}'", path.display()))?;
-            let spec: SweepFile = toml::from_str(&text).map_err(|e| {
-                anyhow::anyhow!(
-                    "sweep '{}' is not valid: {}",
-                    path.display(),
-                    e.to_string().trim_end()
-                )
-            })?;
             // Loaded through the library so that errors and path resolution are the CLI's.
             let sweep = Sweep::load(&path)?;
+            let spec = sweep.spec().clone();
             let scenario = PyScenario::build(sweep.base().clone(), sweep.origin().clone())?;
             Ok(Self {
                 sweep,

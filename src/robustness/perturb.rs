@@ -1,6 +1,7 @@
 //! The perturbed plant of one draw.
 
 use super::{Draw, Parameter};
+use crate::Error;
 use flextraj_dynamics::{Inertia, Model, Transform};
 use nalgebra::{Rotation3, Vector3};
 
@@ -8,7 +9,7 @@ use nalgebra::{Rotation3, Vector3};
 ///
 /// Errors: a payload parameter on a model without payload, a perturbed value the model rejects
 /// (e.g. a non-positive stiffness).
-pub fn perturb(model: &Model, draw: &Draw) -> Result<Model, String> {
+pub fn perturb(model: &Model, draw: &Draw) -> Result<Model, Error> {
     let mut spec = model.clone().into_spec();
     for (p, v) in &draw.values {
         let scale = |x: f64, d: f64| x * (1.0 + d);
@@ -39,10 +40,9 @@ pub fn perturb(model: &Model, draw: &Draw) -> Result<Model, String> {
                 .zip(v)
                 .for_each(|(d, &e)| d.link_damping = (d.link_damping + e).max(0.0)),
             Parameter::PayloadMass | Parameter::PayloadCom | Parameter::PayloadInertia => {
-                let payload = spec
-                    .payload
-                    .as_mut()
-                    .ok_or_else(|| format!("{}: the model has no payload", p.name()))?;
+                let payload = spec.payload.as_mut().ok_or_else(|| {
+                    Error::Usage(format!("{}: the model has no payload", p.name()))
+                })?;
                 match p {
                     Parameter::PayloadMass => payload.mass = scale(payload.mass, v[0]),
                     Parameter::PayloadInertia => {
@@ -79,5 +79,5 @@ pub fn perturb(model: &Model, draw: &Draw) -> Result<Model, String> {
             }
         }
     }
-    Model::new(spec).map_err(|e| e.to_string())
+    Ok(Model::new(spec)?)
 }

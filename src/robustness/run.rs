@@ -10,6 +10,7 @@ use crate::sim::{
     Command, Encoder, Gains, MotorLoop, Run, Settings, Signal, SimError, Simulator, State, Status,
     Substeps,
 };
+use crate::Error;
 use flextraj_dynamics::Model;
 use rayon::prelude::*;
 
@@ -118,8 +119,8 @@ pub fn robustness(
     trials: usize,
     seed: u64,
     progress: &(dyn Fn() + Sync),
-) -> Result<RobustnessOutcome, RobustnessError> {
-    analyse(case, uncertainty, trials, seed, progress, true)
+) -> Result<RobustnessOutcome, Error> {
+    Ok(analyse(case, uncertainty, trials, seed, progress, true)?)
 }
 
 /// [`robustness`] without the sensitivity table (left empty): the Monte Carlo alone.
@@ -129,8 +130,8 @@ pub fn monte_carlo(
     trials: usize,
     seed: u64,
     progress: &(dyn Fn() + Sync),
-) -> Result<RobustnessOutcome, RobustnessError> {
-    analyse(case, uncertainty, trials, seed, progress, false)
+) -> Result<RobustnessOutcome, Error> {
+    Ok(analyse(case, uncertainty, trials, seed, progress, false)?)
 }
 
 fn analyse(
@@ -191,9 +192,9 @@ fn analyse(
         .into_par_iter()
         .map(|k| {
             let draw = uncertainty.draw(&mut trial_rng(seed, k), n);
-            let plant = perturb(&case.model, &draw).map_err(|message| RobustnessError::Model {
+            let plant = perturb(&case.model, &draw).map_err(|e| RobustnessError::Model {
                 trial: k.to_string(),
-                message,
+                message: e.to_string(),
             })?;
             let r = one(&plant, noise_seed(seed, k));
             progress();
@@ -265,9 +266,9 @@ fn analyse(
             let draw = Draw {
                 values: vec![(s.parameter, vec![*delta; s.parameter.width(n)])],
             };
-            let plant = perturb(&case.model, &draw).map_err(|message| RobustnessError::Model {
+            let plant = perturb(&case.model, &draw).map_err(|e| RobustnessError::Model {
                 trial: format!("sensitivity of {}", s.parameter.name()),
-                message,
+                message: e.to_string(),
             })?;
             let r = one(&plant, noise_seed(seed, usize::MAX))?;
             Ok(r.metrics

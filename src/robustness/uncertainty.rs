@@ -120,7 +120,7 @@ pub struct Uncertainty {
 
 impl Uncertainty {
     /// Reads an uncertainty file (see the [module docs](self)).
-    pub fn read(path: &Path) -> Result<Uncertainty, RobustnessError> {
+    pub fn read(path: &Path) -> Result<Uncertainty, crate::Error> {
         let text = crate::io::read_string(path).map_err(|e| RobustnessError::Uncertainty {
             file: path.display().to_string(),
             message: format!("cannot be read: {e}"),
@@ -129,7 +129,11 @@ impl Uncertainty {
     }
 
     /// Parses the text of an uncertainty file; `file` names it in errors.
-    pub fn parse(file: &str, text: &str) -> Result<Uncertainty, RobustnessError> {
+    pub fn parse(file: &str, text: &str) -> Result<Uncertainty, crate::Error> {
+        Ok(Self::parse_text(file, text)?)
+    }
+
+    fn parse_text(file: &str, text: &str) -> Result<Uncertainty, RobustnessError> {
         let fail = |message: String| RobustnessError::Uncertainty {
             file: file.to_string(),
             message,

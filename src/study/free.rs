@@ -46,14 +46,7 @@ impl std::str::FromStr for TimeLawFamily {
     type Err = Error;
 
     fn from_str(text: &str) -> Result<TimeLawFamily, Error> {
-        TimeLawFamily::ALL
-            .into_iter()
-            .find(|f| f.as_str() == text)
-            .ok_or_else(|| Error::Invalid {
-                item: "time law".into(),
-                value: format!("'{text}'"),
-                expected: "bounded-snap or free".into(),
-            })
+        crate::named::parse(text)
     }
 }
 

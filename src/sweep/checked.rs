@@ -4,6 +4,7 @@ use super::points::{grid, random};
 use super::{invalid, FieldPath, OptimizeSpec, RunKind, SampleKind, SweepError, SweepFile};
 use crate::scenario::{Origin, ScenarioFile};
 use crate::study::TimeLawFamily;
+use crate::Error;
 use std::path::Path;
 
 /// A checked sweep: the base scenario, the fields and every point's inputs.
@@ -16,11 +17,16 @@ pub struct Sweep {
     pub(crate) optimize: OptimizeSpec,
     pub(crate) fields: Vec<FieldPath>,
     pub(crate) points: Vec<Vec<f64>>,
+    spec: SweepFile,
 }
 
 impl Sweep {
     /// Reads and checks a sweep file.
-    pub fn load(path: &Path) -> Result<Sweep, SweepError> {
+    pub fn load(path: &Path) -> Result<Sweep, Error> {
+        Ok(Self::load_file(path)?)
+    }
+
+    fn load_file(path: &Path) -> Result<Sweep, SweepError> {
         let text = crate::io::read_string(path).map_err(|source| SweepError::Read {
             path: path.to_owned(),
             source,
@@ -37,12 +43,16 @@ impl Sweep {
             scenario.to_owned()
         };
         let (base, origin) = ScenarioFile::load(Some(&scenario_path))?;
-        Sweep::new(base, origin, &file)
+        Sweep::build(base, origin, &file)
     }
 
     /// Builds a sweep over `base` (its relative paths resolved against `origin`) with the
     /// sampling, fields and run of `spec` (its `scenario` entry is not used).
-    pub fn new(base: ScenarioFile, origin: Origin, spec: &SweepFile) -> Result<Sweep, SweepError> {
+    pub fn new(base: ScenarioFile, origin: Origin, spec: &SweepFile) -> Result<Sweep, Error> {
+        Ok(Self::build(base, origin, spec)?)
+    }
+
+    fn build(base: ScenarioFile, origin: Origin, spec: &SweepFile) -> Result<Sweep, SweepError> {
         let base_json = serde_json::to_value(&base).map_err(|e| SweepError::Invalid {
             item: "scenario".into(),
             message: e.to_string(),
@@ -94,7 +104,13 @@ impl Sweep {
             optimize: spec.optimize,
             fields,
             points,
+            spec: spec.clone(),
         })
+    }
+
+    /// The sweep file this sweep was built from, as given.
+    pub fn spec(&self) -> &SweepFile {
+        &self.spec
     }
 
     /// The swept fields' paths, in order.
@@ -133,7 +149,11 @@ impl Sweep {
     }
 
     /// The scenario of point `id`, as a file.
-    pub fn scenario_of(&self, id: usize) -> Result<ScenarioFile, SweepError> {
+    pub fn scenario_of(&self, id: usize) -> Result<ScenarioFile, Error> {
+        Ok(self.scenario_file(id)?)
+    }
+
+    pub(crate) fn scenario_file(&self, id: usize) -> Result<ScenarioFile, SweepError> {
         let values = self.points.get(id).ok_or_else(|| {
             invalid(
                 "point",

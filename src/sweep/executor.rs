@@ -3,6 +3,7 @@
 
 use super::{evaluate, invalid, Outcome, Row, Status, Sweep, SweepError};
 use crate::io::sweep_table::record_bytes;
+use crate::Error;
 use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
@@ -46,9 +47,13 @@ pub struct Table {
 
 impl Sweep {
     /// Runs point `id` alone (no file): the unit of work for an external scheduler.
-    pub fn run_point(&self, id: usize) -> Result<Row, SweepError> {
+    pub fn run_point(&self, id: usize) -> Result<Row, Error> {
+        Ok(self.point_row(id)?)
+    }
+
+    fn point_row(&self, id: usize) -> Result<Row, SweepError> {
         let started = Instant::now();
-        let file = self.scenario_of(id)?;
+        let file = self.scenario_file(id)?;
         let outcome = evaluate(file, self.origin.clone(), self.run, self.optimize);
         Ok(outcome.into_row(id, self.points[id].clone(), started.elapsed().as_secs_f64()))
     }
@@ -58,6 +63,15 @@ impl Sweep {
     /// each row is written (for a progress display; it may be called from any thread). Returns
     /// all rows in point order.
     pub fn run(
+        &self,
+        table: Option<&Path>,
+        options: &RunOptions,
+        on_progress: &(dyn Fn(&SweepProgress<'_>) + Sync),
+    ) -> Result<Table, Error> {
+        Ok(self.run_table(table, options, on_progress)?)
+    }
+
+    fn run_table(
         &self,
         table: Option<&Path>,
         options: &RunOptions,
@@ -101,7 +115,7 @@ impl Sweep {
         let new_rows: Vec<Row> = pool.install(|| {
             todo.par_iter()
                 .map(|&id| {
-                    let row = match self.run_point(id) {
+                    let row = match self.point_row(id) {
                         Ok(r) => r,
                         // Ids come from the sweep itself and the paths were checked at load.
                         Err(e) => Outcome::failed(Status::Failed, &e).into_row(

@@ -168,10 +168,10 @@ fn kind(v: &Value) -> &'static str {
 }
 
 /// The value at dotted `path` of a scenario file, in its serde form (a number, a list, a table).
-pub fn get_field(file: &ScenarioFile, path: &str) -> Result<Value, SweepError> {
+pub fn get_field(file: &ScenarioFile, path: &str) -> Result<Value, crate::Error> {
     let p = FieldPath::parse(path)?;
     let mut doc = serde_json::to_value(file).map_err(|e| p.err(e.to_string()))?;
-    p.locate(&mut doc).map(|v| v.clone())
+    Ok(p.locate(&mut doc).map(|v| v.clone())?)
 }
 
 /// A copy of `file` with the value at dotted `path` replaced by `value` (any serde value: a
@@ -182,17 +182,17 @@ pub fn set_field(
     file: &ScenarioFile,
     path: &str,
     value: Value,
-) -> Result<ScenarioFile, SweepError> {
+) -> Result<ScenarioFile, crate::Error> {
     let p = FieldPath::parse(path)?;
     let mut doc = serde_json::to_value(file).map_err(|e| p.err(e.to_string()))?;
     if let Value::Number(n) = &value {
         if n.as_f64().is_some_and(|x| !x.is_finite()) {
-            return Err(p.err(format!("value {n}, expected a finite number")));
+            return Err(p.err(format!("value {n}, expected a finite number")).into());
         }
     }
     let shown = value.to_string();
     *p.locate(&mut doc)? = value;
-    serde_json::from_value(doc).map_err(|e| p.err(format!("value {shown}: {e}")))
+    Ok(serde_json::from_value(doc).map_err(|e| p.err(format!("value {shown}: {e}")))?)
 }
 
 #[cfg(test)]

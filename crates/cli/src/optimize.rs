@@ -28,7 +28,7 @@ pub struct Args {
     /// Scenario file (TOML); the built-in case study when omitted.
     pub scenario: Option<PathBuf>,
     /// Base mode; the scenario's when omitted.
-    #[arg(long, value_parser = crate::values::base_mode())]
+    #[arg(long, value_parser = crate::values::named::<flextraj::scenario::BaseMode>())]
     pub base: Option<BaseMode>,
     /// Motor control rate, Hz, for the plan and the sampled check; the scenario's when omitted.
     #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
@@ -48,7 +48,7 @@ pub struct Args {
     pub seed: u64,
     /// Time-law family: the bounded-snap profile of η, or a free-form law (piecewise-constant
     /// snap on --intervals equal intervals) warm-started from the bounded-snap optimum.
-    #[arg(long, value_parser = crate::values::time_law_family(), default_value = "bounded-snap")]
+    #[arg(long, value_parser = crate::values::named::<flextraj::study::TimeLawFamily>(), default_value = "bounded-snap")]
     pub time_law: TimeLawFamily,
     /// Snap intervals M of the free-form law; none may be shorter than one control period.
     #[arg(long, value_name = "M", default_value_t = 300)]

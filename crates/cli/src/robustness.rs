@@ -52,7 +52,7 @@ pub struct Args {
     #[arg(long, value_name = "SECONDS", default_value_t = 10.0)]
     pub settle: f64,
     /// Base mode; the plan's when omitted.
-    #[arg(long, value_parser = crate::values::base_mode())]
+    #[arg(long, value_parser = crate::values::named::<flextraj::scenario::BaseMode>())]
     pub base: Option<BaseMode>,
     /// How the motors follow the commands.
     #[arg(long, value_enum, default_value_t = RobustDrive::Position)]

@@ -83,15 +83,15 @@ pub struct Args {
     #[arg(long, value_name = "DIR")]
     pub plan: PathBuf,
     /// Motor command to simulate.
-    #[arg(long, value_parser = crate::values::command_kind(), default_value_t = CommandKind::Feedforward)]
+    #[arg(long, value_parser = crate::values::named::<flextraj::study::CommandKind>(), default_value_t = CommandKind::Feedforward)]
     pub command: CommandKind,
     /// Prescribed quantity: motor position q_m or motor torque τ_m.
-    #[arg(long, value_parser = crate::values::drive(), default_value_t = Drive::Position)]
+    #[arg(long, value_parser = crate::values::named::<flextraj::study::Drive>(), default_value_t = Drive::Position)]
     pub drive: Drive,
     /// Reconstruction of the command between control samples. The plan's q_m is the command
     /// held over each interval; its τ_m are samples τ_m(t_k) of the continuous torque, which the
     /// zero-order hold holds at their interval mean (τ_k + τ_{k+1})/2.
-    #[arg(long, value_parser = crate::values::hold(), default_value_t = Hold::Zoh)]
+    #[arg(long, value_parser = crate::values::named::<flextraj::sim::Hold>(), default_value_t = Hold::Zoh)]
     pub hold: Hold,
     /// Time simulated after the end of the motion, command held, s.
     #[arg(
@@ -102,7 +102,7 @@ pub struct Args {
     )]
     pub settle: f64,
     /// Base mode; the plan's when omitted (free for --command fixed-base).
-    #[arg(long, value_parser = crate::values::base_mode())]
+    #[arg(long, value_parser = crate::values::named::<flextraj::scenario::BaseMode>())]
     pub base: Option<BaseMode>,
     /// Integration steps per control period; by default chosen from the fastest locked-motor
     /// mode for link angles within 1e-8 rad of the converged solution (on the case study one
@@ -112,7 +112,7 @@ pub struct Args {
     /// Integrator of the link rows: rk6 (sixth order while the command changes, RK4 while it is
     /// constant; the torque and loop drives use RK4), rk4, or modal (ETDRK4 on the locked-motor
     /// modes).
-    #[arg(long, default_value = "rk6", value_parser = crate::values::integrator())]
+    #[arg(long, default_value = "rk6", value_parser = crate::values::named::<flextraj::sim::Integrator>())]
     pub integrator: Integrator,
     /// The motor loop of --drive loop.
     #[command(flatten)]

@@ -1,67 +1,14 @@
-//! Command-line values of the library's enums: the library names its values (`as_str`, `ALL`)
-//! and parses them (`FromStr`) without depending on clap; these parsers list them in `--help`.
+//! Command-line values of the library's named options ([`flextraj::named::Named`]): the library
+//! names its values and parses them without depending on clap; this parser lists them in
+//! `--help` (`--base fixed|controlled|free`, `--drive position|torque|loop`, …).
 
 use clap::builder::{PossibleValuesParser, TypedValueParser};
-use flextraj::scenario::BaseMode;
-use flextraj::sim::{Hold, Integrator};
-use flextraj::study::{CommandKind, Drive, TimeLawFamily};
+use flextraj::named::Named;
 
-/// `--base fixed|controlled|free`.
-pub fn base_mode() -> impl TypedValueParser<Value = BaseMode> {
-    PossibleValuesParser::new(BaseMode::ALL.map(BaseMode::as_str)).map(|name| {
-        BaseMode::ALL
-            .into_iter()
-            .find(|m| m.as_str() == name)
-            .unwrap_or(BaseMode::Free)
-    })
-}
-
-/// `--hold zoh|linear|cubic`.
-pub fn hold() -> impl TypedValueParser<Value = Hold> {
-    PossibleValuesParser::new(Hold::ALL.map(Hold::as_str)).map(|name| {
-        Hold::ALL
-            .into_iter()
-            .find(|h| h.as_str() == name)
-            .unwrap_or(Hold::Zoh)
-    })
-}
-
-/// `--command feedforward|naive|fixed-base`.
-pub fn command_kind() -> impl TypedValueParser<Value = CommandKind> {
-    PossibleValuesParser::new(CommandKind::ALL.map(CommandKind::as_str)).map(|name| {
-        CommandKind::ALL
-            .into_iter()
-            .find(|c| c.as_str() == name)
-            .unwrap_or(CommandKind::Feedforward)
-    })
-}
-
-/// `--drive position|torque`.
-pub fn drive() -> impl TypedValueParser<Value = Drive> {
-    PossibleValuesParser::new(Drive::ALL.map(Drive::as_str)).map(|name| {
-        Drive::ALL
-            .into_iter()
-            .find(|d| d.as_str() == name)
-            .unwrap_or(Drive::Position)
-    })
-}
-
-/// `--integrator rk6|rk4|modal`.
-pub fn integrator() -> impl TypedValueParser<Value = Integrator> {
-    PossibleValuesParser::new(Integrator::ALL.map(Integrator::as_str)).map(|name| {
-        Integrator::ALL
-            .into_iter()
-            .find(|i| i.as_str() == name)
-            .unwrap_or_default()
-    })
-}
-
-/// `--time-law bounded-snap|free`.
-pub fn time_law_family() -> impl TypedValueParser<Value = TimeLawFamily> {
-    PossibleValuesParser::new(TimeLawFamily::ALL.map(TimeLawFamily::as_str)).map(|name| {
-        TimeLawFamily::ALL
-            .into_iter()
-            .find(|f| f.as_str() == name)
-            .unwrap_or(TimeLawFamily::BoundedSnap)
+/// The parser of a named option: its possible values are `T::ALL`'s names.
+pub fn named<T: Named + Send + Sync>() -> impl TypedValueParser<Value = T> {
+    PossibleValuesParser::new(T::ALL.iter().map(|v| v.as_str())).map(|name| {
+        // clap only passes on one of the names listed above
+        flextraj::named::parse::<T>(&name).unwrap_or(T::ALL[0])
     })
 }
