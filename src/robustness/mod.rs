@@ -37,25 +37,8 @@
 //! The sensitivity table perturbs one parameter at a time to bias ± spread (every joint or axis
 //! alike), all others exact, and sorts the parameters by the first command's worst tracking.
 //!
-//! # Measured on the case study
-//!
-//! `scenarios/uncertainty/case_study.toml` (K and b_m 10 % normal, payload mass 10 % uniform,
-//! payload COM 1 cm, base inertia 5 %, mount attitude 5 mrad), 1,000 trials, seed 1, free base,
-//! position drive, 28 s motion + 10 s settling:
-//!
-//! | command | tracking p50 / p95 (rad) | residual p50 / p95 (rad) | base drift p95 (rad) |
-//! |---|---|---|---|
-//! | feedforward | 2.4e-2 / 5.2e-2 (nominal 2.1e-10) | 1.8e-2 / 4.8e-2 | 1.5e-2 |
-//! | naive | 1.07e-1 / 1.21e-1 | 4.7e-2 / 5.5e-2 | 3.1e-2 |
-//! | fixed-base | 1.44e-1 / 1.88e-1 | 7.2e-2 / 1.14e-1 | 3.7e-2 |
-//!
-//! One at a time, the feedforward's tracking error is 1.0e-2 rad for K ∓ 10 %, 5.0e-3 for the
-//! payload mass ∓ 10 %, 1.8e-3 for the base inertia ∓ 5 %, 7.5e-4 for the payload COM ∓ 1 cm,
-//! 2.6e-4 for the mount ∓ 5 mrad, and b_m does not act in the position drive: the stiffness is
-//! what an inverted command needs to know best. Cost: 1,000 trials of the three commands
-//! (3 × 38 s simulated each at the default step) with the sensitivity table in 5 min 19 s on two
-//! idle cores, 597 s of CPU, about 0.6 s of one core per trial (`flextraj robustness --trials
-//! 1000`; 24 trials in `benches/robustness.rs`).
+//! The figures of the case study (1,000 trials) and their cost are in the README ("Measured
+//! figures"); `benches/robustness.rs` runs 24 trials.
 
 mod case;
 mod outcome;

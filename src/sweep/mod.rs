@@ -68,12 +68,10 @@
 //! changes the inertia) and optimises; each step is sequential, and the points are independent,
 //! so the parallelism is across points. The work per point is large against rayon's scheduling
 //! cost (µs), so each point is its own task and work stealing balances points of unequal cost
-//! (an infeasible point returns in about 1 ms). Measured on the 2-core build machine while other
-//! builds kept its load average near 10: the 1 000-point payload sweep of case 1
-//! (`sweeps/case1_payload.toml`, every point optimised) used 80 s of CPU with 1 and with 2
-//! threads (80 ms per point: no overhead from the pool), and took 505 s of wall time on one
-//! thread and 281 s on two (1.8×); `benches/sweep.rs` times an 8-point sweep at 1 and 2 threads.
-//! Rows are written under one mutex, a few hundred bytes per point: nothing against 80 ms.
+//! (an infeasible point returns in about 1 ms). Rows are written under one mutex, a few hundred
+//! bytes per point: nothing against the tens of milliseconds a point takes. The measured
+//! scaling is in the README ("Measured figures"); `benches/sweep.rs` times an 8-point sweep
+//! at 1 and 2 threads.
 
 mod checked;
 mod executor;

@@ -43,19 +43,7 @@
 //! The alternative to drawing PNGs here is to write only the SVG and rasterise it with resvg
 //! (0.45, tiny-skia, text shaped from the embedded DejaVu Sans through a font database holding
 //! only that face). Both were measured on the eight ready-made figures of the case-study data
-//! (`benches/renderers.rs`, both renderers side by side in one criterion run, twice; a 2-core
-//! machine at load 10–15 from parallel builds, so absolute times are inflated, ratios less so):
-//!
-//! | figure (size)                          | own PNG | SVG + resvg | ratio | 2nd run |
-//! |----------------------------------------|--------:|------------:|------:|--------:|
-//! | joint angles (1400×1040, 21 traces of 14 401 samples) | 30.2 ms | 169 ms | 5.6× | 3.9× |
-//! | tracking error (1400×760, log y)       | 47.8 ms |      170 ms |  3.6× |    3.5× |
-//! | motor torques (1400×1040)              | 24.0 ms |     73.7 ms |  3.1× |    3.4× |
-//! | joint speeds (1400×1040)               | 22.4 ms |     58.5 ms |  2.6× |    3.8× |
-//! | base wrench (1100×720)                 | 14.9 ms |     58.0 ms |  3.9× |    3.3× |
-//! | profile (1100×1010)                    | 17.2 ms |     68.4 ms |  4.0× |    3.4× |
-//! | spectrum (1100×620, log–log)           | 54.0 ms |     65.6 ms |  1.2× |    1.5× |
-//! | Bode (1000×700)                        |  8.9 ms |     18.8 ms |  2.1× |    2.0× |
+//! (`benches/renderers.rs`; the table of times is in the workspace README, "Measured figures"):
 //!
 //! - Image quality: a tie. Looked at side by side at 3–4× zoom (legends with τ_{max}, tick
 //!   labels with 10⁻², rotated y labels, 1-pixel grid lines, dashed limits, dense curves), the
