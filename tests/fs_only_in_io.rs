@@ -1,6 +1,7 @@
 //! `flextraj::io` is the only module of the library crates that touches files: no source file of
 //! `src/` outside `src/io/`, nor of the dynamics, profile, testbed and plot crates, names
-//! `std::fs` (unit tests at the end of a file, after `#[cfg(test)]`, are not the library).
+//! `std::fs` (unit tests are not the library: a file's lines after `#[cfg(test)]`, and the
+//! `tests.rs` files of test modules).
 
 use std::path::{Path, PathBuf};
 
@@ -70,7 +71,8 @@ fn only_io_touches_files() {
     assert!(files.len() > 50, "only {} source files found", files.len());
     let io = root.join("src/io");
     let mut offenders = Vec::new();
-    for f in files.iter().filter(|f| !f.starts_with(&io)) {
+    let library = |f: &&PathBuf| !f.starts_with(&io) && !f.ends_with("tests.rs");
+    for f in files.iter().filter(library) {
         let text = std::fs::read_to_string(f).unwrap();
         for (line, code) in fs_lines(&text) {
             let name = f.strip_prefix(root).unwrap_or(f).display().to_string();
