@@ -44,8 +44,8 @@ pub use pathopt::{
     PathOutcome, PathSearchSummary, PathSummary,
 };
 pub use plan::{
-    binding, eta_from_values, peak_tables, plan, plan_law, plan_with, PeakEntry, PeakTables,
-    PlanOptions, PlanOutcome, PlanRecord, PlanStatus, PlanSummary,
+    binding, eta_from_values, peak_tables, plan, plan_law, plan_time_law, plan_with, PeakEntry,
+    PeakTables, PlanOptions, PlanOutcome, PlanRecord, PlanStatus, PlanSummary,
 };
 pub use simulate::{
     simulate, CommandKind, ControlSummary, Drive, FeedbackSummary, RunStatus, SimOutcome,
