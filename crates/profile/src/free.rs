@@ -37,6 +37,11 @@ use crate::{Kind, Profile, ProfileError, Reached, Segment};
 /// integration; a genuine discontinuity is many orders larger).
 pub const CONTINUITY_TOLERANCE: f64 = 1e-9;
 
+/// Most pieces of a time-law record ([`Profile::from_record`]): as many as a plan may have
+/// samples (`flextraj::limits::MAX_PLAN_SAMPLES`), so that every law the optimiser can write
+/// reads back, while a record of 10⁹ pieces is refused before its profile is built.
+pub const MAX_RECORD_PIECES: usize = 1_000_000;
+
 /// One piece of a [`TimeLaw`]: constant snap from its start state.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Piece {
@@ -182,6 +187,87 @@ fn check_chain(segments: &[Segment]) -> Result<[f64; 5], ProfileError> {
     Ok(end)
 }
 
+/// Checks that λ moves one way only, from 0 to its distance D: sign(D)·λ̇ ≥ 0 everywhere (to
+/// [`CONTINUITY_TOLERANCE`] of the largest |λ̇|), which keeps λ within [0, D]. Exact: on a piece
+/// λ̇ is a cubic, its minima are at the piece's ends or where λ̈ vanishes.
+fn check_monotone(segments: &[Segment], distance: f64) -> Result<(), ProfileError> {
+    let sign = distance.signum();
+    let peak = derivative_peaks(segments)[0];
+    let tol = CONTINUITY_TOLERANCE * peak + f64::MIN_POSITIVE;
+    for (k, s) in segments.iter().enumerate() {
+        let [_, _, a, j] = s.start;
+        let mut worst = (sign * s.start[1], 0.0);
+        let mut consider = |tau: f64| {
+            if tau > 0.0 && tau <= s.duration {
+                let v = sign * s.state_at(tau)[1];
+                if v < worst.0 {
+                    worst = (v, tau);
+                }
+            }
+        };
+        consider(s.duration);
+        for tau in quadratic_roots(0.5 * s.snap, j, a) {
+            consider(tau);
+        }
+        if worst.0 < -tol {
+            let (lo, hi) = lambda_range(segments);
+            let (d_lo, d_hi) = if distance > 0.0 {
+                (0.0, distance)
+            } else {
+                (distance, 0.0)
+            };
+            let leaves = if lo < d_lo - tol.max(1e-12) || hi > d_hi + tol.max(1e-12) {
+                format!(
+                    "; this law takes λ over [{}, {}], outside [{}, {}] (off the path)",
+                    short(lo),
+                    short(hi),
+                    short(d_lo),
+                    short(d_hi)
+                )
+            } else {
+                String::new()
+            };
+            return Err(law_error(
+                format!("piece {k} λ̇ (at t = {:.6} s)", s.t0 + worst.1),
+                sign * worst.0,
+                format!(
+                    "{} 0: a time law moves one way along the path, λ from 0 to its distance \
+                     {} without turning back{leaves}",
+                    if sign > 0.0 { "≥" } else { "≤" },
+                    short(distance)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `x` to six decimals, without trailing zeros (`3`, `-0.5`, `0.999999`).
+fn short(x: f64) -> String {
+    let t = format!("{x:.6}");
+    let t = t.trim_end_matches('0').trim_end_matches('.');
+    if t == "-0" {
+        "0".into()
+    } else {
+        t.into()
+    }
+}
+
+/// The smallest and largest λ over the pieces (their ends and eight points inside each), for
+/// a message.
+fn lambda_range(segments: &[Segment]) -> (f64, f64) {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for s in segments {
+        for i in 0..=8 {
+            let x = s.state_at(s.duration * f64::from(i) / 8.0)[0];
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+    }
+    (lo, hi)
+}
+
 impl Profile {
     /// The free-form law driven from rest by snap `snaps[k]` over a piece of `durations[k]` s
     /// (module doc), integrated exactly. It must end at rest (λ̇, λ̈, λ⃛ within
@@ -325,7 +411,10 @@ impl Profile {
     /// than pieces, breakpoints finite, from 0, non-decreasing, ending at `duration`, with at
     /// least one piece of positive duration; finite states and snaps; λ … λ⃛ continuous across
     /// every breakpoint and at rest at both ends (to [`CONTINUITY_TOLERANCE`]); `distance` the
-    /// end of the last piece. The stored start states are kept as given, so
+    /// end of the last piece; λ moving one way only (sign(D)·λ̇ ≥ 0 everywhere, to
+    /// [`CONTINUITY_TOLERANCE`] of the largest |λ̇|), so that λ stays within [0, D] — a law that
+    /// leaves the path (0 → 3 → 1) or turns back on it is refused; at most
+    /// [`MAX_RECORD_PIECES`] pieces. The stored start states are kept as given, so
     /// `Profile::from_record(&p.to_record())` has the start times, states and snaps of `p` bit
     /// for bit, and evaluates to the same values everywhere.
     ///
@@ -335,6 +424,16 @@ impl Profile {
         let m = record.pieces.len();
         if m == 0 {
             return Err(law_error("number of pieces", 0.0, "at least one piece"));
+        }
+        if m > MAX_RECORD_PIECES {
+            return Err(law_error(
+                "number of pieces",
+                m as f64,
+                format!(
+                    "at most {MAX_RECORD_PIECES} (flextraj_profile::MAX_RECORD_PIECES, the most \
+                     samples of a plan)"
+                ),
+            ));
         }
         if record.breakpoints.len() != m + 1 {
             return Err(law_error(
@@ -401,6 +500,7 @@ impl Profile {
                 format!("the end of the last piece, λ = {}", end[0]),
             ));
         }
+        check_monotone(&segments, end[0])?;
         let mut profile = Profile::free_of(record.kind, record.reached, segments);
         profile.distance = record.distance;
         profile.duration = record.duration;

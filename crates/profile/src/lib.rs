@@ -59,7 +59,7 @@ mod roots;
 mod segment;
 
 pub use error::ProfileError;
-pub use free::{Piece, TimeLaw};
+pub use free::{Piece, TimeLaw, MAX_RECORD_PIECES};
 pub use limits::{Limits, Reached};
 pub use optimal::optimal_max_distance;
 pub use profile::{duration, Kind, ParseKindError, Profile, MAX_SAMPLES, MAX_SEGMENTS};

@@ -217,3 +217,60 @@ fn malformed_laws_and_records_are_clear_errors() {
     assert!(e.contains("'free'") && e.contains("record"), "{e}");
     assert_eq!("free".parse::<Kind>().unwrap(), Kind::Free);
 }
+
+/// The law that runs the bounded-snap profiles of `distances` one after the other (each from
+/// rest to rest): λ goes 0 → d₀ → d₀ + d₁ → …
+fn chained(distances: &[f64]) -> Profile {
+    let (mut d, mut s) = (Vec::new(), Vec::new());
+    for &x in distances {
+        for seg in Profile::recursive(eta0(), x).unwrap().segments() {
+            if seg.duration > 0.0 {
+                d.push(seg.duration);
+                s.push(seg.snap);
+            }
+        }
+    }
+    Profile::from_pieces(&d, &s).unwrap()
+}
+
+#[test]
+fn records_that_leave_the_path_or_turn_back_are_refused() {
+    // 0 → 3 → 1: leaves [0, 1]; the message says where λ̇ turns and how far λ goes.
+    let e = message(Profile::from_record(&chained(&[3.0, -2.0]).to_record()).unwrap_err());
+    assert!(e.contains("λ̇") && e.contains("≥ 0"), "{e}");
+    assert!(
+        e.contains("outside [0, 1]") && e.contains("over [0, 3]"),
+        "{e}"
+    );
+    // 0 → −0.5 → 1: below 0 first.
+    let e = message(Profile::from_record(&chained(&[-0.5, 1.5]).to_record()).unwrap_err());
+    assert!(
+        e.contains("over [-0.5, 1]") && e.contains("outside [0, 1]"),
+        "{e}"
+    );
+    // 0 → 1 → 0 → 1 stays within [0, 1] but goes back along the path.
+    let e = message(Profile::from_record(&chained(&[1.0, -1.0, 1.0]).to_record()).unwrap_err());
+    assert!(
+        e.contains("without turning back") && !e.contains("outside"),
+        "{e}"
+    );
+    // A law that moves one way in two steps (0 → 0.4 → 1, at rest in between) is fine, and so
+    // is a negative distance moving one way.
+    assert!(Profile::from_record(&chained(&[0.4, 0.6]).to_record()).is_ok());
+    assert!(Profile::from_record(&chained(&[-1.0]).to_record()).is_ok());
+    let e = message(Profile::from_record(&chained(&[-2.0, 1.0]).to_record()).unwrap_err());
+    assert!(e.contains("≤ 0"), "{e}");
+}
+
+#[test]
+fn records_with_too_many_pieces_are_refused_before_the_profile_is_built() {
+    let mut r = Profile::recursive(eta0(), 1.0).unwrap().to_record();
+    let n = flextraj_profile::MAX_RECORD_PIECES + 1;
+    r.pieces = vec![r.pieces[0]; n];
+    r.breakpoints = vec![0.0; n + 1];
+    let e = message(Profile::from_record(&r).unwrap_err());
+    assert!(
+        e.contains("number of pieces") && e.contains("MAX_RECORD_PIECES"),
+        "{e}"
+    );
+}
