@@ -16,6 +16,12 @@
 //! | [`MAX_OUTPUT_BYTES`] | bytes of one output file estimated before it is formatted | 2 GiB |
 //! | [`MAX_SIM_STEPS`] | integration steps of a simulation, intervals × substeps | ≈ 10 min at 2 µs a step |
 //! | [`MAX_PROFILE_SAMPLES`] | samples of `profile --out` | 160 MB, ≈ 600 MB of CSV |
+//! | [`MAX_TIME_LAW_PIECES`] | pieces of a time-law record (`plan --time-law`, a report's `timelaw.json`) | 48 MB |
+//! | [`MAX_TRIALS`] | trials of a robustness analysis (Monte Carlo) | ≈ 17 h at 0.6 s a trial (the case study's 1,000: 5 min) |
+//! | [`MAX_MIN_SNAP_PERIODS`] | `min_snap_periods` of the bounded-snap search | a motion of ≥ 8 such phases: 200 s at 400 Hz |
+//! | [`MAX_SWEEP_POINTS`] | points of a sweep, and the values of one grid field (`steps`, `values`), checked before the list is made | 80 MB of inputs per field |
+//! | [`MAX_GRAVITY`] | each component of `robot.gravity` | 100 g |
+//! | [`MAX_MESSAGE_CHARS`] | characters of an error message ([`bounded_message`]) | — |
 //! | [`testbed::MAX_RECORD_SAMPLES`] | samples of a testbed move or multisine command | 100 million doubles |
 //! | [`testbed::MAX_TRIAL_SAMPLES`] | trials × samples of the testbed's noisy RMSE | ≈ 10 s |
 //! | [`testbed::MAX_HARMONICS`] | lines of a multisine | — |
@@ -24,6 +30,7 @@
 //! The testbed's limits live in its own crate (which the library depends on) and are re-exported
 //! here, so that this module is the one place that lists them all.
 
+pub use flextraj_profile::MAX_RECORD_PIECES as MAX_TIME_LAW_PIECES;
 pub use flextraj_profile::MAX_SAMPLES as MAX_PROFILE_SAMPLES;
 /// The testbed crate's limits.
 pub mod testbed {
@@ -55,6 +62,128 @@ pub const MAX_OUTPUT_BYTES: u64 = 2 << 30;
 /// per interval. At ≈ 2 µs a step for the 7-joint arm this is about ten minutes; the case study
 /// takes 0.45 million.
 pub const MAX_SIM_STEPS: u64 = 300_000_000;
+
+/// Most trials of one robustness analysis. A trial simulates every command of the case (0.6 s
+/// of one core for the case study's three commands over 38 s): 100,000 trials are about 17 hours
+/// on one core, a hundred times the 1,000 of the measured run.
+pub const MAX_TRIALS: usize = 100_000;
+
+/// Largest `min_snap_periods` (shortest snap phase of the bounded-snap optimum, control
+/// periods). A bounded-snap profile has eight snap phases, so the motion lasts at least
+/// 8 k / rate: 200 s at 400 Hz for the limit, 25 times the slowest known use (k = 4 gives
+/// 11.34 s). Beyond it the search only slows the motion down, and at 10⁹ it does not end.
+pub const MAX_MIN_SNAP_PERIODS: f64 = 10_000.0;
+
+/// Most points of one sweep, and most values of one field of a grid (`steps` or `values`),
+/// checked before any list of values is made.
+pub const MAX_SWEEP_POINTS: usize = 10_000_000;
+
+/// Largest magnitude of a component of `robot.gravity`, m/s²: a hundred times Earth's, far above
+/// any ground test, and far below where ½ g t² and the weights stop being finite.
+pub const MAX_GRAVITY: f64 = 1_000.0;
+
+/// Most characters of an error message: longer ones (a value of 3 MB echoed by a parser) keep
+/// their beginning, which names the input, and their end, which says what was expected, with
+/// the count of the characters left out ([`bounded_message`]).
+pub const MAX_MESSAGE_CHARS: usize = 2_000;
+
+/// `text` cut to at most about [`MAX_MESSAGE_CHARS`] characters: the first 1,400 and the last
+/// 400, joined by `… (N more characters) …`. Shorter texts are returned as they are.
+pub fn bounded_message(text: &str) -> String {
+    let count = text.chars().count();
+    if count <= MAX_MESSAGE_CHARS {
+        return text.to_owned();
+    }
+    let (head, tail) = (1_400, 400);
+    let start: String = text.chars().take(head).collect();
+    let end: String = text.chars().skip(count - tail).collect();
+    format!("{start}… ({} more characters) …{end}", count - head - tail)
+}
+
+/// The message of an error and its causes (`levels`, outermost first), joined by ": " as the
+/// command line prints them, without repeats — a cause that its parent's message already ends
+/// with, or a prefix said twice in a row ("time law: time law: …") — and bounded
+/// ([`bounded_message`]).
+pub fn error_message(levels: impl IntoIterator<Item = String>) -> String {
+    let mut text = String::new();
+    for level in levels {
+        if text.is_empty() {
+            text = level;
+        } else if !text.ends_with(&level) {
+            text.push_str(": ");
+            text.push_str(&level);
+        }
+    }
+    let mut parts: Vec<&str> = Vec::new();
+    for part in text.split(": ") {
+        if parts.last() != Some(&part) {
+            parts.push(part);
+        }
+    }
+    bounded_message(&parts.join(": "))
+}
+
+/// The message of `error` and its chain of sources ([`error_message`]).
+pub fn chain_message(error: &(dyn std::error::Error + 'static)) -> String {
+    let mut levels = vec![error.to_string()];
+    let mut cause = error.source();
+    while let Some(c) = cause {
+        levels.push(c.to_string());
+        cause = c.source();
+    }
+    error_message(levels)
+}
+
+/// Checks a number of robustness trials against [`MAX_TRIALS`] (and ≥ 1), before any is run.
+pub fn trials(trials: usize, input: &str) -> Result<usize, LimitError> {
+    if trials == 0 {
+        return Err(LimitError::below(
+            format!("{input} = 0"),
+            "trials",
+            0.0,
+            1,
+            "MAX_TRIALS",
+            "expected at least 1 trial",
+        ));
+    }
+    at_most(trials as f64, MAX_TRIALS as u64, || {
+        LimitError::above(
+            format!("{input} = {trials}"),
+            "trials",
+            trials as f64,
+            MAX_TRIALS as u64,
+            "MAX_TRIALS",
+            "",
+        )
+    })
+    .map(|n| n as usize)
+}
+
+/// Checks `min_snap_periods` (`input` names it): finite, ≥ 0 and at most
+/// [`MAX_MIN_SNAP_PERIODS`].
+pub fn min_snap_periods(k: f64, input: &str) -> Result<f64, LimitError> {
+    if !(k.is_finite() && k >= 0.0) {
+        return Err(LimitError::below(
+            format!("{input} = {}", num(k)),
+            "control periods",
+            k,
+            0,
+            "MAX_MIN_SNAP_PERIODS",
+            "expected a finite number of control periods ≥ 0",
+        ));
+    }
+    if k > MAX_MIN_SNAP_PERIODS {
+        return Err(LimitError::above(
+            format!("{input} = {}", num(k)),
+            "control periods per snap phase",
+            k,
+            MAX_MIN_SNAP_PERIODS as u64,
+            "MAX_MIN_SNAP_PERIODS",
+            "a motion of eight such phases would last at least 8 k / rate",
+        ));
+    }
+    Ok(k)
+}
 
 /// A size computed from input that exceeds (or falls short of) its limit.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -245,6 +374,50 @@ mod tests {
         assert!(plan_samples(1e300, 1e300).is_err());
         assert!(plan_samples(28.0, f64::NAN).is_err());
         assert!(plan_samples(28.0, -1.0).is_err());
+    }
+
+    #[test]
+    fn messages_are_bounded_and_said_once() {
+        let long = format!(
+            "field 'path.waypoints': value [{}]: expected …",
+            "0.5, ".repeat(600_000)
+        );
+        let m = bounded_message(&long);
+        assert!(m.chars().count() < MAX_MESSAGE_CHARS + 100, "{}", m.len());
+        assert!(
+            m.starts_with("field 'path.waypoints'") && m.ends_with("expected …"),
+            "{m}"
+        );
+        assert!(m.contains(&format!(
+            "({} more characters)",
+            long.chars().count() - 1_800
+        )));
+        assert_eq!(bounded_message("short"), "short");
+        let e = error_message(["time law: time law: x = 1".into(), "time law: x = 1".into()]);
+        assert_eq!(e, "time law: x = 1");
+        let e = error_message(["'f.json'".into(), "time law: x".into()]);
+        assert_eq!(e, "'f.json': time law: x");
+    }
+
+    #[test]
+    fn new_surfaces_are_bounded() {
+        assert_eq!(trials(1000, "--trials").unwrap(), 1000);
+        let e = trials(100_000_000_000, "--trials").unwrap_err().to_string();
+        assert!(
+            e.contains("--trials = 100000000000") && e.contains("MAX_TRIALS"),
+            "{e}"
+        );
+        assert!(trials(0, "--trials").is_err());
+        assert_eq!(min_snap_periods(4.0, "k").unwrap(), 4.0);
+        for bad in [1e9, -1.0, f64::NAN, f64::INFINITY] {
+            let e = min_snap_periods(bad, "min_snap_periods")
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("min_snap_periods") && e.contains("MAX_MIN_SNAP_PERIODS"),
+                "{e}"
+            );
+        }
     }
 
     #[test]

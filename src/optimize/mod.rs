@@ -120,6 +120,9 @@ pub enum OptimizeError {
         /// Channels of the feedforward.
         feedforward: usize,
     },
+    /// A size from input above its documented limit ([`crate::limits`]).
+    #[error(transparent)]
+    Size(#[from] crate::limits::LimitError),
     /// A setting is out of range.
     #[error("optimiser setting {name} = {value}: expected {expected}")]
     Setting {
@@ -273,13 +276,7 @@ impl Settings {
         if !(self.target > 0.5 && self.target <= 1.0) {
             return bad("target", self.target, "a ratio in (0.5, 1]");
         }
-        if !(self.min_snap_periods.is_finite() && self.min_snap_periods >= 0.0) {
-            return bad(
-                "min_snap_periods",
-                self.min_snap_periods,
-                "a finite number of control periods ≥ 0",
-            );
-        }
+        crate::limits::min_snap_periods(self.min_snap_periods, "min_snap_periods")?;
         Ok(())
     }
 }

@@ -79,7 +79,9 @@ fn main() {
         Command::Testbed(cmd) => testbed::run(cmd),
     };
     if let Err(err) = result {
-        eprintln!("error: {err:#}");
+        // The chain as `{:#}` prints it, each cause once, bounded in length.
+        let message = flextraj::limits::error_message(err.chain().map(|c| c.to_string()));
+        eprintln!("error: {message}");
         std::process::exit(1);
     }
 }

@@ -50,9 +50,10 @@ pub struct Args {
     /// snap on --intervals equal intervals) warm-started from the bounded-snap optimum.
     #[arg(long, value_parser = crate::values::time_law_family(), default_value = "bounded-snap")]
     pub time_law: TimeLawFamily,
-    /// Snap intervals M of the free-form law; none may be shorter than one control period.
-    #[arg(long, value_name = "M", default_value_t = 300)]
-    pub intervals: usize,
+    /// Snap intervals M of the free-form law (default 300); none may be shorter than one
+    /// control period. Only with --time-law free.
+    #[arg(long, value_name = "M")]
+    pub intervals: Option<usize>,
     /// Shortest snap phase of the bounded-snap optimum, in control periods (0: no bound).
     #[arg(
         long,
@@ -94,9 +95,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         };
         bar.set_message(format!("{stage}, best T_f {:.4} s", p.best_duration));
     };
+    if args.time_law != TimeLawFamily::Free {
+        if let Some(m) = args.intervals {
+            anyhow::bail!(
+                "--intervals {m} is the number of snap intervals of the free-form law and has no \
+                 effect on the bounded-snap optimum: pass --time-law free, or leave --intervals out"
+            );
+        }
+    }
     if args.time_law == TimeLawFamily::Free {
-        let outcome =
-            study::optimize_free_law(&scenario, &options, args.intervals, &mut on_progress);
+        let intervals = args
+            .intervals
+            .unwrap_or(flextraj::optimize::free::FreeSettings::default().intervals);
+        let outcome = study::optimize_free_law(&scenario, &options, intervals, &mut on_progress);
         bar.finish_and_clear();
         let outcome = outcome?;
         write_folder(

@@ -46,14 +46,27 @@ pub struct Args {
 
 /// Runs `flextraj report`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let own = if args.scenario.is_none() {
-        flextraj::io::provenance::read(&args.dir)?
-    } else {
-        None
-    };
-    let scenario = match own {
-        Some(s) => s,
-        None => Scenario::load(args.scenario.as_deref())?,
+    let own = flextraj::io::provenance::read(&args.dir)?;
+    let scenario = match (own, &args.scenario) {
+        (Some(own), None) => own,
+        (None, path) => Scenario::load(path.as_deref())?,
+        (Some(own), Some(path)) => {
+            // A folder that records its scenario is reported with that one: another would
+            // draw its figures against limits and joints it was not made with.
+            let given = Scenario::load(Some(path))?;
+            if !flextraj::io::provenance::same_scenario(&given, &own) {
+                anyhow::bail!(
+                    "'{}' was made from scenario '{}' (its {}), not from '{}' ({}): leave the \
+                     scenario out to use the folder's own",
+                    args.dir.display(),
+                    own.name,
+                    flextraj::io::SCENARIO_FILE,
+                    given.name,
+                    path.display()
+                );
+            }
+            given
+        }
     };
     let contents = Contents::read(&args.dir, scenario.base_mode)?;
     contents.check_scenario(&args.dir, &scenario)?;

@@ -1,10 +1,11 @@
 //! `flextraj robustness`: seeded Monte Carlo of a plan's commands on plants that differ from
 //! the planning model, written as `robustness.json`, `trials.csv` and figures.
 
-use crate::simulate::LoopArgs;
-use flextraj::io::{trajectory, write_robustness_folder};
+use crate::simulate::{plan_scenario, LoopArgs};
+use anyhow::bail;
+use flextraj::io::{provenance, trajectory, write_robustness_folder};
 use flextraj::robustness::{robustness, Case, CaseOptions, Execution, Uncertainty};
-use flextraj::scenario::{BaseMode, Scenario};
+use flextraj::scenario::BaseMode;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 
@@ -30,7 +31,9 @@ The uncertainty file has one table per uncertain parameter, e.g.
 Writes into --out: robustness.json (percentiles per command, sensitivity table), trials.csv (one
 row per trial and command), histograms.svg, envelope.svg.")]
 pub struct Args {
-    /// Scenario file (TOML); the built-in case study when omitted.
+    /// Scenario file (TOML); the plan's own (PLAN/scenario.toml) when omitted. A scenario that
+    /// differs from the plan's (or the fixed-base plan's) is refused unless --other-scenario is
+    /// given.
     pub scenario: Option<PathBuf>,
     /// Plan folder written by `flextraj plan` (its feedforward and the naive command are run).
     #[arg(long, value_name = "DIR")]
@@ -60,6 +63,10 @@ pub struct Args {
     /// The motor loop of --drive loop.
     #[command(flatten)]
     pub control: LoopArgs,
+    /// Run plans made from another scenario than the one given on it (e.g. to see how a plan
+    /// fares on a different robot).
+    #[arg(long, requires = "scenario")]
+    pub other_scenario: bool,
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -67,11 +74,49 @@ pub struct Args {
 
 /// Runs `flextraj robustness`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let scenario = Scenario::load(args.scenario.as_deref())?;
-    let (_, plan) = trajectory::read(&args.plan)?;
+    if args.drive != RobustDrive::Loop {
+        args.control.refuse_without_loop("position")?;
+    }
+    flextraj::limits::trials(args.trials, "--trials")?;
+    let (header, plan) = trajectory::read(&args.plan)?;
+    let scenario = plan_scenario(
+        &args.plan,
+        &header,
+        args.scenario.as_deref(),
+        args.other_scenario,
+    )?;
+    crate::warn(&scenario);
     let uncertainty = Uncertainty::read(&args.uncertainty)?;
     let fixed = match &args.fixed_base_plan {
-        Some(dir) => Some((trajectory::read(dir)?.1, dir.as_path())),
+        Some(dir) => {
+            let (fixed_header, fixed) = trajectory::read(dir)?;
+            // The base-unaware plan must be of the same scenario, as the plan itself.
+            if !args.other_scenario {
+                if let Some(own) = provenance::read(dir)? {
+                    if !provenance::same_scenario(&own, &scenario) {
+                        bail!(
+                            "fixed-base plan '{}' was made from scenario '{}' (its \
+                             scenario.toml), not from '{}' of plan '{}'; pass --other-scenario \
+                             with a SCENARIO to run them anyway",
+                            dir.display(),
+                            fixed_header.scenario,
+                            scenario.name,
+                            args.plan.display()
+                        );
+                    }
+                } else if fixed_header.scenario != scenario.name {
+                    bail!(
+                        "fixed-base plan '{}' was made from scenario '{}', not from '{}' of plan \
+                         '{}'",
+                        dir.display(),
+                        fixed_header.scenario,
+                        scenario.name,
+                        args.plan.display()
+                    );
+                }
+            }
+            Some((fixed, dir.as_path()))
+        }
         None => None,
     };
     let options = CaseOptions {

@@ -40,6 +40,39 @@ pub struct LoopArgs {
 }
 
 impl LoopArgs {
+    /// The flags of the loop that were given, as typed.
+    pub fn given(&self) -> Vec<&'static str> {
+        [
+            (self.bandwidth.is_some(), "--bandwidth"),
+            (self.kp.is_some(), "--kp"),
+            (self.kd.is_some(), "--kd"),
+            (self.ki.is_some(), "--ki"),
+            (self.encoder_bits.is_some(), "--encoder-bits"),
+            (self.noise.is_some(), "--noise"),
+            (self.seed.is_some(), "--seed"),
+            (self.delay.is_some(), "--delay"),
+        ]
+        .into_iter()
+        .filter_map(|(given, flag)| given.then_some(flag))
+        .collect()
+    }
+
+    /// Refuses loop flags given for a drive without the loop (`drive` as typed): they would
+    /// have no effect.
+    pub fn refuse_without_loop(&self, drive: &str) -> anyhow::Result<()> {
+        let given = self.given();
+        if given.is_empty() {
+            return Ok(());
+        }
+        bail!(
+            "{} set{} the motor loop, which --drive {drive} does not use: pass --drive loop, or \
+             leave {} out",
+            given.join(", "),
+            if given.len() == 1 { "s" } else { "" },
+            if given.len() == 1 { "it" } else { "them" }
+        )
+    }
+
     /// The library's loop settings.
     pub fn settings(&self) -> LoopSettings {
         LoopSettings {
@@ -119,31 +152,50 @@ pub struct Args {
     pub control: LoopArgs,
     /// Simulate a plan made from another scenario than the one given (e.g. to see how a plan
     /// fares on a different robot).
-    #[arg(long)]
+    #[arg(long, requires = "scenario")]
     pub other_scenario: bool,
     /// Output folder (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }
 
-/// Runs `flextraj simulate`.
-pub fn run(args: Args) -> anyhow::Result<()> {
-    let (header, plan) = trajectory::read(&args.plan)?;
-    let own = provenance::read(&args.plan)?;
-    let scenario = match (&args.scenario, own) {
-        (None, Some(own)) => own,
-        (None, None) => Scenario::load(None)?,
+/// The scenario to run the plan of `plan_dir` (header `header`) on: `given` (a SCENARIO
+/// argument) when it is the plan's own or `other` allows another, else the plan's own copy
+/// (`scenario.toml`), or the built-in case study for a plan folder without one that was made
+/// from it. A mismatch is an error naming both.
+pub fn plan_scenario(
+    plan_dir: &std::path::Path,
+    header: &trajectory::Header,
+    given: Option<&std::path::Path>,
+    other: bool,
+) -> anyhow::Result<Scenario> {
+    let own = provenance::read(plan_dir)?;
+    match (given, own) {
+        (None, Some(own)) => Ok(own),
+        (None, None) => {
+            let builtin = Scenario::load(None)?;
+            if header.scenario != builtin.name {
+                bail!(
+                    "plan '{}' was made from scenario '{}' and holds no copy of it ({}): pass \
+                     that scenario file",
+                    plan_dir.display(),
+                    header.scenario,
+                    flextraj::io::SCENARIO_FILE
+                );
+            }
+            Ok(builtin)
+        }
         (Some(path), own) => {
             let given = Scenario::load(Some(path))?;
             let same = match &own {
                 Some(own) => provenance::same_scenario(&given, own),
                 None => given.name == header.scenario,
             };
-            if !same && !args.other_scenario {
+            if !same && !other {
                 bail!(
                     "plan '{}' was made from scenario '{}'{}, not from '{}' ({}); pass \
-                     --other-scenario to simulate it on this one anyway",
-                    args.plan.display(),
+                     --other-scenario to run it on this one anyway",
+                    plan_dir.display(),
                     header.scenario,
                     if own.is_some() {
                         " as recorded in its scenario.toml"
@@ -154,9 +206,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     path.display()
                 );
             }
-            given
+            Ok(given)
         }
-    };
+    }
+}
+
+/// Runs `flextraj simulate`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.drive != Drive::Loop {
+        args.control.refuse_without_loop(args.drive.as_str())?;
+    }
+    let (header, plan) = trajectory::read(&args.plan)?;
+    let scenario = plan_scenario(
+        &args.plan,
+        &header,
+        args.scenario.as_deref(),
+        args.other_scenario,
+    )?;
     crate::warn(&scenario);
     let options = SimulateOptions {
         command: args.command,

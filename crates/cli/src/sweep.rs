@@ -2,7 +2,7 @@
 //! of its fields (see `flextraj::sweep` for the SWEEP.toml format), written as one table and a
 //! figure.
 
-use anyhow::Context;
+use anyhow::{bail, Context};
 use flextraj::io::{ensure_dir, write_atomic};
 use flextraj::sweep::{figure, RunOptions, Status, Sweep, SweepProgress};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -71,7 +71,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .iter()
         .filter(|r| r.status == Status::Infeasible)
         .count();
-    if t.complete {
+    // A figure needs a planned point: a sweep whose every point failed still has its table,
+    // with each point's reason, and says so.
+    if t.complete && planned > 0 {
         let fig = figure(&sweep, &t.rows);
         let png = flextraj::plot::to_png_bytes(&fig).context("sweep figure")?;
         write_atomic(&args.out.join("sweep.png"), &png)?;
@@ -88,5 +90,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if t.complete { "" } else { "; incomplete: run again to resume" },
         args.out.display()
     );
+    if planned == 0 && !t.rows.is_empty() {
+        let first = &t.rows[0];
+        bail!(
+            "no point of the sweep has a plan ({} points; point {}: {}: {}); see the reason of \
+             each point in '{}' (no figure written)",
+            t.rows.len(),
+            first.point,
+            first.status.key(),
+            first.reason,
+            table.display()
+        );
+    }
     Ok(())
 }
