@@ -18,7 +18,10 @@
 //! swapped into place (the previous folder renamed aside, the new one renamed in, the previous
 //! one removed). A failure at any point — a full disk, an error halfway, a refused input —
 //! removes the staging folder and leaves the previous outputs as they were; a run never leaves a
-//! folder with files from two runs. Single files ([`write_atomic`]) go through a temporary file
+//! folder with files from two runs. A run killed inside the swap, after the previous folder was
+//! set aside (`.NAME.old-PID`) and before the new one was renamed in, leaves the previous folder
+//! recoverable: the next run renames it back before anything else, and a set-aside folder is
+//! deleted only once a new folder is complete in its place. Single files ([`write_atomic`]) go through a temporary file
 //! and a rename.
 //!
 //! A command refuses to write over its own inputs, into a folder that holds an input, or over a
@@ -359,6 +362,14 @@ impl OutputFolder {
                 "a file-system root cannot be an output folder".into(),
             ));
         }
+        let parent = abs.parent().map(Path::to_path_buf).unwrap_or_default();
+        let name = abs
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        // A swap interrupted after the previous folder was set aside: put it back first, so
+        // that it is checked, kept on failure and replaced only by a complete run.
+        restore_interrupted(&parent, &name, &abs);
         if target.exists() {
             if !target.is_dir() {
                 return Err(refuse(
@@ -367,13 +378,8 @@ impl OutputFolder {
             }
             check_replaceable(target, kind).map_err(refuse)?;
         }
-        let parent = abs.parent().map(Path::to_path_buf).unwrap_or_default();
         ensure_dir(&parent)?;
-        let name = abs
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        remove_stale(&parent, &name);
+        remove_stale(&parent, &name, false);
         let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&staging);
         std::fs::create_dir(&staging).map_err(|source| IoError::Write {
@@ -459,6 +465,11 @@ impl OutputFolder {
             std::fs::rename(&self.staging, &self.target).map_err(swap_err)?;
         }
         self.committed = true;
+        // The new folder is complete: previous folders set aside by interrupted runs are now
+        // superseded.
+        if let (Some(parent), Some(name)) = (self.target.parent(), self.target.file_name()) {
+            remove_stale(parent, &name.to_string_lossy(), true);
+        }
         Ok(self.target.clone())
     }
 }
@@ -563,24 +574,54 @@ fn legacy_own(kind: FolderKind, name: &str) -> bool {
     }
 }
 
-/// Removes staging and set-aside folders of `name` left by runs that were killed (their process
-/// no longer exists, where the system can tell).
-fn remove_stale(parent: &Path, name: &str) {
+/// Folders beside `name` in `parent` whose name starts with `.{name}.{what}-` and whose run
+/// was killed (its process no longer exists, where the system can tell; never this process's).
+fn left_by_killed_runs(parent: &Path, name: &str, what: &str) -> Vec<PathBuf> {
     let Ok(list) = std::fs::read_dir(parent) else {
-        return;
+        return Vec::new();
     };
-    let prefixes = [format!(".{name}.partial-"), format!(".{name}.old-")];
-    for entry in list.filter_map(|e| e.ok()) {
-        let file_name = entry.file_name().to_string_lossy().into_owned();
-        for prefix in &prefixes {
-            if let Some(pid) = file_name.strip_prefix(prefix.as_str()) {
+    let prefix = format!(".{name}.{what}-");
+    list.filter_map(|e| e.ok())
+        .filter(|entry| {
+            let file_name = entry.file_name().to_string_lossy().into_owned();
+            file_name.strip_prefix(&prefix).is_some_and(|pid| {
                 let alive = Path::new("/proc").is_dir() && Path::new("/proc").join(pid).exists();
                 let ours = pid == std::process::id().to_string();
-                if !alive && !ours {
-                    let _ = std::fs::remove_dir_all(entry.path());
-                }
-            }
+                !alive && !ours
+            })
+        })
+        .map(|entry| entry.path())
+        .collect()
+}
+
+/// Removes the staging folders of `name` left by killed runs (incomplete outputs), and with
+/// `superseded` also the previous folders they had set aside (only once a new folder is
+/// complete in their place: until then they are what [`restore_interrupted`] puts back).
+fn remove_stale(parent: &Path, name: &str, superseded: bool) {
+    for dir in left_by_killed_runs(parent, name, "partial") {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+    if superseded {
+        for dir in left_by_killed_runs(parent, name, "old") {
+            let _ = std::fs::remove_dir_all(dir);
         }
+    }
+}
+
+/// A run killed inside [`OutputFolder::commit`] between setting the previous folder aside
+/// (`.{name}.old-PID`) and renaming the new one into place leaves no `target`: the previous
+/// folder is renamed back (the most recent one, if several; the others are kept). With `target`
+/// in place the set-aside folders are left until a new folder is complete.
+fn restore_interrupted(parent: &Path, name: &str, target: &Path) {
+    if target.exists() {
+        return;
+    }
+    let newest = left_by_killed_runs(parent, name, "old")
+        .into_iter()
+        .filter(|p| p.is_dir())
+        .max_by_key(|p| std::fs::metadata(p).and_then(|m| m.modified()).ok());
+    if let Some(old) = newest {
+        let _ = std::fs::rename(old, target);
     }
 }
 
@@ -695,6 +736,42 @@ mod tests {
             assert!(!stale.exists());
         }
         drop(f);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn an_interrupted_swap_keeps_the_previous_folder_until_a_new_one_is_complete() {
+        let dir = scratch("interrupted");
+        let out = dir.join("plan");
+        let first = OutputFolder::begin(&out, FolderKind::Plan, &[]).unwrap();
+        first.file("a.txt", b"one").unwrap();
+        first.commit().unwrap();
+        // Killed after the previous folder was set aside, before the new one was renamed in:
+        // only the hidden copy and a staging folder are left.
+        let old = dir.join(".plan.old-999999999");
+        std::fs::rename(&out, &old).unwrap();
+        std::fs::create_dir_all(dir.join(".plan.partial-999999999")).unwrap();
+        // The next run puts the previous folder back before anything else, and a failure keeps
+        // it there.
+        let failing = OutputFolder::begin(&out, FolderKind::Plan, &[]).unwrap();
+        failing.file("a.txt", b"two").unwrap();
+        drop(failing);
+        assert_eq!(std::fs::read(out.join("a.txt")).unwrap(), b"one");
+        assert!(!old.exists());
+        // Killed after the new folder was renamed in, before the old one was removed: the old
+        // one stays until a new run completes, then goes.
+        std::fs::create_dir_all(&old).unwrap();
+        std::fs::write(old.join("a.txt"), b"zero").unwrap();
+        let failing = OutputFolder::begin(&out, FolderKind::Plan, &[]).unwrap();
+        drop(failing);
+        assert!(old.join("a.txt").exists());
+        let next = OutputFolder::begin(&out, FolderKind::Plan, &[]).unwrap();
+        next.file("a.txt", b"three").unwrap();
+        next.commit().unwrap();
+        assert_eq!(std::fs::read(out.join("a.txt")).unwrap(), b"three");
+        if Path::new("/proc").is_dir() {
+            assert!(!old.exists());
+        }
         std::fs::remove_dir_all(&dir).ok();
     }
 
