@@ -26,6 +26,8 @@
 //! | [`testbed::MAX_TRIAL_SAMPLES`] | trials × samples of the testbed's noisy RMSE | ≈ 10 s |
 //! | [`testbed::MAX_HARMONICS`] | lines of a multisine | — |
 //! | [`testbed::MAX_DESIGN_WORK`] | samples per period × lines, the work of a multisine design | ≈ 10 s |
+//! | [`testbed::MAX_GRID_POINTS`] | points of a mismatch grid (ω factors × ζ factors) | — |
+//! | [`testbed::MAX_GRID_SAMPLES`] | samples a mismatch grid simulates (points × trials × move samples) | ≈ 100 s |
 //!
 //! The testbed's limits live in its own crate (which the library depends on) and are re-exported
 //! here, so that this module is the one place that lists them all.
@@ -35,6 +37,7 @@ pub use flextraj_profile::MAX_SAMPLES as MAX_PROFILE_SAMPLES;
 /// The testbed crate's limits.
 pub mod testbed {
     pub use flextraj_testbed::limits::*;
+    pub use flextraj_testbed::mismatch::{MAX_GRID_POINTS, MAX_GRID_SAMPLES};
 }
 
 /// Most rows a plan may hold: ⌈T_f·rate⌉ + 1, plus the rows a motor with b_l > 0 needs to
@@ -98,6 +101,17 @@ pub fn bounded_message(text: &str) -> String {
     let start: String = text.chars().take(head).collect();
     let end: String = text.chars().skip(count - tail).collect();
     format!("{start}… ({} more characters) …{end}", count - head - tail)
+}
+
+/// `text` cut to its first `max_chars` characters followed by `… (N more characters)` when it
+/// is longer: a value quoted in a message (a list of 100,000 waypoints) without its bulk.
+pub fn abridged(text: &str, max_chars: usize) -> String {
+    let count = text.chars().count();
+    if count <= max_chars {
+        return text.to_owned();
+    }
+    let start: String = text.chars().take(max_chars).collect();
+    format!("{start}… ({} more characters)", count - max_chars)
 }
 
 /// The message of an error and its causes (`levels`, outermost first), joined by ": " as the

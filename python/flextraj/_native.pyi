@@ -165,15 +165,16 @@ def optimize(
     margin: Optional[float] = None,
     kind: Optional[str] = None,
     starts: Optional[int] = None,
-    seed: int = 0,
+    seed: Optional[int] = None,
     time_law: Literal["bounded-snap", "free"] = "bounded-snap",
-    intervals: int = 300,
+    intervals: Optional[int] = None,
     min_snap_periods: float = 0.0,
 ) -> Plan:
     """The shortest time law under the limits and its plan, as `flextraj optimize`.
 
     ``time_law="bounded-snap"``: the shortest η (eq. 19); the summary has T_f, η, the initial
-    guess and the gain. ``time_law="free"``: piecewise-constant snap on ``intervals`` equal
+    guess and the gain. ``time_law="free"``: piecewise-constant snap on ``intervals`` (300 by
+    default; with the free law only) equal
     intervals (none shorter than a control period), warm-started from the bounded-snap
     optimum; the summary has T_f, ``gain_over_bounded_snap_percent``, the warm start and the
     bounded-snap summary under ``"bounded_snap"``, and ``Plan.time_law`` the law itself. Both
@@ -219,7 +220,7 @@ def multisine(
     f0: float = 0.01,
     band: Tuple[float, float] = (0.01, 0.4),
     peak: float = 0.3,
-    periods: int = 4,
+    periods: Optional[int] = None,
     rate: float = 20.0,
 ) -> npt.NDArray[np.float64]:
     """The identification command q_m (rad) of `flextraj multisine`."""
@@ -228,7 +229,7 @@ def measure(
     command: npt.NDArray[np.float64],
     rate: float = 20.0,
     noise: float = 0.0,
-    seed: int = 0,
+    seed: Optional[int] = None,
     omega_n: Optional[float] = None,
     zeta: Optional[float] = None,
     zero: float = 0.0,
@@ -241,7 +242,7 @@ def identify(
     q: npt.NDArray[np.float64],
     band: Optional[Tuple[float, float]] = None,
     period: Optional[float] = None,
-    discard: int = 1,
+    discard: Optional[int] = None,
     zero: bool = False,
     hold: bool = True,
 ) -> Dict[str, Any]:

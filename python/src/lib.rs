@@ -42,7 +42,50 @@ create_exception!(
 
 /// The message of an error and its causes, as the CLI prints it (`{:#}` of anyhow).
 pub(crate) fn message(e: &anyhow::Error) -> String {
-    format!("{e:#}")
+    flextraj::limits::error_message(e.chain().map(|c| c.to_string()))
+}
+
+/// A whole-number keyword argument `name`, any Python int (or object with `__index__`),
+/// converted to `T`: a negative, too large or non-integer value raises `FlextrajError` naming
+/// the keyword, never `OverflowError` or `TypeError`.
+pub(crate) fn whole<T: TryFrom<i128>>(
+    name: &str,
+    value: &Bound<'_, PyAny>,
+    expected: &str,
+) -> PyResult<T> {
+    use pyo3::types::{PyBool, PyInt};
+    let shown = || {
+        let text = value
+            .repr()
+            .map(|s| s.to_string())
+            .unwrap_or_else(|_| "?".into());
+        flextraj::limits::abridged(&text, 60)
+    };
+    let integer = !value.is_instance_of::<PyBool>()
+        && (value.is_instance_of::<PyInt>() || value.hasattr("__index__")?);
+    if !integer {
+        return Err(FlextrajError::new_err(format!(
+            "{name} = {}: expected a whole number, {expected}",
+            shown()
+        )));
+    }
+    value
+        .extract::<i128>()
+        .ok()
+        .and_then(|n| T::try_from(n).ok())
+        .ok_or_else(|| FlextrajError::new_err(format!("{name} = {}: expected {expected}", shown())))
+}
+
+/// [`whole`] of an optional keyword argument (`None` stays `None`).
+pub(crate) fn whole_opt<T: TryFrom<i128>>(
+    name: &str,
+    value: Option<&Bound<'_, PyAny>>,
+    expected: &str,
+) -> PyResult<Option<T>> {
+    match value {
+        Some(v) if !v.is_none() => whole(name, v, expected).map(Some),
+        _ => Ok(None),
+    }
 }
 
 /// An anyhow error as a Python exception.
@@ -109,8 +152,19 @@ pub(crate) fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py,
 }
 
 /// A Python object (numbers, strings, bools, None, lists/tuples/arrays, dicts) as a serde JSON
-/// value.
-pub(crate) fn py_to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
+/// value; `what` and `at` name it in errors (`scenario field`, `path.waypoints`): a NaN or an infinity is refused
+/// there ("NaN is not a finite number"), not turned into `null`.
+pub(crate) fn py_to_json(obj: &Bound<'_, PyAny>, what: &str, at: &str) -> PyResult<Value> {
+    let finite = |x: f64| -> PyResult<Value> {
+        if x.is_finite() {
+            Ok(Value::from(x))
+        } else {
+            Err(FlextrajError::new_err(format!(
+                "{what} '{at}': {} is not a finite number, expected a finite number",
+                if x.is_nan() { "NaN".to_string() } else { x.to_string() }
+            )))
+        }
+    };
     use pyo3::types::{PyBool, PyFloat, PyInt, PyString, PyTuple};
     if obj.is_none() {
         return Ok(Value::Null);
@@ -124,7 +178,13 @@ pub(crate) fn py_to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
         }
     }
     if obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyInt>() {
-        return Ok(Value::from(obj.extract::<f64>()?));
+        let x = obj.extract::<f64>().map_err(|_| {
+            FlextrajError::new_err(format!(
+                "{what} '{at}': {} is too large for a number, expected a finite number",
+                flextraj::limits::abridged(&obj.to_string(), 60)
+            ))
+        })?;
+        return finite(x);
     }
     if obj.is_instance_of::<PyString>() {
         return Ok(Value::String(obj.extract()?));
@@ -132,7 +192,14 @@ pub(crate) fn py_to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
     if let Ok(d) = obj.cast::<PyDict>() {
         let mut m = serde_json::Map::new();
         for (k, v) in d.iter() {
-            m.insert(k.str()?.to_string(), py_to_json(&v)?);
+            let key = k.str()?.to_string();
+            let sub = if at.is_empty() {
+                key.clone()
+            } else {
+                format!("{at}.{key}")
+            };
+            let inner = py_to_json(&v, what, &sub)?;
+            m.insert(key, inner);
         }
         return Ok(Value::Object(m));
     }
@@ -143,21 +210,21 @@ pub(crate) fn py_to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
             obj.clone()
         };
         if !(items.is_instance_of::<PyList>() || items.is_instance_of::<PyTuple>()) {
-            return py_to_json(&items);
+            return py_to_json(&items, what, at);
         }
         let mut out = Vec::new();
-        for x in items.try_iter()? {
-            out.push(py_to_json(&x?)?);
+        for (i, x) in items.try_iter()?.enumerate() {
+            out.push(py_to_json(&x?, what, &format!("{at}[{i}]"))?);
         }
         return Ok(Value::Array(out));
     }
     // NumPy scalars and other numbers.
     if let Ok(x) = obj.extract::<f64>() {
-        return Ok(Value::from(x));
+        return finite(x);
     }
     Err(FlextrajError::new_err(format!(
-        "value of type {} cannot be written into a scenario, expected a number, a string, a \
-         bool, a list or a dict",
+        "{what} '{at}': value of type {} cannot be written into a scenario, expected a \
+         number, a string, a bool, a list or a dict",
         obj.get_type().name()?
     )))
 }

@@ -234,7 +234,7 @@ fn plan(
 /// the status and the iterations. `margin` (percent of every limit kept in reserve) replaces
 /// the scenario's. Raises `InfeasibleError` when no time law satisfies the limits.
 #[pyfunction]
-#[pyo3(signature = (scenario, base=None, rate=None, margin=None, kind=None, starts=None, seed=0, time_law="bounded-snap", intervals=300, min_snap_periods=0.0))]
+#[pyo3(signature = (scenario, base=None, rate=None, margin=None, kind=None, starts=None, seed=None, time_law="bounded-snap", intervals=None, min_snap_periods=0.0))]
 #[allow(clippy::too_many_arguments)]
 fn optimize(
     py: Python<'_>,
@@ -243,16 +243,29 @@ fn optimize(
     rate: Option<f64>,
     margin: Option<f64>,
     kind: Option<String>,
-    starts: Option<usize>,
-    seed: u64,
+    starts: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
     time_law: &str,
-    intervals: usize,
+    intervals: Option<&Bound<'_, PyAny>>,
     min_snap_periods: f64,
 ) -> PyResult<PyPlan> {
+    use crate::whole_opt;
+    let starts: Option<usize> = whole_opt("starts", starts, "a count ≥ 0")?;
+    let seed: u64 = whole_opt("seed", seed, "a seed in [0, 2⁶⁴)")?.unwrap_or(0);
+    let intervals: Option<usize> = whole_opt("intervals", intervals, "a count of intervals ≥ 1")?;
     let sc = &scenario.built;
     let (plan, law, summary) = py
         .detach(|| -> Res<(Plan, Profile, Value)> {
             let family: TimeLawFamily = time_law.parse()?;
+            if let (TimeLawFamily::BoundedSnap, Some(m)) = (family, intervals) {
+                anyhow::bail!(
+                    "intervals = {m} is the number of snap intervals of the free-form law and \
+                     has no effect on the bounded-snap optimum: pass time_law=\"free\", or leave \
+                     intervals out"
+                );
+            }
+            let intervals = intervals
+                .unwrap_or(flextraj::optimize::free::FreeSettings::default().intervals);
             let options = OptimizeOptions {
                 base: base_opt(base.as_deref())?,
                 rate,

@@ -105,7 +105,7 @@ impl PyScenario {
     /// not exist, a value of the wrong type or out of range raises `FlextrajError` and leaves
     /// the scenario unchanged.
     fn set(&mut self, py: Python<'_>, path: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
-        let v = py_to_json(value)?;
+        let v = py_to_json(value, "scenario field", path)?;
         let origin = self.origin.clone();
         let file = &self.file;
         let new = py

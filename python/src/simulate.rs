@@ -93,9 +93,10 @@ fn simulate(
     hold: &str,
     settle: f64,
     base: Option<String>,
-    substeps: Option<usize>,
+    substeps: Option<&Bound<'_, PyAny>>,
     integrator: &str,
 ) -> PyResult<PySimulation> {
+    let substeps: Option<usize> = crate::whole_opt("substeps", substeps, "a count ≥ 1")?;
     let (plan, source, plan_scenario) = plan_of(py, plan)?;
     let sc = &scenario.built;
     type Out = (Vec<(String, Vec<f64>)>, serde_json::Value);
@@ -207,7 +208,7 @@ impl PyPlan {
     /// The library's plan from the arrays (sample-major, as the library stores it).
     pub(crate) fn to_lib_plan(&self, py: Python<'_>) -> PyResult<(Plan, PathBuf, String)> {
         use numpy::PyArrayMethods;
-        let s = crate::py_to_json(self.summary.bind(py))?;
+        let s = crate::py_to_json(self.summary.bind(py), "plan summary", "")?;
         let get = |k: &str| s.get(k).cloned().unwrap_or(serde_json::Value::Null);
         let base_mode: BaseMode = serde_json::from_value(get("base_mode"))
             .map_err(|e| crate::FlextrajError::new_err(format!("plan base_mode: {e}")))?;

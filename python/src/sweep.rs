@@ -68,7 +68,7 @@ impl PySweep {
         scenario: PyRef<'_, PyScenario>,
         spec: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
-        let mut v = py_to_json(spec)?;
+        let mut v = py_to_json(spec, "sweep spec", "")?;
         if let Some(m) = v.as_object_mut() {
             m.entry("scenario")
                 .or_insert_with(|| "(Scenario object)".into());
@@ -144,9 +144,11 @@ impl PySweep {
         &self,
         py: Python<'py>,
         table: Option<PathBuf>,
-        threads: Option<usize>,
-        limit: Option<usize>,
+        threads: Option<&Bound<'py, PyAny>>,
+        limit: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<(Vec<Bound<'py, PyDict>>, usize, bool)> {
+        let threads: Option<usize> = crate::whole_opt("threads", threads, "a count ≥ 1")?;
+        let limit: Option<usize> = crate::whole_opt("limit", limit, "a count ≥ 0")?;
         let t = py
             .detach(|| {
                 self.sweep
@@ -166,8 +168,12 @@ impl PySweep {
     fn run_points<'py>(
         &self,
         py: Python<'py>,
-        ids: Vec<usize>,
+        ids: &Bound<'py, PyAny>,
     ) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let ids: Vec<usize> = ids
+            .try_iter()?
+            .map(|id| crate::whole("ids", &id?, "point ids ≥ 0"))
+            .collect::<PyResult<_>>()?;
         let rows = py
             .detach(|| {
                 ids.iter()
@@ -179,7 +185,8 @@ impl PySweep {
     }
 
     /// The scenario of point `id`.
-    fn scenario_of(&self, py: Python<'_>, id: usize) -> PyResult<PyScenario> {
+    fn scenario_of(&self, py: Python<'_>, id: &Bound<'_, PyAny>) -> PyResult<PyScenario> {
+        let id: usize = crate::whole("id", id, "a point id ≥ 0")?;
         py.detach(|| -> Res<PyScenario> {
             let f = self.sweep.scenario_of(id)?;
             PyScenario::build(f, self.scenario.origin.clone())

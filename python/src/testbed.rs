@@ -29,15 +29,16 @@ fn plant(omega_n: Option<f64>, zeta: Option<f64>, zero: f64) -> Res<SecondOrder>
 /// The Schroeder-phased multisine identification command of `flextraj multisine`: the
 /// samples q_m (rad) at `rate` Hz.
 #[pyfunction]
-#[pyo3(signature = (f0=0.01, band=(0.01, 0.4), peak=0.3, periods=4, rate=20.0))]
+#[pyo3(signature = (f0=0.01, band=(0.01, 0.4), peak=0.3, periods=None, rate=20.0))]
 fn multisine<'py>(
     py: Python<'py>,
     f0: f64,
     band: (f64, f64),
     peak: f64,
-    periods: usize,
+    periods: Option<&Bound<'py, PyAny>>,
     rate: f64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let periods: usize = crate::whole_opt("periods", periods, "a count ≥ 1")?.unwrap_or(4);
     let u = py
         .detach(|| -> Res<Vec<f64>> {
             let signal = Multisine::design(MultisineDesign {
@@ -59,14 +60,14 @@ fn multisine<'py>(
 /// (the paper's G(s) by default), with Gaussian noise of standard deviation `noise` (rad):
 /// returns (t, q_m, q).
 #[pyfunction]
-#[pyo3(signature = (command, rate=20.0, noise=0.0, seed=0, omega_n=None, zeta=None, zero=0.0))]
+#[pyo3(signature = (command, rate=20.0, noise=0.0, seed=None, omega_n=None, zeta=None, zero=0.0))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn measure<'py>(
     py: Python<'py>,
     command: PyReadonlyArray1<'py, f64>,
     rate: f64,
     noise: f64,
-    seed: u64,
+    seed: Option<&Bound<'py, PyAny>>,
     omega_n: Option<f64>,
     zeta: Option<f64>,
     zero: f64,
@@ -75,6 +76,7 @@ fn measure<'py>(
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
 )> {
+    let seed: u64 = crate::whole_opt("seed", seed, "a seed in [0, 2⁶⁴)")?.unwrap_or(0);
     let u = crate::compute::values(&command);
     let r = py
         .detach(|| -> Res<Record> {
@@ -93,7 +95,7 @@ fn measure<'py>(
 /// --json`: a dict with the model (natural frequency, damping, zero), its standard errors and
 /// the per-line fit.
 #[pyfunction]
-#[pyo3(signature = (t, q_m, q, band=None, period=None, discard=1, zero=false, hold=true))]
+#[pyo3(signature = (t, q_m, q, band=None, period=None, discard=None, zero=false, hold=true))]
 #[allow(clippy::too_many_arguments)]
 fn identify<'py>(
     py: Python<'py>,
@@ -102,10 +104,11 @@ fn identify<'py>(
     q: PyReadonlyArray1<'py, f64>,
     band: Option<(f64, f64)>,
     period: Option<f64>,
-    discard: usize,
+    discard: Option<&Bound<'py, PyAny>>,
     zero: bool,
     hold: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let discard: usize = crate::whole_opt("discard", discard, "a count ≥ 0")?.unwrap_or(1);
     use crate::compute::values;
     let (t, q_m, q) = (values(&t), values(&q_m), values(&q));
     let v = py

@@ -190,7 +190,8 @@ pub fn set_field(
             return Err(p.err(format!("value {n}, expected a finite number")));
         }
     }
-    let shown = value.to_string();
+    // The value as the message quotes it: a list of 100,000 waypoints is not echoed whole.
+    let shown = crate::limits::abridged(&value.to_string(), 200);
     *p.locate(&mut doc)? = value;
     serde_json::from_value(doc).map_err(|e| p.err(format!("value {shown}: {e}")))
 }

@@ -20,10 +20,17 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{positive, Result, TestbedError};
 use crate::experiment::{run_testbed, CommandKind, Scenario};
+use crate::limits::num;
 
 /// Most grid points (ω factors × ζ factors) of one [`mismatch_grid`]: each runs the whole
 /// virtual testbed (≈ 1 ms for the paper's scenario).
 pub const MAX_GRID_POINTS: usize = 100_000;
+
+/// Most samples simulated by one [`mismatch_grid`]: grid points × the samples of one testbed run
+/// (per move, (trials + 2) runs of (T + settle) · rate samples: the noisy trials and the two
+/// noise-free ones). At ≈ 10 ns a sample this is about 100 s; the default grid of the paper's
+/// scenario simulates 3.6 million.
+pub const MAX_GRID_SAMPLES: u64 = 10_000_000_000;
 
 /// The factors of the grid: the true plant's ω_n and ζ over the model's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -97,6 +104,32 @@ pub fn mismatch_grid(scenario: &Scenario, grid: &MismatchGrid) -> Result<Vec<Gri
         MAX_GRID_POINTS as u64,
         "MAX_GRID_POINTS",
     )?;
+    let per_run: f64 = scenario
+        .moves
+        .durations
+        .iter()
+        .map(|&t| {
+            (scenario.trials.count as f64 + 2.0)
+                * (((t + scenario.moves.settle) * scenario.control_loop.rate_hz).ceil() + 1.0)
+        })
+        .sum();
+    let grid_points =
+        grid.natural_frequency_factors.len() as f64 * grid.damping_ratio_factors.len() as f64;
+    crate::limits::check(
+        || {
+            format!(
+                "{} grid points × {} samples per testbed run ({} trials, {} moves)",
+                grid_points,
+                per_run,
+                scenario.trials.count,
+                scenario.moves.durations.len()
+            )
+        },
+        "simulated samples",
+        grid_points * per_run,
+        MAX_GRID_SAMPLES,
+        "MAX_GRID_SAMPLES",
+    )?;
     let mut points = Vec::with_capacity(
         grid.natural_frequency_factors.len()
             * grid.damping_ratio_factors.len()
@@ -116,13 +149,34 @@ pub fn mismatch_grid(scenario: &Scenario, grid: &MismatchGrid) -> Result<Vec<Gri
                     naive.command == CommandKind::Naive
                         && inverted.command == CommandKind::Inverted
                 );
+                let ratio = inverted.mean_rmse / naive.mean_rmse;
+                // A ratio of a zero naive error, or of a plant that left f64's range, is no
+                // result: refused with the grid point rather than written as NaN.
+                if !(ratio.is_finite()
+                    && naive.noise_free_rmse.is_finite()
+                    && inverted.noise_free_rmse.is_finite())
+                {
+                    return Err(TestbedError::InvalidParameter {
+                        item: format!(
+                            "mismatch grid point (ω factor {}, ζ factor {}), {} s move: the \
+                             inverted/naive RMSE ratio {} / {}",
+                            num(w),
+                            num(z),
+                            naive.duration,
+                            num(inverted.mean_rmse),
+                            num(naive.mean_rmse)
+                        ),
+                        value: ratio,
+                        expected: "a finite ratio (a naive RMSE > 0 and finite RMSEs)".to_owned(),
+                    });
+                }
                 points.push(GridPoint {
                     natural_frequency_factor: w,
                     damping_ratio_factor: z,
                     duration: naive.duration,
                     naive_rmse: naive.mean_rmse,
                     inverted_rmse: inverted.mean_rmse,
-                    ratio: inverted.mean_rmse / naive.mean_rmse,
+                    ratio,
                     naive_noise_free_rmse: naive.noise_free_rmse,
                     inverted_noise_free_rmse: inverted.noise_free_rmse,
                 });
