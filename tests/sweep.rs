@@ -396,10 +396,18 @@ fn a_sweep_cut_short_resumes_to_the_straight_table() {
         .run(Some(&straight), &RunOptions::default(), &|_| {})
         .unwrap_err()
         .to_string();
+    // (its record beside the table, sweep.spec.json, names the first difference)
     assert!(
-        e.contains("written by a different sweep") && e.contains("point 1"),
+        e.contains("written by a different sweep") && e.contains("sweep.spec.json"),
         "{e}"
     );
+    // Without that record, a table with rows is refused too (it cannot be checked).
+    std::fs::remove_file(straight.with_extension("spec.json")).unwrap();
+    let e = s
+        .run(Some(&straight), &RunOptions::default(), &|_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("cannot be checked"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -117,7 +117,8 @@ def test_seeded_fuzz_of_scenario_fields():
             m = str(e)
             assert len(m) <= MAX_MESSAGE, (field, value, len(m))
             assert field.split("[")[0] in m or "scenario" in m, (field, value, m)
-            assert "null" not in m, (field, value, m)
+            # NaN never reaches the scenario as null (None may: it clears an optional field)
+            assert value is None or "null" not in m, (field, value, m)
             continue
         # accepted: the scenario still plans or refuses with a named error
         try:

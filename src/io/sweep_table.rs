@@ -133,6 +133,41 @@ impl Sweep {
             path: path.to_owned(),
         };
         let header = self.header();
+        let spec_path = spec_file(path);
+        let has_rows = bytes.iter().filter(|&&b| b == b'\n').count() > 1;
+        let fingerprint = self.fingerprint();
+        match std::fs::read(&spec_path) {
+            Ok(text) => {
+                let theirs: serde_json::Value = serde_json::from_slice(&text).map_err(|e| {
+                    mismatch(format!(
+                        "its sweep record '{}' is not valid JSON ({e})",
+                        spec_path.display()
+                    ))
+                })?;
+                if let Some(difference) = first_difference(&theirs, &fingerprint, "") {
+                    return Err(mismatch(format!(
+                        "the sweep that wrote it had {} (its record '{}')",
+                        difference,
+                        spec_path.display()
+                    )));
+                }
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound && has_rows => {
+                return Err(mismatch(format!(
+                    "it has rows but no record '{}' of the sweep that wrote them, so they cannot \
+                     be checked against this one",
+                    spec_path.display()
+                )));
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(source) => {
+                return Err(SweepError::Io {
+                    path: spec_path,
+                    source,
+                })
+            }
+        }
+        crate::io::write_atomic(&spec_path, crate::io::json_text(&fingerprint).as_bytes())?;
         if bytes.is_empty() {
             file.append(&header)?;
             return Ok((Vec::new(), file));
@@ -187,6 +222,82 @@ impl Sweep {
             rows.push(row);
         }
         Ok((rows, file))
+    }
+}
+
+impl Sweep {
+    /// What identifies this sweep's rows: the base scenario, what each point runs, the fields
+    /// and every point's inputs (as a count and a digest of their bits). Written beside the
+    /// table ([`spec_file`]) when it is created, and compared when a table is resumed.
+    pub fn fingerprint(&self) -> serde_json::Value {
+        // FNV-1a over the bits of every input, point by point: a fixed, documented hash.
+        let mut digest: u64 = 0xcbf2_9ce4_8422_2325;
+        for x in self.points.iter().flatten() {
+            for b in x.to_bits().to_le_bytes() {
+                digest ^= u64::from(b);
+                digest = digest.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        }
+        serde_json::json!({
+            "scenario": self.base.name,
+            "run": self.run,
+            "optimize": self.optimize,
+            "fields": self.fields(),
+            "points": self.points.len(),
+            "points_digest": format!("{digest:016x}"),
+            "base": self.base_json,
+        })
+    }
+}
+
+/// The record of the sweep that wrote `table` (`sweep.csv` → `sweep.spec.json`).
+pub fn spec_file(table: &Path) -> PathBuf {
+    table.with_extension("spec.json")
+}
+
+/// The first path at which `theirs` (a table's record) and `ours` differ, with both values
+/// (abridged), or `None` when they are equal.
+fn first_difference(
+    theirs: &serde_json::Value,
+    ours: &serde_json::Value,
+    at: &str,
+) -> Option<String> {
+    use serde_json::Value;
+    let join = |k: &str| {
+        if at.is_empty() {
+            k.to_owned()
+        } else {
+            format!("{at}.{k}")
+        }
+    };
+    match (theirs, ours) {
+        (Value::Object(a), Value::Object(b)) => {
+            for (k, v) in b {
+                match a.get(k) {
+                    Some(w) => {
+                        if let Some(d) = first_difference(w, v, &join(k)) {
+                            return Some(d);
+                        }
+                    }
+                    None => return Some(format!("{} is absent, this sweep has it", join(k))),
+                }
+            }
+            a.keys()
+                .find(|k| !b.contains_key(*k))
+                .map(|k| format!("{} is set, this sweep has none", join(k)))
+        }
+        (Value::Array(a), Value::Array(b)) if a.len() == b.len() => a
+            .iter()
+            .zip(b)
+            .enumerate()
+            .find_map(|(i, (w, v))| first_difference(w, v, &format!("{at}[{i}]"))),
+        (a, b) if a == b => None,
+        (a, b) => Some(format!(
+            "{} = {}, this sweep has {}",
+            if at.is_empty() { "the record" } else { at },
+            crate::limits::abridged(&a.to_string(), 120),
+            crate::limits::abridged(&b.to_string(), 120)
+        )),
     }
 }
 

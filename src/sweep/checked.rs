@@ -75,11 +75,41 @@ impl Sweep {
                 ),
             ));
         }
-        let k = spec.optimize.min_snap_periods;
-        if !(k.is_finite() && k >= 0.0) {
+        if let Err(e) =
+            crate::limits::min_snap_periods(spec.optimize.min_snap_periods, "min_snap_periods")
+        {
+            return Err(invalid("optimize.min_snap_periods", e.to_string()));
+        }
+        // Settings that would have no effect are refused, not ignored.
+        let defaults = super::OptimizeSpec::default();
+        if spec.run == RunKind::Plan && spec.optimize != defaults {
             return Err(invalid(
-                "optimize.min_snap_periods",
-                format!("{k}, expected a finite number of control periods ≥ 0"),
+                "optimize",
+                "given with run = \"plan\", which plans the scenario's η and optimises \
+                 nothing: expected run = \"optimize\", or no [optimize] table",
+            ));
+        }
+        if spec.optimize.time_law == TimeLawFamily::BoundedSnap
+            && spec.optimize.intervals != defaults.intervals
+        {
+            return Err(invalid(
+                "optimize.intervals",
+                format!(
+                    "{} with the bounded-snap law, where it has no effect: expected \
+                     time_law = \"free\", or no intervals",
+                    spec.optimize.intervals
+                ),
+            ));
+        }
+        if spec.sample == SampleKind::Grid && (spec.points.is_some() || spec.seed != 0) {
+            return Err(invalid(
+                if spec.points.is_some() {
+                    "points"
+                } else {
+                    "seed"
+                },
+                "given with sample = \"grid\", where every combination of the fields' values \
+                 is run: expected sample = \"random\", or no points and seed",
             ));
         }
         let points = match spec.sample {

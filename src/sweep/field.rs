@@ -193,7 +193,11 @@ pub fn set_field(
     // The value as the message quotes it: a list of 100,000 waypoints is not echoed whole.
     let shown = crate::limits::abridged(&value.to_string(), 200);
     *p.locate(&mut doc)? = value;
-    serde_json::from_value(doc).map_err(|e| p.err(format!("value {shown}: {e}")))
+    serde_json::from_value(doc).map_err(|e| {
+        // serde names Rust types ("expected f64"); the message speaks of the format's.
+        let e = e.to_string().replace("expected f64", "expected a number");
+        p.err(format!("value {shown}: {e}"))
+    })
 }
 
 #[cfg(test)]

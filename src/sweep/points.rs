@@ -18,6 +18,15 @@ fn field_values(i: usize, f: &FieldSpec) -> Result<Vec<f64>, SweepError> {
                 "empty, expected at least one value",
             ));
         }
+        if v.len() > MAX_POINTS {
+            return Err(invalid(
+                item("values"),
+                format!(
+                    "{} values, expected at most {MAX_POINTS} (flextraj::limits::MAX_SWEEP_POINTS)",
+                    v.len()
+                ),
+            ));
+        }
         if let Some(x) = v.iter().find(|x| !x.is_finite()) {
             return Err(invalid(
                 item("values"),
@@ -33,6 +42,16 @@ fn field_values(i: usize, f: &FieldSpec) -> Result<Vec<f64>, SweepError> {
             "missing, expected the number of grid values (or `values = [...]`)",
         )
     })?;
+    // Checked before the list of values is made: `steps = 1e12` is an error, not an abort.
+    if steps > MAX_POINTS {
+        return Err(invalid(
+            item("steps"),
+            format!(
+                "{steps}, expected at most {MAX_POINTS} grid values \
+                 (flextraj::limits::MAX_SWEEP_POINTS)"
+            ),
+        ));
+    }
     if steps == 0 || (steps == 1 && from != to) {
         return Err(invalid(
             item("steps"),
@@ -86,7 +105,17 @@ pub(super) fn grid(fields: &[FieldSpec]) -> Result<Vec<Vec<f64>>, SweepError> {
         .iter()
         .try_fold(1usize, |n, a| n.checked_mul(a.len()))
         .filter(|&n| n <= MAX_POINTS)
-        .ok_or_else(|| invalid("field", format!("more than {MAX_POINTS} grid points")))?;
+        .ok_or_else(|| {
+            let sizes: Vec<String> = axes.iter().map(|a| a.len().to_string()).collect();
+            invalid(
+                "field",
+                format!(
+                    "{} grid values give more than {MAX_POINTS} grid points \
+                     (flextraj::limits::MAX_SWEEP_POINTS)",
+                    sizes.join(" × ")
+                ),
+            )
+        })?;
     Ok((0..count)
         .map(|mut id| {
             let mut p = vec![0.0; axes.len()];
@@ -99,8 +128,8 @@ pub(super) fn grid(fields: &[FieldSpec]) -> Result<Vec<Vec<f64>>, SweepError> {
         .collect())
 }
 
-/// Largest number of points of one sweep.
-pub const MAX_POINTS: usize = 10_000_000;
+/// Largest number of points of one sweep ([`crate::limits::MAX_SWEEP_POINTS`]).
+pub const MAX_POINTS: usize = crate::limits::MAX_SWEEP_POINTS;
 
 pub(super) fn random(
     fields: &[FieldSpec],
@@ -112,7 +141,7 @@ pub(super) fn random(
     if n == 0 || n > MAX_POINTS {
         return Err(invalid(
             "points",
-            format!("{n}, expected 1 to {MAX_POINTS}"),
+            format!("{n}, expected 1 to {MAX_POINTS} (flextraj::limits::MAX_SWEEP_POINTS)"),
         ));
     }
     let ranges = fields
