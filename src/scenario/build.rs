@@ -4,9 +4,10 @@
 use super::load::chain;
 use super::{invalid, model_err};
 use super::{
-    BodySpec, Origin, PerAxis, PerJoint, PlanLimits, PoseSpec, Scenario, ScenarioError,
+    BaseMode, BodySpec, Origin, PerAxis, PerJoint, PlanLimits, PoseSpec, Scenario, ScenarioError,
     ScenarioFile, ScenarioPath,
 };
+use crate::limits::num;
 
 fn check_finite(field: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() {
@@ -22,7 +23,7 @@ fn positive(field: &str, v: f64) -> Result<f64, ScenarioError> {
     } else {
         Err(invalid(
             field,
-            format!("value {v}, expected a finite number > 0"),
+            format!("value {}, expected a finite number > 0", num(v)),
         ))
     }
 }
@@ -110,7 +111,7 @@ impl Scenario {
     pub fn build(file: ScenarioFile, origin: Origin) -> Result<Scenario, ScenarioError> {
         use flextraj_dynamics::{Base, Drive, Inertia, Model, ModelSpec, Payload};
 
-        let (chain, warnings) = chain(&file.robot, &origin)?;
+        let (chain, mut warnings) = chain(&file.robot, &origin)?;
         let n = chain.dof();
         let joint_names: Vec<String> = chain.joints().iter().map(|j| j.name.clone()).collect();
 
@@ -134,7 +135,7 @@ impl Scenario {
                 if !(x.is_finite() && *x >= 0.0) {
                     return Err(invalid(
                         format!("{field}[{i}]"),
-                        format!("value {x}, expected a finite number ≥ 0"),
+                        format!("value {}, expected a finite number ≥ 0", num(*x)),
                     ));
                 }
             }
@@ -154,7 +155,10 @@ impl Scenario {
         if !(lim.margin.is_finite() && (0.0..100.0).contains(&lim.margin)) {
             return Err(invalid(
                 "limits.margin",
-                format!("value {}, expected a percentage in [0, 100)", lim.margin),
+                format!(
+                    "value {}, expected a percentage in [0, 100)",
+                    num(lim.margin)
+                ),
             ));
         }
         let keep = 1.0 - lim.margin / 100.0;
@@ -226,6 +230,17 @@ impl Scenario {
         let gravity = nalgebra::Vector3::from(file.robot.gravity);
         for (i, g) in file.robot.gravity.iter().enumerate() {
             check_finite(&format!("robot.gravity[{i}]"), *g)?;
+            if g.abs() > crate::limits::MAX_GRAVITY {
+                return Err(invalid(
+                    format!("robot.gravity[{i}]"),
+                    format!(
+                        "value {} m/s², expected at most {} m/s² in magnitude (100 g, \
+                         flextraj::limits::MAX_GRAVITY)",
+                        num(*g),
+                        crate::limits::MAX_GRAVITY
+                    ),
+                ));
+            }
         }
         let motor_torque_limit = limits
             .motor_torque
@@ -291,6 +306,25 @@ impl Scenario {
         }
         let rate = positive("control.rate", file.control.rate)?;
 
+        // Fields that do not act on the scenario's own base mode: a warning, not an error, as
+        // `--base` may select the mode they act on.
+        if file.base.mode != BaseMode::Free && file.base.initial_twist.iter().any(|&x| x != 0.0) {
+            warnings.push(format!(
+                "base.initial_twist is set, but the scenario's base is {}: the twist starts a \
+                 free base only (it acts with --base free)",
+                file.base.mode
+            ));
+        }
+        if file.base.mode != BaseMode::Controlled
+            && (file.limits.base_torque.is_some() || file.limits.base_force.is_some())
+        {
+            warnings.push(format!(
+                "limits.base_torque / limits.base_force are set, but the scenario's base is {}: \
+                 they bound the wrench of a controlled base only (they act with --base \
+                 controlled)",
+                file.base.mode
+            ));
+        }
         Ok(Scenario {
             name: file.name.clone(),
             description: file.description.clone(),

@@ -151,6 +151,11 @@ mod exact {
         list::<D, 4>(d, "a list of exactly 4 numbers [v, a, j, s]")
     }
 
+    /// `[ωx, ωy, ωz, vx, vy, vz]`.
+    pub fn twist<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 6], D::Error> {
+        list::<D, 6>(d, "a list of exactly 6 numbers [ωx, ωy, ωz, vx, vy, vz]")
+    }
+
     /// `[ixx, iyy, izz, ixy, ixz, iyz]`.
     pub fn inertia<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 6], D::Error> {
         list::<D, 6>(
@@ -331,7 +336,11 @@ pub struct BaseSpec {
     pub include_root_link: bool,
     /// Body twist [ωx, ωy, ωz, vx, vy, vz] of B in B at t = 0 (rad/s, m/s): a free base that
     /// is already moving (default at rest; fixed and controlled bases ignore it).
-    #[serde(default, skip_serializing_if = "is_zero_twist")]
+    #[serde(
+        default,
+        skip_serializing_if = "is_zero_twist",
+        deserialize_with = "exact::twist"
+    )]
     pub initial_twist: [f64; 6],
 }
 
