@@ -396,9 +396,9 @@ fn a_sweep_cut_short_resumes_to_the_straight_table() {
         .run(Some(&straight), &RunOptions::default(), &|_| {})
         .unwrap_err()
         .to_string();
-    // (its record beside the table, sweep.spec.json, names the first difference)
+    // (its record beside the table, straight.spec.json, names the first difference)
     assert!(
-        e.contains("written by a different sweep") && e.contains("sweep.spec.json"),
+        e.contains("written by a different sweep") && e.contains("spec.json"),
         "{e}"
     );
     // Without that record, a table with rows is refused too (it cannot be checked).

@@ -124,7 +124,10 @@ pub fn write_robustness_folder(
     let folder = OutputFolder::begin(target, FolderKind::Robustness, inputs)?;
     folder.file("robustness.json", json_text(outcome).as_bytes())?;
     folder.file("trials.csv", trials_csv(outcome).as_bytes())?;
-    for (name, figure) in figures(outcome) {
+    // With no completed trial there is nothing to draw: the table and the record (each
+    // command's `diverged` count) are written, the figures left out.
+    let any_completed = outcome.commands.iter().any(|c| c.diverged < outcome.trials);
+    for (name, figure) in figures(outcome).into_iter().filter(|_| any_completed) {
         folder.file(
             &format!("{name}.svg"),
             flextraj_plot::to_svg_string(&figure)?.as_bytes(),

@@ -272,7 +272,7 @@ fn analyse(
             let r = one(&plant, noise_seed(seed, usize::MAX))?;
             Ok(r.metrics
                 .into_iter()
-                .map(Option::unwrap_or_default)
+                .map(|m| m.unwrap_or(DIVERGED))
                 .collect())
         })
         .collect::<Result<_, RobustnessError>>()?;
@@ -303,7 +303,7 @@ fn analyse(
             .map(|r| {
                 r.metrics
                     .into_iter()
-                    .map(Option::unwrap_or_default)
+                    .map(|m| m.unwrap_or(DIVERGED))
                     .collect()
             })
             .collect(),
@@ -311,3 +311,12 @@ fn analyse(
         wall_time_s: started.elapsed().as_secs_f64(),
     })
 }
+
+/// The figures of a run that diverged: none (NaN), so that `trials.csv` and the sensitivity
+/// table show the failure instead of a perfect zero, and the histograms leave it out.
+const DIVERGED: TrialMetrics = TrialMetrics {
+    tracking: f64::NAN,
+    residual: f64::NAN,
+    peak_torque: f64::NAN,
+    base_drift: f64::NAN,
+};

@@ -170,6 +170,33 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             c.base_drift.p95
         );
     }
+    // Diverged trials are a status the exit code carries: the table is written, with NaN
+    // figures for them.
+    let failed: Vec<String> = outcome
+        .commands
+        .iter()
+        .filter(|c| c.diverged > 0)
+        .map(|c| {
+            format!(
+                "{} diverged in {} of {} trials",
+                c.name, c.diverged, outcome.trials
+            )
+        })
+        .collect();
+    if outcome
+        .commands
+        .iter()
+        .all(|c| c.diverged == outcome.trials)
+    {
+        bail!(
+            "no trial completed ({}); the table is written to '{}' (no figures)",
+            failed.join(", "),
+            args.out.display()
+        );
+    }
+    for f in &failed {
+        eprintln!("warning: {f} (their rows in trials.csv are NaN)");
+    }
     if let Some(worst) = outcome.sensitivity.first() {
         eprintln!(
             "largest one-at-a-time effect on the feedforward tracking: {} -> {}",
