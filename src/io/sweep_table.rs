@@ -30,10 +30,6 @@ impl Sweep {
         h
     }
 
-    /// Runs every point that `table` (a CSV file, if given) does not hold yet, appending each
-    /// row as its point finishes; `on_progress` hears once before the first point and after
-    /// each row is written (for a progress display; it may be called from any thread). Returns
-
     /// The fields of one row of the table.
     pub fn record(&self, r: &Row) -> Vec<String> {
         let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
