@@ -77,7 +77,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.drive != RobustDrive::Loop {
         args.control.refuse_without_loop("position")?;
     }
-    flextraj::limits::trials(args.trials, "--trials")?;
+    if args.trials > 0 {
+        // (0 is the library's error: "trials = 0, expected ≥ 1")
+        flextraj::limits::trials(args.trials, "--trials")?;
+    }
     let (header, plan) = trajectory::read(&args.plan)?;
     let scenario = plan_scenario(
         &args.plan,
