@@ -73,7 +73,8 @@ fn inputs_other_commands_folders_and_user_files_are_refused() {
     assert!(e.to_string().contains("flextraj simulate"), "{e}");
     assert!(OutputFolder::begin(&legacy, FolderKind::Simulate, &[]).is_ok());
     // an output file that is an input file
-    let e = refuse_overwriting_input(&plan.join(TRAJECTORY_FILE), &[&plan.join(TRAJECTORY_FILE)]);
+    let e =
+        refuse_overwriting_input(&plan.join(TRAJECTORY_FILE), &[&plan.join(TRAJECTORY_FILE)]);
     assert!(e.is_err());
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -89,6 +90,42 @@ fn stale_staging_folders_of_killed_runs_are_removed() {
         assert!(!stale.exists());
     }
     drop(f);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn an_interrupted_swap_keeps_the_previous_folder_until_a_new_one_is_complete() {
+    let dir = scratch("interrupted");
+    let out = dir.join("plan");
+    let first = OutputFolder::begin(&out, FolderKind::Plan, &[]).unwrap();
+    first.file("a.txt", b"one").unwrap();
+    first.commit().unwrap();
+    // Killed after the previous folder was set aside, before the new one was renamed in:
+    // only the hidden copy and a staging folder are left.
+    let old = dir.join(".plan.old-999999999");
+    std::fs::rename(&out, &old).unwrap();
+    std::fs::create_dir_all(dir.join(".plan.partial-999999999")).unwrap();
+    // The next run puts the previous folder back before anything else, and a failure keeps
+    // it there.
+    let failing = OutputFolder::begin(&out, FolderKind::Plan, &[]).unwrap();
+    failing.file("a.txt", b"two").unwrap();
+    drop(failing);
+    assert_eq!(std::fs::read(out.join("a.txt")).unwrap(), b"one");
+    assert!(!old.exists());
+    // Killed after the new folder was renamed in, before the old one was removed: the old
+    // one stays until a new run completes, then goes.
+    std::fs::create_dir_all(&old).unwrap();
+    std::fs::write(old.join("a.txt"), b"zero").unwrap();
+    let failing = OutputFolder::begin(&out, FolderKind::Plan, &[]).unwrap();
+    drop(failing);
+    assert!(old.join("a.txt").exists());
+    let next = OutputFolder::begin(&out, FolderKind::Plan, &[]).unwrap();
+    next.file("a.txt", b"three").unwrap();
+    next.commit().unwrap();
+    assert_eq!(std::fs::read(out.join("a.txt")).unwrap(), b"three");
+    if Path::new("/proc").is_dir() {
+        assert!(!old.exists());
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -190,9 +190,14 @@ pub fn set_field(
             return Err(p.err(format!("value {n}, expected a finite number")).into());
         }
     }
-    let shown = value.to_string();
+    // The value as the message quotes it: a list of 100,000 waypoints is not echoed whole.
+    let shown = crate::limits::abridged(&value.to_string(), 200);
     *p.locate(&mut doc)? = value;
-    Ok(serde_json::from_value(doc).map_err(|e| p.err(format!("value {shown}: {e}")))?)
+    Ok(serde_json::from_value(doc).map_err(|e| {
+        // serde names Rust types ("expected f64"); the message speaks of the format's.
+        let e = e.to_string().replace("expected f64", "expected a number");
+        p.err(format!("value {shown}: {e}"))
+    })?)
 }
 
 #[cfg(test)]

@@ -55,9 +55,10 @@ pub struct Args {
     /// snap on --intervals equal intervals) warm-started from the bounded-snap optimum.
     #[arg(long, value_parser = crate::values::named::<flextraj::study::TimeLawFamily>(), default_value = "bounded-snap")]
     pub time_law: TimeLawFamily,
-    /// Snap intervals M of the free-form law; none may be shorter than one control period.
-    #[arg(long, value_name = "M", default_value_t = 300)]
-    pub intervals: usize,
+    /// Snap intervals M of the free-form law (default 300); none may be shorter than one
+    /// control period. Only with --time-law free.
+    #[arg(long, value_name = "M")]
+    pub intervals: Option<usize>,
     /// Shortest snap phase of the bounded-snap optimum, in control periods (0: no bound).
     #[arg(
         long,
@@ -128,6 +129,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.set_message(format!("{stage}, best T_f {:.4} s", p.best_duration));
     };
     if args.path == "free" {
+        let intervals = args
+            .intervals
+            .unwrap_or(flextraj::optimize::free::FreeSettings::default().intervals);
         let settings = PathSettings {
             control_points: args.control_points,
             search_intervals: args.search_intervals,
@@ -139,7 +143,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             None => study::optimize_free_path(
                 &scenario,
                 &options,
-                args.intervals,
+                intervals,
                 &settings,
                 &mut on_progress,
             ),
@@ -164,7 +168,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 study::optimize_free_path_to_pose(
                     &scenario,
                     &options,
-                    args.intervals,
+                    intervals,
                     &settings,
                     &goal,
                     &mut on_progress,
@@ -198,9 +202,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
         return Ok(());
     }
+    if args.time_law != TimeLawFamily::Free {
+        if let Some(m) = args.intervals {
+            anyhow::bail!(
+                "--intervals {m} is the number of snap intervals of the free-form law and has no \
+                 effect on the bounded-snap optimum: pass --time-law free, or leave --intervals out"
+            );
+        }
+    }
     if args.time_law == TimeLawFamily::Free {
-        let outcome =
-            study::optimize_free_law(&scenario, &options, args.intervals, &mut on_progress);
+        let intervals = args
+            .intervals
+            .unwrap_or(flextraj::optimize::free::FreeSettings::default().intervals);
+        let outcome = study::optimize_free_law(&scenario, &options, intervals, &mut on_progress);
         bar.finish_and_clear();
         let outcome = outcome?;
         write_folder(
