@@ -9,6 +9,7 @@
 //! | `scenario.toml`, `model.toml` | [`provenance`] | [`provenance::read`] | what a folder was made from |
 //! | testbed records `t,q_m,q` | [`record::write`] | [`record::read`] | an identification experiment |
 //! | `table3.csv`, `moves.csv`, … of `flextraj testbed` | [`testbed`] | [`testbed`] | the virtual testbed |
+//! | MCAP (`flextraj export --mcap`) | [`mcap::write`] | — | a recording of the motion as ROS 2 messages |
 //! | `manifest.json` | [`OutputFolder::commit`] | [`Manifest::read`] | which command made a folder, and its files |
 //!
 //! # Outputs are whole or absent
@@ -27,11 +28,14 @@
 //! are never deleted: the command refuses and names them.
 
 mod folders;
+pub mod mcap;
 pub mod provenance;
 pub mod record;
+pub mod ros2;
 pub mod simulation;
 pub mod testbed;
 pub mod trajectory;
+pub mod urdf;
 
 pub use folders::{
     write_compare_folder, write_plan_folder, write_robustness_folder, write_sim_folder,

@@ -533,6 +533,12 @@ impl Contents {
     }
 }
 
+/// The plan folder that the simulate folder `dir` names in its summary: as written, else the
+/// folder of that name next to `dir`.
+pub fn plan_folder_of(dir: &Path) -> Result<PathBuf, Error> {
+    RunData::plan_dir(dir)
+}
+
 fn read_compare(dir: &Path, scenario_base: BaseMode) -> Result<Contents, Error> {
     let file = dir.join(COMPARE_FILE);
     let record: CompareFile = io::read_json(&file)?;

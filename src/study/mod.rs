@@ -7,6 +7,7 @@
 //! | [`optimize()`] | [`OptimizeOutcome`]: the shortest η and its plan | `trajectory.csv`, `summary.json` |
 //! | [`optimize_free_law()`] | [`FreeOutcome`]: the shortest free-form time law and its plan | `trajectory.csv`, `summary.json` |
 //! | [`simulate()`] | [`SimOutcome`]: the run, its metrics and health checks | `simulation.csv`, `summary.json` |
+//! | [`export()`] | [`Recording`]: a folder's motion as joint states, frames and the robot description | an MCAP file ([`crate::io::mcap`]) |
 //! | [`compare()`] | [`Comparison`]: the paper's section 6.1 table | a plan and a simulate folder per row, `compare.json` |
 //!
 //! Every decision about a result lives here — which peaks are exact, which constraints bind,
@@ -27,12 +28,14 @@
 //! ```
 
 mod compare;
+mod export;
 mod free;
 mod optimize;
 mod plan;
 mod simulate;
 
 pub use compare::{compare, CompareOptions, CompareSummary, Comparison, ComparisonRow, RowSummary};
+pub use export::{export, frame_names, pose, Frame, FrameNames, Pose, Recording, SimulatedStates};
 pub use free::{optimize_free_law, FreeOutcome, FreeSummary, TimeLawFamily, WarmStartSummary};
 pub use optimize::{optimize, OptimizeOptions, OptimizeOutcome, OptimizeSummary, SampledSummary};
 pub use plan::{

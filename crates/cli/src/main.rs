@@ -7,6 +7,7 @@
 use clap::{Parser, Subcommand};
 
 mod compare;
+mod export;
 mod inspect;
 mod optimize;
 mod plan;
@@ -44,6 +45,8 @@ enum Command {
     Robustness(robustness::Args),
     /// Figures (PNG, SVG) and a self-contained HTML report of a plan, simulate or compare folder.
     Report(report::Args),
+    /// A plan, optimize or simulate folder as an MCAP file of ROS 2 messages (Foxglove, rosbag2).
+    Export(export::Args),
     /// Many optimisations or plans over a grid or random sample of scenario fields.
     Sweep(sweep::Args),
     #[command(flatten)]
@@ -75,6 +78,7 @@ fn main() {
         Command::Compare(args) => compare::run(args),
         Command::Robustness(args) => robustness::run(args),
         Command::Report(args) => report::run(args),
+        Command::Export(args) => export::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Testbed(cmd) => testbed::run(cmd),
     };
