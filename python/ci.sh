@@ -23,6 +23,8 @@ pins=(
   "pytest==9.2.0"
   "dask==2026.11.0"
   "distributed==2026.11.0"
+  "mcap==1.6.0"
+  "mcap-ros2-support==0.6.0"
 )
 
 started=$(date +%s)
