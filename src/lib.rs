@@ -31,6 +31,7 @@ pub use error::Error;
 pub mod chebyshev;
 mod error;
 pub mod feedforward;
+pub mod geometry;
 pub mod inspect;
 pub mod io;
 pub mod limits;

@@ -377,7 +377,7 @@ pub enum BodySpec {
 }
 
 /// A frame pose: translation (m) and roll–pitch–yaw (rad, URDF convention R = Rz(y) Ry(p) Rx(r)).
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PoseSpec {
     /// Translation, m.
@@ -769,6 +769,14 @@ fn per_joint_positive(field: &str, spec: &PerJoint, n: usize) -> Result<Vec<f64>
         positive(&format!("{field}[{i}]"), *x)?;
     }
     Ok(v)
+}
+
+/// A scenario pose as a transform; an error names `field` when a value is not finite.
+pub(crate) fn pose_of(
+    field: &str,
+    p: &PoseSpec,
+) -> Result<flextraj_dynamics::Transform, ScenarioError> {
+    pose(field, p)
 }
 
 fn pose(field: &str, p: &PoseSpec) -> Result<flextraj_dynamics::Transform, ScenarioError> {

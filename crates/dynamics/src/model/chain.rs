@@ -73,11 +73,13 @@ pub struct Joint {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(try_from = "file::ChainFile", into = "file::ChainFile")]
 pub struct Chain {
-    root: String,
+    pub(super) root: String,
     root_inertia: Inertia,
     root_merged: Vec<MergedLink>,
-    bodies: Vec<Body>,
+    pub(super) bodies: Vec<Body>,
     joints: Vec<Joint>,
+    pub(super) root_collision: Vec<super::LinkShape>,
+    pub(super) collision: Vec<Vec<super::LinkShape>>,
 }
 
 impl Chain {
@@ -177,12 +179,15 @@ impl Chain {
                 });
             }
         }
+        let n = bodies.len();
         Ok(Chain {
             root: root.to_string(),
             root_inertia,
             root_merged,
             bodies,
             joints,
+            root_collision: Vec::new(),
+            collision: vec![Vec::new(); n],
         })
     }
 
@@ -262,6 +267,7 @@ impl Chain {
 /// The project's model-file form of a [`Chain`]: parents by name, one table per body.
 mod file {
     use super::*;
+    use crate::model::LinkShape;
 
     #[derive(serde::Serialize, serde::Deserialize)]
     #[serde(deny_unknown_fields)]
@@ -278,6 +284,8 @@ mod file {
         inertia: Inertia,
         #[serde(default)]
         merged: Vec<MergedLink>,
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        collision: Vec<LinkShape>,
     }
 
     #[derive(serde::Serialize, serde::Deserialize)]
@@ -288,6 +296,8 @@ mod file {
         inertia: Inertia,
         #[serde(default)]
         merged: Vec<MergedLink>,
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        collision: Vec<LinkShape>,
     }
 
     #[derive(serde::Serialize, serde::Deserialize)]
@@ -309,7 +319,9 @@ mod file {
         fn try_from(f: ChainFile) -> Result<Self, String> {
             let mut bodies: Vec<Body> = Vec::with_capacity(f.bodies.len());
             let mut joints = Vec::with_capacity(f.bodies.len());
+            let mut collision = Vec::with_capacity(f.bodies.len());
             for b in f.bodies {
+                collision.push(b.collision);
                 let parent = match b.joint.parent {
                     None => None,
                     Some(p) => Some(bodies.iter().position(|x| x.name == p).ok_or_else(|| {
@@ -335,6 +347,7 @@ mod file {
                 });
             }
             Chain::with_root(&f.root.link, f.root.inertia, f.root.merged, bodies, joints)
+                .and_then(|c| c.with_collision(f.root.collision, collision))
                 .map_err(|e| e.to_string())
         }
     }
@@ -347,12 +360,14 @@ mod file {
                     link: c.root,
                     inertia: c.root_inertia,
                     merged: c.root_merged,
+                    collision: c.root_collision,
                 },
                 bodies: c
                     .bodies
                     .into_iter()
                     .zip(c.joints)
-                    .map(|(b, j)| BodyFile {
+                    .zip(c.collision)
+                    .map(|((b, j), collision)| BodyFile {
                         name: b.name,
                         joint: JointFile {
                             name: j.name,
@@ -365,6 +380,7 @@ mod file {
                         },
                         inertia: b.inertia,
                         merged: b.merged,
+                        collision,
                     })
                     .collect(),
             }

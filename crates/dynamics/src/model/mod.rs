@@ -1,6 +1,6 @@
 //! The robot model: the arm's kinematic tree ([`Chain`], from a URDF or the project's TOML
 //! model file), its elastic drives ([`Drive`]), the base ([`Base`]), a rigidly held payload
-//! ([`Payload`]), inertia helpers for uniform solids ([`shapes`]), and the validated
+//! ([`Payload`]), the links' collision shapes ([`collision`]), inertia helpers for uniform solids ([`shapes`]), and the validated
 //! [`Model`] that the dynamics algorithms read.
 //!
 //! Frames: A is the root link's frame (inertial for a fixed base; gravity is given in it);
@@ -9,6 +9,7 @@
 
 mod base;
 pub mod chain;
+pub mod collision;
 mod drive;
 mod payload;
 mod robot;
@@ -17,6 +18,7 @@ mod urdf;
 
 pub use base::{Base, BaseMode, ParseBaseModeError};
 pub use chain::{Body, Chain, Joint, MergedLink};
+pub use collision::{LinkShape, Shape};
 pub use drive::Drive;
 pub use payload::Payload;
 pub use robot::{Model, ModelSpec};

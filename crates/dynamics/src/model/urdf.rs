@@ -12,10 +12,13 @@
 //! Real robots' URDFs carry more than the arm: a gripper's moving fingers below the tip are
 //! frozen (at zero or a given position) and merged into the tip, and moving branches off the
 //! path are left out; both are reported as [`UrdfWarning`]s, which the caller shows.
+//! Every link's `<collision>` elements are kept as its collision shapes ([`LinkShape`], in the
+//! link's frame), with the body that carries it; mesh files are named, not read.
 //! URDF joint damping, friction and effort limits are not part of the model. A zero or missing
 //! URDF velocity limit means no limit.
 
 use super::chain::{Body, Chain, Joint, MergedLink};
+use super::collision::{LinkShape, Shape};
 use crate::spatial::{Inertia, Transform};
 use crate::Error;
 use nalgebra::{Matrix3, Vector3};
@@ -120,6 +123,32 @@ fn link_inertia(link: &urdf_rs::Link) -> Inertia {
     )
 }
 
+/// A URDF `<collision>` element as a shape of link `link` (sizes checked by the chain).
+fn link_shape(link: &str, c: &urdf_rs::Collision) -> LinkShape {
+    use urdf_rs::Geometry as G;
+    let shape = match &c.geometry {
+        G::Sphere { radius } => Shape::Sphere { radius: *radius },
+        G::Cylinder { radius, length } => Shape::Cylinder {
+            radius: *radius,
+            length: *length,
+        },
+        G::Capsule { radius, length } => Shape::Capsule {
+            radius: *radius,
+            length: *length,
+        },
+        G::Box { size } => Shape::Box { size: size.0 },
+        G::Mesh { filename, scale } => Shape::Mesh {
+            file: filename.clone(),
+            scale: scale.as_ref().map_or([1.0; 3], |s| s.0),
+        },
+    };
+    LinkShape {
+        link: link.to_string(),
+        pose: pose(&c.origin),
+        shape,
+    }
+}
+
 fn from_robot(
     robot: &urdf_rs::Robot,
     root: &str,
@@ -218,6 +247,8 @@ fn from_robot(
     // pose in the carrier's frame and whether it hangs below the tip.
     let mut root_inertia = Inertia::zero();
     let mut root_merged = Vec::new();
+    let mut root_collision: Vec<LinkShape> = Vec::new();
+    let mut collision: Vec<Vec<LinkShape>> = Vec::new();
     let mut bodies: Vec<Body> = Vec::new();
     let mut joints: Vec<Joint> = Vec::new();
     let mut warnings = Vec::new();
@@ -242,6 +273,11 @@ fn from_robot(
             name: link.name.clone(),
             pose: x_carrier_link,
         };
+        let shapes = link.collision.iter().map(|c| link_shape(&link.name, c));
+        match carrier {
+            None => root_collision.extend(shapes),
+            Some(b) => collision[b].extend(shapes),
+        }
         match carrier {
             None => {
                 root_inertia += inertia;
@@ -292,6 +328,7 @@ fn from_robot(
                         inertia: Inertia::zero(),
                         merged: Vec::new(),
                     });
+                    collision.push(Vec::new());
                     stack.push((child, Some(bodies.len() - 1), Transform::identity(), false));
                 }
                 _ if on_path[ji] => {
@@ -387,6 +424,7 @@ fn from_robot(
             reason: "only fixed joints join them",
         });
     }
-    let chain = Chain::with_root(root, root_inertia, root_merged, bodies, joints)?;
+    let chain = Chain::with_root(root, root_inertia, root_merged, bodies, joints)?
+        .with_collision(root_collision, collision)?;
     Ok((chain, warnings))
 }
