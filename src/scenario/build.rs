@@ -35,6 +35,14 @@ fn per_joint_positive(field: &str, spec: &PerJoint, n: usize) -> Result<Vec<f64>
     Ok(v)
 }
 
+/// A scenario pose as a transform; an error names `field` when a value is not finite.
+pub(crate) fn pose_of(
+    field: &str,
+    p: &PoseSpec,
+) -> Result<flextraj_dynamics::Transform, ScenarioError> {
+    pose(field, p)
+}
+
 fn pose(field: &str, p: &PoseSpec) -> Result<flextraj_dynamics::Transform, ScenarioError> {
     for (i, x) in p.xyz.iter().chain(p.rpy.iter()).enumerate() {
         let name = if i < 3 { "xyz" } else { "rpy" };

@@ -264,7 +264,7 @@ pub enum BodySpec {
 }
 
 /// A frame pose: translation (m) and roll–pitch–yaw (rad, URDF convention R = Rz(y) Ry(p) Rx(r)).
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PoseSpec {
     /// Translation, m.
