@@ -583,6 +583,21 @@ pub fn build(
         .section("Binding constraints")
         .table(binding_table(plan));
     figs.extend(plan_figures(plan, scenario)?);
+    let runs: Vec<&RunData> = match contents {
+        Contents::Simulate(_, run) => vec![&**run],
+        Contents::Compare(c) => c
+            .groups
+            .iter()
+            .filter(|(_, p, _)| p.dir == plan.dir)
+            .flat_map(|(_, _, runs)| runs.iter().take(2))
+            .collect(),
+        _ => Vec::new(),
+    };
+    report = report.section("3D view");
+    report = match super::view3d::html(plan, &runs, scenario) {
+        Ok(view) => report.html(view),
+        Err(e) => report.text(format!("The 3D view is not available: {e}")),
+    };
     report = report.section("Figures");
     for f in &figs {
         report = report.figure(f.figure.clone(), f.caption.clone());

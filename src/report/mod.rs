@@ -45,10 +45,12 @@ mod build;
 mod records;
 mod robustness;
 mod sweep;
+mod view3d;
 
 pub use build::{build, ReportFigure};
 pub use robustness::robustness_figures;
 pub use sweep::sweep_figure;
+pub use view3d::geometry as view_geometry;
 
 use crate::io::{
     self, IoError, COMPARE_FILE, SIMULATION_FILE, SUMMARY_FILE, TIMELAW_FILE, TRAJECTORY_FILE,
@@ -106,6 +108,8 @@ pub struct RunData {
     t: Vec<f64>,
     q: Vec<Vec<f64>>,
     err: Vec<Vec<f64>>,
+    /// Pose of B per instant, `[x, y, z, q_w, q_x, q_y, q_z]` (free base), else empty.
+    base_pose: Vec<[f64; 7]>,
 }
 
 /// A comparison as a report shows it.
@@ -317,6 +321,14 @@ impl RunData {
             t: rec.t.to_vec(),
             q: rows(&rec.q),
             err: rows(&outcome.evaluation.link_error),
+            base_pose: rec
+                .base_pose
+                .iter()
+                .map(|g| {
+                    let (p, q) = (g.position, g.attitude.quaternion());
+                    [p.x, p.y, p.z, q.w, q.i, q.j, q.k]
+                })
+                .collect(),
         }
     }
 
@@ -338,6 +350,7 @@ impl RunData {
             t: run.t,
             q: per_joint(&run.q, n),
             err: per_joint(&run.err, n),
+            base_pose: run.base_pose,
         })
     }
 

@@ -177,18 +177,8 @@ pub fn frame_names(scenario: &Scenario) -> FrameNames {
     }
 }
 
-/// The base pose (B in the world) at the plan's samples: identity unless the base is free.
-fn base_poses(
-    scenario: &Scenario,
-    dir: &Path,
-    base: BaseMode,
-    rate: f64,
-    t: &[f64],
-) -> Result<Vec<Pose>, Error> {
-    let identity = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
-    if base != BaseMode::Free {
-        return Ok(vec![identity; t.len()]);
-    }
+/// The time law of the plan folder `dir`, from its exact record `timelaw.json`.
+fn folder_law(dir: &Path) -> Result<Profile, Error> {
     let file = dir.join(TIMELAW_FILE);
     if !file.is_file() {
         return Err(IoError::format(
@@ -198,29 +188,46 @@ fn base_poses(
         .into());
     }
     let law: TimeLaw = io::read_json(&file)?;
-    let profile = Profile::from_record(&law)
-        .map_err(|e| Error::from(e).context(format!("'{}'", file.display())))?;
+    Profile::from_record(&law).map_err(|e| Error::from(e).context(format!("'{}'", file.display())))
+}
+
+/// The pose of B in the world at the instants `t` (on the grid k/rate) of a plan along
+/// `profile` (needed for a free base only): identity unless the base is free; a free base's zero-momentum motion (from the
+/// scenario's initial twist) by [`BaseMotion`], plus gravity's free fall ½ g t².
+pub(crate) fn plan_base_poses(
+    scenario: &Scenario,
+    profile: Option<&Profile>,
+    base: BaseMode,
+    rate: f64,
+    t: &[f64],
+) -> Result<Vec<Pose>, Error> {
+    let identity = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+    let profile = match profile {
+        Some(p) if base == BaseMode::Free && !t.is_empty() => p,
+        _ => return Ok(vec![identity; t.len()]),
+    };
     let step = 1.0 / rate;
     let horizon = t.last().copied().unwrap_or(0.0) + step;
     let path: Arc<dyn crate::path::Path> = Arc::new(scenario.path.clone());
     let motion = BaseMotion::new(
         &scenario.model,
         path,
-        &profile,
+        profile,
         scenario.initial_twist(),
         step,
         horizon,
     )?;
     // Gravity is given in the root frame A at t = 0; B starts at the world's origin and axes.
     let g = scenario.model.base().root_pose.rotation() * scenario.model.gravity();
-    (0..t.len())
-        .map(|k| {
+    t.iter()
+        .map(|&tk| {
+            let k = (tk * rate).round() as usize;
             let g_b = motion.pose(k).ok_or_else(|| {
                 Error::Usage(format!(
-                    "the base motion ends before sample {k} of the plan"
+                    "the base motion ends before t = {tk} s of the plan"
                 ))
             })?;
-            let p = g_b.position + g * (0.5 * t[k] * t[k]);
+            let p = g_b.position + g * (0.5 * tk * tk);
             let q = g_b.attitude;
             Ok([p.x, p.y, p.z, q.i, q.j, q.k, q.w])
         })
@@ -292,7 +299,17 @@ pub fn export(dir: &Path) -> Result<Recording, Error> {
             child: body.name.clone(),
         });
     }
-    let base = base_poses(&scenario, &plan_dir, header.base_mode, plan.rate, &plan.t)?;
+    let law = match header.base_mode {
+        BaseMode::Free => Some(folder_law(&plan_dir)?),
+        _ => None,
+    };
+    let base = plan_base_poses(
+        &scenario,
+        law.as_ref(),
+        header.base_mode,
+        plan.rate,
+        &plan.t,
+    )?;
     let samples = plan.t.len();
     let mut poses = Vec::with_capacity(samples * frames.len());
     for (k, base_pose) in base.iter().enumerate() {

@@ -29,6 +29,7 @@
 
 mod compare;
 mod export;
+pub(crate) use export::plan_base_poses;
 mod free;
 mod optimize;
 mod plan;

@@ -106,6 +106,7 @@ enum Block {
     KeyValues(Vec<(String, String)>),
     Table(Table),
     Figure(Box<Figure>, String),
+    Html(String),
 }
 
 /// An HTML report under construction; see the module docs.
@@ -242,6 +243,13 @@ impl Report {
         self
     }
 
+    /// Adds a block of HTML as given (a self-contained widget: the caller escapes what it
+    /// embeds and keeps the page free of outside references).
+    pub fn html(mut self, html: impl Into<String>) -> Self {
+        self.blocks.push(Block::Html(html.into()));
+        self
+    }
+
     /// Builds the page. Fails if a table row has the wrong number of cells or a figure does
     /// not render.
     pub fn to_html(&self) -> Result<String, Error> {
@@ -299,6 +307,10 @@ impl Report {
                     html.push_str("</table>\n");
                 }
                 Block::Table(t) => write_table(&mut html, t)?,
+                Block::Html(raw) => {
+                    html.push_str(raw);
+                    html.push('\n');
+                }
                 Block::Figure(figure, caption) => {
                     html.push_str("<figure>\n");
                     match self.embed {
