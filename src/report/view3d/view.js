@@ -307,6 +307,7 @@
   if (param !== null) {
     var state = poses(Number(param));
     state.pixels = drawnPixels();
+    state.ready_ms = Math.round(performance.now());
     document.getElementById("flextraj-view-state").textContent = JSON.stringify(state);
   }
 })();
