@@ -593,6 +593,15 @@ pub fn build(
             .collect(),
         _ => Vec::new(),
     };
+    if let Ok(figure) = super::view3d::start_end_figure(plan, scenario) {
+        figs.push(ReportFigure {
+            stem: "bodies".into(),
+            figure,
+            caption: "The bodies as their collision shapes at the start (solid) and the end \
+                      (dashed) of the motion, seen along y and along z (orthographic, m)."
+                .into(),
+        });
+    }
     report = report.section("3D view");
     report = match super::view3d::html(plan, &runs, scenario) {
         Ok(view) => report.html(view),

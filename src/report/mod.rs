@@ -710,7 +710,7 @@ mod tests {
         if scenario.base_mode == BaseMode::Controlled {
             stems.push("base-wrench");
         }
-        stems.extend(["profile", "spectrum"]);
+        stems.extend(["profile", "spectrum", "bodies"]);
         assert_same(&memory, &folder, &scenario, &stems);
     }
 
@@ -753,7 +753,7 @@ mod tests {
         if scenario.base_mode == BaseMode::Controlled {
             stems.push("base-wrench");
         }
-        stems.extend(["profile", "spectrum"]);
+        stems.extend(["profile", "spectrum", "bodies"]);
         assert_same(&memory, &folder, &scenario, &stems);
 
         let compare_dir = scratch.0.join("compare");
@@ -774,6 +774,7 @@ mod tests {
             "joint-speeds",
             "profile",
             "spectrum",
+            "bodies",
         ];
         assert_same(&memory, &folder, &scenario, &stems);
     }

@@ -27,9 +27,10 @@ Reads a folder written by `flextraj plan`, `optimize`, `simulate` or `compare`. 
 (DIR by default):
   figures/<name>.png and/or .svg   joint-angles-<base>-base, tracking-error (simulate, compare),
                                    motor-torques, joint-speeds, base-wrench (controlled base),
-                                   profile, spectrum
-  report.html                      scenario, results, binding constraints and every figure, in
-                                   one file that refers to no other resource.")]
+                                   profile, spectrum, bodies (start and end poses)
+  report.html                      scenario, results, binding constraints, a 3D view of the
+                                   motion and every figure, in one file that refers to no other
+                                   resource.")]
 pub struct Args {
     /// Folder written by plan, optimize, simulate or compare.
     pub dir: PathBuf,

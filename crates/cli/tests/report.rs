@@ -99,6 +99,8 @@ fn expected_sizes(runs_in_tracking: usize) -> Vec<(&'static str, (u32, u32))> {
                 .unwrap(),
             ),
         ),
+        // The start and end poses of the 3D view (src/report/view3d/picture.rs).
+        ("bodies", (1200, 600)),
     ]
 }
 
@@ -131,7 +133,13 @@ fn check_output(dir: &Path, stems: &[&str], runs_in_tracking: usize) -> String {
         stems.len(),
         "one inline figure per figure file"
     );
-    for heading in ["Scenario", "Results", "Binding constraints", "Figures"] {
+    for heading in [
+        "Scenario",
+        "Results",
+        "Binding constraints",
+        "3D view",
+        "Figures",
+    ] {
         assert!(html.contains(heading), "no section '{heading}'");
     }
     html
@@ -144,7 +152,13 @@ fn plan_folder_gives_the_plan_figures_and_a_report() {
     let plan_s = plan.to_str().unwrap();
     ok(&["plan", "--out", plan_s]);
     ok(&["report", plan_s]);
-    let stems = ["motor-torques", "joint-speeds", "profile", "spectrum"];
+    let stems = [
+        "motor-torques",
+        "joint-speeds",
+        "profile",
+        "spectrum",
+        "bodies",
+    ];
     let html = check_output(&plan, &stems, 1);
     // The case study's binding constraint at η0 is the wrist (w1) motor torque, ~70 % of 50 N·m.
     assert!(html.contains("left_w1"));
@@ -190,6 +204,7 @@ fn compare_and_simulate_folders_give_joint_angles_and_tracking_errors() {
         "joint-speeds",
         "profile",
         "spectrum",
+        "bodies",
     ];
     let html = check_output(&cmp, &stems, 4);
     assert!(html.contains("free-floating feedforward"));
@@ -203,6 +218,7 @@ fn compare_and_simulate_folders_give_joint_angles_and_tracking_errors() {
         "joint-speeds",
         "profile",
         "spectrum",
+        "bodies",
     ];
     check_output(&run, &stems, 1);
 }
@@ -214,7 +230,13 @@ fn optimize_folder_reports_the_gain() {
     let opt_s = opt.to_str().unwrap();
     ok(&["optimize", "--out", opt_s]);
     ok(&["report", opt_s, "--format", "both"]);
-    let stems = ["motor-torques", "joint-speeds", "profile", "spectrum"];
+    let stems = [
+        "motor-torques",
+        "joint-speeds",
+        "profile",
+        "spectrum",
+        "bodies",
+    ];
     let html = check_output(&opt, &stems, 1);
     for text in ["Minimum-time plan", "initial η", "time saved"] {
         assert!(html.contains(text), "no '{text}' in the report");

@@ -36,6 +36,9 @@ use std::fmt::Write;
 
 use super::{PlanData, RunData};
 
+mod picture;
+pub(crate) use picture::start_end_figure;
+
 /// The renderer, included in the page as it is.
 const SCRIPT: &str = include_str!("view.js");
 
