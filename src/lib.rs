@@ -33,6 +33,7 @@ pub mod chebyshev;
 mod error;
 pub mod feedforward;
 pub mod ik;
+pub mod geometry;
 pub mod inspect;
 pub mod io;
 pub mod limits;

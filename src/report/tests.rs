@@ -70,7 +70,7 @@ fn a_plan_in_memory_and_read_back_give_the_same_report() {
     if scenario.base_mode == BaseMode::Controlled {
         stems.push("base-wrench");
     }
-    stems.extend(["profile", "spectrum"]);
+    stems.extend(["profile", "spectrum", "bodies"]);
     assert_same(&memory, &folder, &scenario, &stems);
 }
 
@@ -113,7 +113,7 @@ fn a_simulation_and_a_comparison_in_memory_and_read_back_give_the_same_report() 
     if scenario.base_mode == BaseMode::Controlled {
         stems.push("base-wrench");
     }
-    stems.extend(["profile", "spectrum"]);
+    stems.extend(["profile", "spectrum", "bodies"]);
     assert_same(&memory, &folder, &scenario, &stems);
 
     let compare_dir = scratch.0.join("compare");
@@ -134,6 +134,7 @@ fn a_simulation_and_a_comparison_in_memory_and_read_back_give_the_same_report() 
         "joint-speeds",
         "profile",
         "spectrum",
+        "bodies",
     ];
     assert_same(&memory, &folder, &scenario, &stems);
 }

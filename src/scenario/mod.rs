@@ -65,6 +65,7 @@
 //! Every check names the field, the value and what was expected; see [`ScenarioError`].
 
 mod build;
+pub(crate) use build::pose_of;
 mod builtin;
 mod format;
 mod load;

@@ -8,6 +8,7 @@
 //! | [`optimize_free_law()`] | [`FreeOutcome`]: the shortest free-form time law and its plan | `trajectory.csv`, `summary.json` |
 //! | [`optimize_free_path()`] | [`PathOutcome`]: the shortest motion over path shapes, its path as scenario data | `trajectory.csv`, `summary.json`, `scenario.toml` with `[path.bspline]` |
 //! | [`simulate()`] | [`SimOutcome`]: the run, its metrics and health checks | `simulation.csv`, `summary.json` |
+//! | [`export()`] | [`Recording`]: a folder's motion as joint states, frames and the robot description | an MCAP file ([`crate::io::mcap`]) |
 //! | [`compare()`] | [`Comparison`]: the paper's section 6.1 table | a plan and a simulate folder per row, `compare.json` |
 //!
 //! Every decision about a result lives here — which peaks are exact, which constraints bind,
@@ -28,6 +29,8 @@
 //! ```
 
 mod compare;
+mod export;
+pub(crate) use export::plan_base_poses;
 mod free;
 mod ik;
 mod optimize;
@@ -36,6 +39,7 @@ mod plan;
 mod simulate;
 
 pub use compare::{compare, CompareOptions, CompareSummary, Comparison, ComparisonRow, RowSummary};
+pub use export::{export, frame_names, pose, Frame, FrameNames, Pose, Recording, SimulatedStates};
 pub use free::{optimize_free_law, FreeOutcome, FreeSummary, TimeLawFamily, WarmStartSummary};
 pub use ik::{ik, IkOptions, IkOutcome};
 pub use optimize::{optimize, OptimizeOptions, OptimizeOutcome, OptimizeSummary, SampledSummary};
