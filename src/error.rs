@@ -24,6 +24,9 @@ pub enum Error {
     /// A joint-space path.
     #[error(transparent)]
     Path(#[from] PathError),
+    /// The collision model, or a motion that collides.
+    #[error(transparent)]
+    Geometry(#[from] crate::geometry::GeometryError),
     /// The time law.
     #[error(transparent)]
     Profile(#[from] flextraj_profile::ProfileError),

@@ -103,6 +103,9 @@ pub enum ScenarioError {
     /// The robot model could not be built.
     #[error("scenario robot model: {0}")]
     Model(String),
+    /// The collision model (`[geometry]`, the links' and bodies' shapes).
+    #[error("scenario geometry: {0}")]
+    Geometry(#[from] crate::geometry::GeometryError),
     /// The model file (`robot.model`) could not be read.
     #[error("cannot read model file '{path}' (robot.model)")]
     ModelRead {
@@ -566,6 +569,12 @@ pub struct ScenarioFile {
     /// `[limits]`.
     #[serde(default)]
     pub limits: LimitsSpec,
+    /// `[geometry]`: keep-outs, clearances, the pairs checked ([`crate::geometry::spec`]).
+    #[serde(
+        default,
+        skip_serializing_if = "crate::geometry::spec::GeometrySpec::is_default"
+    )]
+    pub geometry: crate::geometry::spec::GeometrySpec,
 }
 
 /// Where a scenario came from, for messages and for resolving relative paths.
@@ -708,6 +717,8 @@ pub struct Scenario {
     pub rate: f64,
     /// Plan limits, margin applied.
     pub limits: PlanLimits,
+    /// The collision model: every body's shapes, the pairs checked ([`crate::geometry`]).
+    pub geometry: crate::geometry::Geometry,
     /// The file as read.
     pub file: ScenarioFile,
     /// What building the scenario decided on its own and the user should be told (a URDF's
@@ -847,6 +858,56 @@ fn body_unchecked(
             ))
         }
     }
+}
+
+/// The shape of a scenario body (`None` for explicit mass properties).
+fn body_shape(spec: &BodySpec) -> Option<crate::geometry::Shape> {
+    use crate::geometry::Shape;
+    match spec {
+        BodySpec::Cylinder { radius, length, .. } => Some(Shape::Cylinder {
+            radius: *radius,
+            length: *length,
+        }),
+        BodySpec::Box { size, .. } => Some(Shape::Box { size: *size }),
+        BodySpec::Inertia { .. } => None,
+    }
+}
+
+/// The collision model: the links' shapes, the base and payload bodies, `[geometry]`. Mesh
+/// files are named relative to the URDF or model file that names them.
+fn build_geometry(
+    file: &ScenarioFile,
+    origin: &Origin,
+    model: &flextraj_dynamics::Model,
+) -> Result<crate::geometry::Geometry, ScenarioError> {
+    let named_by = match (&file.robot.urdf, &file.robot.model) {
+        (Some(u), _) => Some(resolve_relative(origin, u)),
+        (None, Some(m)) if !m.starts_with("builtin:") => Some(resolve_relative(origin, m)),
+        _ => None,
+    };
+    let mut read_mesh = |name: &str, scale: [f64; 3]| {
+        if name.starts_with("package://") {
+            return Err(
+                "'package://' names are not resolved, expected the mesh's path relative to the \
+                 file that names it"
+                    .to_string(),
+            );
+        }
+        let p = PathBuf::from(name.strip_prefix("file://").unwrap_or(name));
+        let path = match &named_by {
+            Some(f) if p.is_relative() => f.parent().map(|d| d.join(&p)).unwrap_or(p),
+            _ => p,
+        };
+        crate::io::mesh::read(&path, scale)
+    };
+    let payload = file.payload.as_ref().and_then(|p| body_shape(&p.body));
+    Ok(crate::geometry::Geometry::build(
+        model,
+        body_shape(&file.base.body),
+        payload,
+        &file.geometry,
+        &mut read_mesh,
+    )?)
 }
 
 fn resolve_relative(origin: &Origin, file: &str) -> PathBuf {
@@ -1074,6 +1135,8 @@ impl Scenario {
         })
         .map_err(model_err)?;
 
+        let geometry = build_geometry(&file, &origin, &model)?;
+
         // Path.
         let wp = &file.path.waypoints;
         if wp.len() > crate::limits::MAX_WAYPOINTS {
@@ -1115,6 +1178,7 @@ impl Scenario {
         let upper: Vec<f64> = chain.joints().iter().map(|j| j.upper).collect();
         crate::path::check_limits(path.as_path(), &lower, &upper, &joint_names)
             .map_err(path_err)?;
+        geometry.check_keep_outs_at(&wp[0], "the start of the path (λ = 0)")?;
 
         // Time law and control.
         let [v, a, j, s] = file.profile.eta;
@@ -1136,6 +1200,7 @@ impl Scenario {
             profile_kind: file.profile.kind,
             rate,
             limits,
+            geometry,
             file,
             warnings,
         })

@@ -196,19 +196,37 @@ impl Geometry {
             }
         }
 
-        let pairs = pairs(model, &bodies, spec)?;
         let compiled = super::distance::Compiled::new(&bodies)?;
-        Ok(Geometry {
+        let kin = Kinematics::new(model);
+        let reach = super::clearance::Reach::new(&bodies, &kin);
+        let mut geometry = Geometry {
             bodies,
-            pairs,
-            kin: Kinematics::new(model),
+            pairs: Vec::new(),
+            kin,
+            reach,
             check: spec.check,
             clearance: spec.clearance,
             tolerance: spec
                 .tolerance
                 .unwrap_or(super::clearance::DEFAULT_TOLERANCE),
             compiled,
-        })
+        };
+        // Links that overlap at the zero configuration overlap by design.
+        let mut overlapping = Vec::new();
+        let mut ws = geometry.distance_workspace();
+        geometry.place(&vec![0.0; geometry.dof()], &mut ws)?;
+        let links: Vec<usize> = (0..geometry.bodies.len())
+            .filter(|&i| geometry.bodies[i].kind == BodyKind::Link)
+            .collect();
+        for &a in &links {
+            for &b in links.iter().filter(|&&b| b > a) {
+                if geometry.body_distance(&ws, a, b) < 0.0 {
+                    overlapping.push((a, b));
+                }
+            }
+        }
+        geometry.pairs = pairs(model, &geometry.bodies, spec, &overlapping)?;
+        Ok(geometry)
     }
 }
 
@@ -243,7 +261,7 @@ fn part_of(
 }
 
 /// A mesh has triangles, finite vertices and indices in range.
-pub(super) fn check_mesh(mesh: &Mesh) -> Result<(), String> {
+pub(crate) fn check_mesh(mesh: &Mesh) -> Result<(), String> {
     if mesh.triangles.is_empty() {
         return Err("no triangles, expected a triangle mesh".into());
     }
@@ -338,7 +356,12 @@ fn resolve(bodies: &[Body], name: &str, item: &str) -> Result<Vec<usize>, Geomet
     Ok(set)
 }
 
-fn pairs(model: &Model, bodies: &[Body], spec: &GeometrySpec) -> Result<Vec<Pair>, GeometryError> {
+fn pairs(
+    model: &Model,
+    bodies: &[Body],
+    spec: &GeometrySpec,
+    overlapping: &[(usize, usize)],
+) -> Result<Vec<Pair>, GeometryError> {
     let n = bodies.len();
     // None: not measured; Some(pair).
     let mut table: Vec<Option<Pair>> = Vec::with_capacity(n * n);
@@ -347,7 +370,8 @@ fn pairs(model: &Model, bodies: &[Body], spec: &GeometrySpec) -> Result<Vec<Pair
             let on = a < b
                 && !bodies[a].parts.is_empty()
                 && !bodies[b].parts.is_empty()
-                && !default_excluded(model, bodies, a, b);
+                && !default_excluded(model, bodies, a, b)
+                && !overlapping.contains(&(a, b));
             table.push(on.then_some(Pair {
                 a,
                 b,
@@ -404,4 +428,33 @@ fn pairs(model: &Model, bodies: &[Body], spec: &GeometrySpec) -> Result<Vec<Pair
         })?;
     }
     Ok(table.into_iter().flatten().collect())
+}
+
+impl Geometry {
+    /// Refuses keep-out volumes that overlap a body at the configuration `q` (the start of
+    /// the path): the motion could not begin outside them.
+    pub fn check_keep_outs_at(&self, q: &[f64], what: &str) -> Result<(), GeometryError> {
+        let mut ws = self.distance_workspace();
+        self.place(q, &mut ws)?;
+        for p in self.pairs.iter().filter(|p| p.check) {
+            let (a, b) = (&self.bodies[p.a], &self.bodies[p.b]);
+            let (ko, other) = match (a.kind, b.kind) {
+                (BodyKind::KeepOut, _) => (a, b),
+                (_, BodyKind::KeepOut) => (b, a),
+                _ => continue,
+            };
+            let d = self.body_distance(&ws, p.a, p.b);
+            if d < 0.0 {
+                return Err(invalid(
+                    format!("geometry.keep_out '{}'", ko.name),
+                    format!(
+                        "overlaps body '{}' by {:.6} m at {what}, expected a volume that the \
+                         bodies start outside of",
+                        other.name, -d
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
 }

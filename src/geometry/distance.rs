@@ -172,8 +172,8 @@ impl Geometry {
         k: usize,
         ws: &mut DistanceWorkspace,
     ) -> Result<f64, GeometryError> {
-        self.place(q, ws)?;
         let p = &self.pairs[k];
+        self.place_bodies(q, ws, &[p.a, p.b])?;
         Ok(self.body_distance(ws, p.a, p.b))
     }
 
@@ -200,7 +200,7 @@ impl Geometry {
         Ok(best)
     }
 
-    fn place(&self, q: &[f64], ws: &mut DistanceWorkspace) -> Result<(), GeometryError> {
+    pub(super) fn place(&self, q: &[f64], ws: &mut DistanceWorkspace) -> Result<(), GeometryError> {
         self.body_poses_into(q, &Transform::identity(), &mut ws.poses, &mut ws.bodies)?;
         for ((x_body, parts), out) in ws
             .bodies
@@ -215,7 +215,23 @@ impl Geometry {
         Ok(())
     }
 
-    fn body_distance(&self, ws: &DistanceWorkspace, a: usize, b: usize) -> f64 {
+    /// Like [`Geometry::place`], for the parts of `which` bodies only.
+    fn place_bodies(
+        &self,
+        q: &[f64],
+        ws: &mut DistanceWorkspace,
+        which: &[usize],
+    ) -> Result<(), GeometryError> {
+        self.body_poses_into(q, &Transform::identity(), &mut ws.poses, &mut ws.bodies)?;
+        for &i in which {
+            for ((x_part, _), o) in self.compiled.parts[i].iter().zip(ws.parts[i].iter_mut()) {
+                *o = to_parry(&(ws.bodies[i] * *x_part));
+            }
+        }
+        Ok(())
+    }
+
+    pub(super) fn body_distance(&self, ws: &DistanceWorkspace, a: usize, b: usize) -> f64 {
         let mut best = f64::INFINITY;
         for ((_, ga), xa) in self.compiled.parts[a].iter().zip(&ws.parts[a]) {
             for ((_, gb), xb) in self.compiled.parts[b].iter().zip(&ws.parts[b]) {

@@ -34,6 +34,9 @@
 //!   since the root link is fixed to the base): they touch at the joint by construction;
 //! - bodies fused by fixed joints are one body already (merged links; the root link is part of
 //!   the base); the payload and the link that grasps it are fused by the grasp;
+//! - two links of the arm whose shapes overlap at the zero configuration (every joint at 0):
+//!   they overlap by design, as the cylinders a URDF draws around a joint often do (Baxter's
+//!   do for links two joints apart); MoveIt's setup assistant disables such pairs the same way;
 //! - two keep-out volumes, and a keep-out and the base (both fixed in B).
 //!
 //! The scenario changes this in `[geometry]` (see [`spec`]): a pair excluded, a pair's check
@@ -48,6 +51,7 @@ pub mod clearance;
 pub mod distance;
 pub mod spec;
 
+pub(crate) use build::check_mesh;
 pub use build::GeometryError;
 pub use clearance::{Clearance, PairClearance};
 pub use distance::Closest;
@@ -186,6 +190,7 @@ pub struct Geometry {
     clearance: f64,
     tolerance: f64,
     compiled: distance::Compiled,
+    reach: clearance::Reach,
 }
 
 /// Reusable buffers of [`Geometry::body_poses_into`] and the distance queries.

@@ -5,7 +5,7 @@
 //! [geometry]
 //! check = true          # false: distances are measured and reported, a collision is no error
 //! clearance = 0.0       # m: the distance every checked pair must keep (default 0: no contact)
-//! tolerance = 1e-6      # m: the continuous check's guarantee (module clearance)
+//! tolerance = 1e-5      # m: the continuous check's guarantee (module clearance)
 //! # Keep-out volumes, fixed in the base frame B: sphere, box, cylinder or capsule.
 //! keep_out = [
 //!   { name = "antenna", shape = { sphere = { radius = 0.8 } }, pose = { xyz = [0.0, 2.0, 2.5] } },
@@ -39,7 +39,7 @@ pub struct GeometrySpec {
     #[serde(default, skip_serializing_if = "is_zero")]
     pub clearance: f64,
     /// The continuous check's tolerance, m: the true smallest distance along the motion is
-    /// within this of the one reported (default 1e-6 m).
+    /// within this of the one reported (default 1e-5 m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<f64>,
     /// Keep-out volumes, fixed in B.

@@ -27,6 +27,7 @@
 //! are never deleted: the command refuses and names them.
 
 mod folders;
+pub mod mesh;
 pub mod provenance;
 pub mod record;
 pub mod simulation;

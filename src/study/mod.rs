@@ -26,12 +26,14 @@
 //! # Ok::<(), flextraj::Error>(())
 //! ```
 
+mod clearance;
 mod compare;
 mod free;
 mod optimize;
 mod plan;
 mod simulate;
 
+pub use clearance::clearance;
 pub use compare::{compare, CompareOptions, CompareSummary, Comparison, ComparisonRow, RowSummary};
 pub use free::{optimize_free_law, FreeOutcome, FreeSummary, TimeLawFamily, WarmStartSummary};
 pub use optimize::{optimize, OptimizeOptions, OptimizeOutcome, OptimizeSummary, SampledSummary};

@@ -184,6 +184,10 @@ pub struct PlanSummary {
     pub binding: Vec<PeakEntry>,
     /// The limits (margin applied).
     pub limits: PlanLimits,
+    /// The smallest distance of every measured pair of bodies along the motion
+    /// ([`crate::geometry`]); absent when the scenario has no pair to measure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clearance: Option<crate::geometry::Clearance>,
     /// Compute time, s.
     pub compute_time_s: f64,
 }
@@ -216,6 +220,9 @@ pub struct PlanRecord {
     /// Optimize folders: T_f of the initial guess and the gain.
     #[serde(default)]
     pub gain_percent: Option<f64>,
+    /// The clearance along the motion, when the folder records one.
+    #[serde(default)]
+    pub clearance: Option<crate::geometry::Clearance>,
 }
 
 /// Everything `plan` computes for one η.
@@ -346,6 +353,7 @@ fn plan_along(
     started: std::time::Instant,
 ) -> Result<PlanOutcome, Error> {
     let kind = profile.kind();
+    let clearance = super::clearance(scenario, &profile)?;
     // A free base moving at t = 0: its momentum along this time law.
     let moving;
     let ff = if ff.base_mode() == BaseMode::Free && scenario.base_moves() {
@@ -392,6 +400,7 @@ fn plan_along(
         discrete_motor_torque_peaks: discrete,
         binding,
         limits: scenario.limits.clone(),
+        clearance,
         compute_time_s: started.elapsed().as_secs_f64(),
     };
     Ok(PlanOutcome {

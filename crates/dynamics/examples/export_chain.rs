@@ -27,7 +27,11 @@ fn main() {
             println!("# SI units, angles in rad. Each body's frame is its link's frame; `joint.origin` is the");
             println!("# joint frame at q = 0 in the parent body's frame (or the root's); inertias are in the");
             println!("# body frame (COM and rotational inertia about the COM); `merged` lists the links fixed");
-            println!("# to the body, with their poses in its frame. Rotations are matrix rows.");
+            println!("# to the body, with their poses in its frame; `collision` lists the collision shapes of");
+            println!(
+                "# the body's links (the URDF's <collision> elements), each in its link's frame."
+            );
+            println!("# Rotations are matrix rows.");
             println!();
             print!("{text}");
         }
