@@ -30,7 +30,9 @@ mod folders;
 pub mod mesh;
 pub mod provenance;
 pub mod record;
+pub mod robustness;
 pub mod simulation;
+pub(crate) mod sweep_table;
 pub mod testbed;
 pub mod trajectory;
 
@@ -155,12 +157,33 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     })
 }
 
+/// Reads a whole text file, with the bare cause as the error (for callers whose own error
+/// names the file).
+pub(crate) fn read_string(path: &Path) -> std::io::Result<String> {
+    std::fs::read_to_string(path)
+}
+
 /// Reads a whole text file.
 pub fn read_text(path: &Path) -> Result<String, IoError> {
-    std::fs::read_to_string(path).map_err(|source| IoError::Read {
+    read_string(path).map_err(|source| IoError::Read {
         path: path.to_owned(),
         source,
     })
+}
+
+/// Reads a time-law record (`timelaw.json`, [`flextraj_profile::TimeLaw`]) and rebuilds the law
+/// from it (checked by [`flextraj_profile::Profile::from_record`]); every error names the file.
+pub fn read_time_law(path: &Path) -> Result<flextraj_profile::Profile, crate::Error> {
+    use crate::Error;
+    let name = path.display();
+    let text = read_string(path).map_err(|e| {
+        Error::Usage(e.to_string()).context(format!("cannot read time law '{name}'"))
+    })?;
+    let record: flextraj_profile::TimeLaw = serde_json::from_str(&text).map_err(|e| {
+        Error::Usage(e.to_string()).context(format!("'{name}': not a time-law record"))
+    })?;
+    flextraj_profile::Profile::from_record(&record)
+        .map_err(|e| Error::from(e).context(format!("'{name}'")))
 }
 
 /// Pretty JSON of a record, with a final newline: the text of every JSON file flextraj writes.
