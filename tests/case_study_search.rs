@@ -5,8 +5,9 @@
 //! [0.3, 0.8] rad, random signs; all on a 0.05 rad grid), kept when, along the straight joint-space line:
 //!
 //! - every pair of bodies that involves the base or the payload stays ≥ 0.35 m apart (0.3 m
-//!   is asked; 64 samples here, the certified check afterwards), except the shoulder link
-//!   against the base, which the mount holds 0.22 m above the end face at every q;
+//!   is asked; 64 samples here, the certified check afterwards), except the shoulder and upper
+//!   elbow links against the base, which the mount holds within 0.3 m of the end face (the
+//!   shoulder's cylinder 0.22 m above it at every q);
 //! - the arm's own links keep ≥ 5 mm;
 //! - the payload moves in six degrees of freedom: each component of its displacement in B
 //!   ≥ 0.15 m and each component of its rotation vector ≥ 0.1 rad;
@@ -40,7 +41,9 @@ fn sampled(sc: &Scenario, qa: &[f64], qb: &[f64]) -> (f64, f64) {
         g.pair_distances(&q, &mut ws, &mut d).unwrap();
         for (p, &x) in g.pairs().iter().zip(&d) {
             let (a, b) = (&g.bodies()[p.a], &g.bodies()[p.b]);
-            let shoulder = a.name == "base" && b.name == "left_lower_shoulder";
+            // The shoulder and upper arm sit within 0.3 m of the end face by the mount.
+            let shoulder = a.name == "base"
+                && ["left_lower_shoulder", "left_upper_elbow"].contains(&b.name.as_str());
             if a.kind == BodyKind::Link && b.kind == BodyKind::Link {
                 inner = inner.min(x);
             } else if !shoulder {
