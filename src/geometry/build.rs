@@ -57,6 +57,9 @@ fn invalid(item: impl Into<String>, message: impl Into<String>) -> GeometryError
     }
 }
 
+/// Reads a mesh file named by a link's shape (the name as written, the scale), or says why not.
+pub type MeshReader<'a> = dyn FnMut(&str, [f64; 3]) -> Result<Mesh, String> + 'a;
+
 /// The group names a pair entry may use besides body names.
 const GROUPS: [&str; 2] = ["arm", "keep_out"];
 
@@ -72,7 +75,7 @@ impl Geometry {
         base: Option<Shape>,
         payload: Option<Shape>,
         spec: &GeometrySpec,
-        read_mesh: &mut dyn FnMut(&str, [f64; 3]) -> Result<Mesh, String>,
+        read_mesh: &mut MeshReader<'_>,
     ) -> Result<Geometry, GeometryError> {
         let chain = model.chain();
         let mut bodies = Vec::new();
@@ -234,7 +237,7 @@ fn part_of(
     link: &str,
     pose: Transform,
     shape: &Shape,
-    read_mesh: &mut dyn FnMut(&str, [f64; 3]) -> Result<Mesh, String>,
+    read_mesh: &mut MeshReader<'_>,
 ) -> Result<Part, GeometryError> {
     let mesh = match shape {
         Shape::Mesh { file, scale } => {

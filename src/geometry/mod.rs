@@ -52,7 +52,7 @@ pub mod distance;
 pub mod spec;
 
 pub(crate) use build::check_mesh;
-pub use build::GeometryError;
+pub use build::{GeometryError, MeshReader};
 pub use clearance::{Clearance, PairClearance};
 pub use distance::Closest;
 pub use flextraj_dynamics::model::Shape;

@@ -237,9 +237,7 @@ impl Chain {
         self.root_collision
             .iter()
             .map(|s| {
-                let x = self
-                    .root_link_pose(&s.link)
-                    .unwrap_or(Transform::identity());
+                let x = self.root_link_pose(&s.link).unwrap_or_default();
                 (x * s.pose, &s.shape)
             })
             .collect()
