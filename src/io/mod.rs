@@ -32,6 +32,7 @@
 
 mod folders;
 pub mod mcap;
+pub mod mesh;
 pub mod provenance;
 pub mod record;
 pub mod robustness;

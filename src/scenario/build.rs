@@ -8,6 +8,7 @@ use super::{
     ScenarioFile, ScenarioPath,
 };
 use crate::limits::num;
+use std::path::PathBuf;
 
 fn check_finite(field: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() {
@@ -264,6 +265,8 @@ impl Scenario {
         })
         .map_err(model_err)?;
 
+        let geometry = build_geometry(&file, &origin, &model)?;
+
         // Path.
         let wp = &file.path.waypoints;
         if wp.len() > crate::limits::MAX_WAYPOINTS {
@@ -309,6 +312,7 @@ impl Scenario {
         let upper: Vec<f64> = chain.joints().iter().map(|j| j.upper).collect();
         crate::path::check_limits(path.as_path(), &lower, &upper, &joint_names)
             .map_err(path_err)?;
+        geometry.check_keep_outs_at(&wp[0], "the start of the path (λ = 0)")?;
 
         // Time law and control.
         let [v, a, j, s] = file.profile.eta;
@@ -349,8 +353,61 @@ impl Scenario {
             profile_kind: file.profile.kind,
             rate,
             limits,
+            geometry,
             file,
             warnings,
         })
     }
+}
+
+/// The shape of a scenario body (`None` for explicit mass properties).
+fn body_shape(spec: &BodySpec) -> Option<crate::geometry::Shape> {
+    use crate::geometry::Shape;
+    match spec {
+        BodySpec::Cylinder { radius, length, .. } => Some(Shape::Cylinder {
+            radius: *radius,
+            length: *length,
+        }),
+        BodySpec::Box { size, .. } => Some(Shape::Box { size: *size }),
+        BodySpec::Inertia { .. } => None,
+    }
+}
+
+/// The collision model: the links' shapes, the base and payload bodies, `[geometry]`. Mesh
+/// files are named relative to the URDF or model file that names them.
+fn build_geometry(
+    file: &ScenarioFile,
+    origin: &Origin,
+    model: &flextraj_dynamics::Model,
+) -> Result<crate::geometry::Geometry, ScenarioError> {
+    let named_by = match (&file.robot.urdf, &file.robot.model) {
+        (Some(u), _) => Some(super::load::resolve_relative(origin, u)),
+        (None, Some(m)) if !m.starts_with("builtin:") => {
+            Some(super::load::resolve_relative(origin, m))
+        }
+        _ => None,
+    };
+    let mut read_mesh = |name: &str, scale: [f64; 3]| {
+        if name.starts_with("package://") {
+            return Err(
+                "'package://' names are not resolved, expected the mesh's path relative to the \
+                 file that names it"
+                    .to_string(),
+            );
+        }
+        let p = PathBuf::from(name.strip_prefix("file://").unwrap_or(name));
+        let path = match &named_by {
+            Some(f) if p.is_relative() => f.parent().map(|d| d.join(&p)).unwrap_or(p),
+            _ => p,
+        };
+        crate::io::mesh::read(&path, scale)
+    };
+    let payload = file.payload.as_ref().and_then(|p| body_shape(&p.body));
+    Ok(crate::geometry::Geometry::build(
+        model,
+        body_shape(&file.base.body),
+        payload,
+        &file.geometry,
+        &mut read_mesh,
+    )?)
 }

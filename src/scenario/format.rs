@@ -478,6 +478,12 @@ pub struct ScenarioFile {
     /// `[limits]`.
     #[serde(default)]
     pub limits: LimitsSpec,
+    /// `[geometry]`: keep-outs, clearances, the pairs checked ([`crate::geometry::spec`]).
+    #[serde(
+        default,
+        skip_serializing_if = "crate::geometry::spec::GeometrySpec::is_default"
+    )]
+    pub geometry: crate::geometry::spec::GeometrySpec,
 }
 impl ScenarioFile {
     /// Parses a scenario from TOML text.

@@ -29,7 +29,7 @@ impl ScenarioFile {
     }
 }
 
-fn resolve_relative(origin: &Origin, file: &str) -> PathBuf {
+pub(super) fn resolve_relative(origin: &Origin, file: &str) -> PathBuf {
     let p = PathBuf::from(file);
     match origin {
         Origin::File(s) if p.is_relative() => s.parent().map(|d| d.join(&p)).unwrap_or(p),

@@ -70,6 +70,7 @@ mod builtin;
 mod format;
 mod load;
 
+pub(crate) use build::pose_of;
 pub use builtin::{BUILTIN_NAME, BUILTIN_SCENARIO};
 pub use format::{
     BSplineSpec, BaseSpec, BodySpec, ControlSpec, DrivesSpec, LimitsSpec, PathSpec, PayloadSpec,
@@ -109,6 +110,9 @@ pub enum ScenarioError {
     /// The robot model could not be built.
     #[error("scenario robot model: {0}")]
     Model(String),
+    /// The collision model (`[geometry]`, the links' and bodies' shapes).
+    #[error("scenario geometry: {0}")]
+    Geometry(#[from] crate::geometry::GeometryError),
     /// The model file (`robot.model`) could not be read.
     #[error("cannot read model file '{path}' (robot.model)")]
     ModelRead {
@@ -236,6 +240,8 @@ pub struct Scenario {
     pub rate: f64,
     /// Plan limits, margin applied.
     pub limits: PlanLimits,
+    /// The collision model: every body's shapes, the pairs checked ([`crate::geometry`]).
+    pub geometry: crate::geometry::Geometry,
     /// The file as read.
     pub file: ScenarioFile,
     /// What building the scenario decided on its own and the user should be told (a URDF's

@@ -28,6 +28,7 @@
 //! # Ok::<(), flextraj::Error>(())
 //! ```
 
+mod clearance;
 mod compare;
 mod export;
 pub(crate) use export::plan_base_poses;
@@ -38,6 +39,7 @@ mod pathopt;
 mod plan;
 mod simulate;
 
+pub use clearance::clearance;
 pub use compare::{compare, CompareOptions, CompareSummary, Comparison, ComparisonRow, RowSummary};
 pub use export::{export, frame_names, pose, Frame, FrameNames, Pose, Recording, SimulatedStates};
 pub use free::{optimize_free_law, FreeOutcome, FreeSummary, TimeLawFamily, WarmStartSummary};
