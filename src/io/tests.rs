@@ -73,8 +73,7 @@ fn inputs_other_commands_folders_and_user_files_are_refused() {
     assert!(e.to_string().contains("flextraj simulate"), "{e}");
     assert!(OutputFolder::begin(&legacy, FolderKind::Simulate, &[]).is_ok());
     // an output file that is an input file
-    let e =
-        refuse_overwriting_input(&plan.join(TRAJECTORY_FILE), &[&plan.join(TRAJECTORY_FILE)]);
+    let e = refuse_overwriting_input(&plan.join(TRAJECTORY_FILE), &[&plan.join(TRAJECTORY_FILE)]);
     assert!(e.is_err());
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -70,7 +70,6 @@ mod builtin;
 mod format;
 mod load;
 
-pub(crate) use build::pose_of;
 pub use builtin::{BUILTIN_NAME, BUILTIN_SCENARIO};
 pub use format::{
     BSplineSpec, BaseSpec, BodySpec, ControlSpec, DrivesSpec, LimitsSpec, PathSpec, PayloadSpec,

@@ -7,8 +7,8 @@
 use clap::{Parser, Subcommand};
 
 mod compare;
-mod ik;
 mod export;
+mod ik;
 mod inspect;
 mod optimize;
 mod plan;
