@@ -2,7 +2,7 @@
 //!
 //! The distance of two bodies is the smallest distance between a part of one and a part of the
 //! other: [`parry3d_f64::query::distance`] when they are apart, and minus the penetration depth
-//! from [`parry3d_f64::query::contact`] (GJK, then EPA) when they overlap. parry's cylinder
+//! from [`parry3d_f64::query::contact()`] (GJK, then EPA) when they overlap. parry's cylinder
 //! and capsule have their axis along y; the parts here have it along z, and each is turned
 //! once when compiled.
 //!

@@ -224,7 +224,7 @@ impl Sweep {
 impl Sweep {
     /// What identifies this sweep's rows: the base scenario, what each point runs, the fields
     /// and every point's inputs (as a count and a digest of their bits). Written beside the
-    /// table ([`spec_file`]) when it is created, and compared when a table is resumed.
+    /// table (`sweep.spec.json`) when it is created, and compared when a table is resumed.
     pub fn fingerprint(&self) -> serde_json::Value {
         // FNV-1a over the bits of every input, point by point: a fixed, documented hash.
         let mut digest: u64 = 0xcbf2_9ce4_8422_2325;

@@ -23,7 +23,7 @@
 //!
 //! Trial k draws from an RNG seeded with a mix of (seed, k) (`StdRng`, portable), so that its
 //! draw does not depend on which thread runs it or in which order: the outcome is a function of
-//! the seed. Each trial builds the perturbed [`Model`] and simulates every command of the case
+//! the seed. Each trial builds the perturbed `Model` and simulates every command of the case
 //! (the same draw for all), by default in the position drive (perfect motor control of the
 //! command's q_m) or through the motor loop ([`crate::sim::MotorLoop`], gains from the planning
 //! model, the encoder noise of trial k seeded from (seed, k) as well). Per command it keeps:

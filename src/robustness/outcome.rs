@@ -85,7 +85,7 @@ pub struct SensitivityRow {
     pub metrics: Vec<[TrialMetrics; 2]>,
 }
 
-/// The outcome of [`robustness`].
+/// The outcome of [`robustness`](super::robustness).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct RobustnessOutcome {
     /// Number of trials.

@@ -5,7 +5,7 @@ use crate::Error;
 use flextraj_dynamics::{Inertia, Model, Transform};
 use nalgebra::{Rotation3, Vector3};
 
-/// The plant of `model` with the errors of `draw` (see the [module docs](self)).
+/// The plant of `model` with the errors of `draw` (see the module docs of `flextraj::robustness`).
 ///
 /// Errors: a payload parameter on a model without payload, a perturbed value the model rejects
 /// (e.g. a non-positive stiffness).

@@ -119,7 +119,7 @@ pub struct Uncertainty {
 }
 
 impl Uncertainty {
-    /// Reads an uncertainty file (see the [module docs](self)).
+    /// Reads an uncertainty file (see the module docs of `flextraj::robustness`).
     pub fn read(path: &Path) -> Result<Uncertainty, crate::Error> {
         let text = crate::io::read_string(path).map_err(|e| RobustnessError::Uncertainty {
             file: path.display().to_string(),
