@@ -73,7 +73,10 @@ mod tests {
             assert_eq!(parse::<Drive>(d.as_str()).unwrap(), d);
         }
         let e = parse::<Drive>("fast").unwrap_err().to_string();
-        assert_eq!(e, "drive 'fast': expected position, torque or loop");
+        assert_eq!(
+            e,
+            "drive 'fast': expected position, torque, loop, state-feedback or torque-feedback"
+        );
         assert_eq!(names::<TimeLawFamily>(), "bounded-snap or free");
     }
 }
