@@ -1,7 +1,12 @@
 //! Seeded structured-mutation fuzzing of the input readers: the scenario parser and builder
-//! (with the plan sampled when the scenario builds), the URDF reader, the plan-folder reader of
-//! `simulate` and the testbed record. Every mutated input must be either accepted or refused
-//! with a message that names something (a field, a file line, a quoted name); none may panic.
+//! (with the plan sampled when the scenario builds), its `[geometry]` and `[path.bspline]`
+//! sections (with the clearance along the path measured when it builds), the URDF reader, the
+//! plan-folder reader of `simulate`, the time-law record (`timelaw.json`, `plan --time-law`), the
+//! uncertainty file of `robustness` (with a draw and its plant), the sweep file (with its points
+//! and their scenarios) and the testbed record. Every mutated input must be either accepted or
+//! refused with a message that names something (a field, a file line, a quoted name); none may
+//! panic, and what is accepted keeps its invariants (a time law stays in [0, 1] and moves one
+//! way, a spread cannot draw a meaningless plant, sweep points are finite and bounded).
 //!
 //! Proptest draws the mutations from a fixed seed (deterministic in CI, shrunk to the smallest
 //! failing list of mutations); the number of cases per reader is `FLEXTRAJ_FUZZ_CASES`
@@ -11,7 +16,9 @@
 use flextraj::feedforward::Feedforward;
 use flextraj::plan::sample;
 use flextraj::profile::Profile;
+use flextraj::robustness::{perturb, trial_rng, Uncertainty};
 use flextraj::scenario::{Origin, Scenario, ScenarioFile, BUILTIN_SCENARIO};
+use flextraj::sweep::Sweep;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
@@ -169,10 +176,21 @@ fn mutate(text: &str, list: &[Mutation]) -> String {
 
 /// A refusal must say what it refuses: a quoted name, a field, a line, a column.
 fn names_something(message: &str) -> bool {
+    // a field is named in quotes, by its file line, or by its path in the scenario
+    // (`geometry.keep_out[0].name`)
     !message.trim().is_empty()
-        && ["'", "line", "field", "column", "URDF", "--"]
-            .iter()
-            .any(|w| message.contains(w))
+        && [
+            "'",
+            "line",
+            "field",
+            "column",
+            "URDF",
+            "--",
+            "geometry.",
+            "path.",
+        ]
+        .iter()
+        .any(|w| message.contains(w))
         && !["untagged", "PerJoint", "PerAxis"]
             .iter()
             .any(|w| message.contains(w))
@@ -407,4 +425,328 @@ fn testbed_record_survives_mutations() {
             Ok(())
         })
         .unwrap();
+}
+
+/// Scratch files of the readers that take a path, one folder per test.
+fn scratch(test: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("flextraj-fuzz-{}-{test}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Values a hostile user puts in a time-law record where a state or a time belongs.
+const HOSTILE_LAW_VALUES: &[f64] = &[1.5, -0.2, 1.0, 0.0, -1e-9, 1e308, -1e308, 1e-300, 1e6, 0.5];
+
+#[test]
+fn time_law_records_survive_mutations() {
+    let dir = scratch("timelaw");
+    let file = dir.join("timelaw.json");
+    let s = Scenario::load(None).unwrap();
+    let law = Profile::new(s.profile_kind, s.eta, 1.0).unwrap();
+    let text = serde_json::to_string_pretty(&law.to_record()).unwrap();
+    std::fs::write(&file, &text).unwrap();
+    flextraj::io::read_time_law(&file).expect("the unmutated record reads");
+    // text mutations, and structural ones on the parsed record: a state or a snap replaced,
+    // its sign flipped (λ turning back), pieces dropped or repeated, the wrong type
+    let structural =
+        proptest::collection::vec((0u8..6, any::<usize>(), 0usize..5, any::<usize>()), 0..4);
+    runner()
+        .run(
+            &(mutations(), any::<bool>(), structural),
+            |(list, on_text, edits)| {
+                let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+                for &(kind, at, component, choice) in &edits {
+                    let pieces = v["pieces"].as_array_mut().unwrap();
+                    if pieces.is_empty() {
+                        break;
+                    }
+                    let k = at % pieces.len();
+                    let value = HOSTILE_LAW_VALUES[choice % HOSTILE_LAW_VALUES.len()];
+                    match kind {
+                        0 if component < 4 => pieces[k]["start"][component] = value.into(),
+                        0 | 1 => pieces[k]["snap"] = value.into(),
+                        2 => {
+                            let snap = pieces[k]["snap"].as_f64().unwrap_or(0.0);
+                            pieces[k]["snap"] = (-snap).into();
+                        }
+                        3 => {
+                            pieces.remove(k);
+                        }
+                        4 => {
+                            let p = pieces[k].clone();
+                            pieces.insert(k, p);
+                        }
+                        _ => {
+                            let keys = ["breakpoints", "duration", "distance", "pieces", "kind"];
+                            v[keys[choice % keys.len()]] = match component {
+                                0 => serde_json::json!("1.0"),
+                                1 => serde_json::json!([]),
+                                2 => serde_json::json!(null),
+                                3 => serde_json::json!({ "a": 1 }),
+                                _ => serde_json::json!(-1.0),
+                            };
+                        }
+                    }
+                }
+                let mut mutated = serde_json::to_string_pretty(&v).unwrap();
+                if on_text {
+                    mutated = mutate(&mutated, &list);
+                }
+                std::fs::write(&file, &mutated).unwrap();
+                match flextraj::io::read_time_law(&file) {
+                    Err(e) => {
+                        let m = flextraj::limits::chain_message(&e);
+                        prop_assert!(m.contains("timelaw.json"), "{m}\n--- from ---\n{mutated}");
+                        prop_assert!(m.len() <= 2_100, "{} characters", m.len());
+                    }
+                    Ok(p) => {
+                        // an accepted law stays on the path and moves one way
+                        let t_f = p.duration();
+                        prop_assert!(t_f.is_finite() && t_f > 0.0, "T_f = {t_f}");
+                        let mut last = 0.0;
+                        for i in 0..=200 {
+                            let l = p.eval(t_f * i as f64 / 200.0)[0];
+                            prop_assert!(
+                                (-1e-9..=1.0 + 1e-9).contains(&l) && l >= last - 1e-9,
+                                "λ = {l} after {last}\n--- from ---\n{mutated}"
+                            );
+                            last = l;
+                        }
+                    }
+                }
+                Ok(())
+            },
+        )
+        .unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+const UNCERTAINTY: &str = include_str!("../scenarios/uncertainty/case_study.toml");
+
+/// Uncertainty entries a hostile user adds: spreads that reach a meaningless plant, unknown
+/// keys and distributions.
+const HOSTILE_ENTRIES: &[&str] = &[
+    "[stiffness]\ndistribution = \"uniform\"\nspread = 1.5\n",
+    "[gear_ratio]\nspread = 0.3\n",
+    "[motor_inertia]\nspread = 0\nbias = -1\n",
+    "[motor_damping]\ndistribution = \"uniform\"\nspread = 1.0\n",
+    "[link_damping]\ndistribution = \"uniform\"\nspread = 150\n",
+    "[base_mass]\nspread = 1e308\n",
+    "[payload_com]\nspread = 1e300\nbias = -1e300\n",
+    "[mount_angle]\nspread = 1e6\n",
+    "[base_inertia]\ndistribution = \"cauchy\"\nspread = 0.1\n",
+    "[payload_mass]\nspread = 0.1\nsigma = 3\n",
+    "[payload_inertia]\nspread = nan\n",
+    "stiffness = 0.1\n",
+];
+
+#[test]
+fn uncertainty_files_survive_mutations() {
+    let s = Scenario::load(None).unwrap();
+    let n = s.model.dof();
+    Uncertainty::parse("case_study.toml", UNCERTAINTY).expect("the unmutated file reads");
+    let strategy = (
+        mutations(),
+        proptest::option::of(any::<usize>()),
+        any::<u64>(),
+    );
+    runner()
+        .run(&strategy, |(list, extra, seed)| {
+            let mut text = mutate(UNCERTAINTY, &list);
+            if let Some(i) = extra {
+                text = format!("{text}\n{}", HOSTILE_ENTRIES[i % HOSTILE_ENTRIES.len()]);
+            }
+            match Uncertainty::parse("case_study.toml", &text) {
+                Err(e) => {
+                    let m = e.to_string();
+                    prop_assert!(
+                        m.starts_with("case_study.toml: "),
+                        "{m}\n--- from ---\n{text}"
+                    );
+                    prop_assert!(names_something(&m) || m.contains('['), "{m}");
+                }
+                Ok(u) => {
+                    // every accepted spread keeps the plant meaningful over its whole support
+                    for sp in &u.parameters {
+                        prop_assert!(sp.check().is_ok(), "{sp:?}");
+                    }
+                    // and a draw builds a plant, or a named refusal (a COM of 1e300 m)
+                    let draw = u.draw(&mut trial_rng(seed, 0), n);
+                    for (p, v) in &draw.values {
+                        prop_assert!(v.iter().all(|x| x.is_finite()), "{}: {v:?}", p.name());
+                    }
+                    if let Err(e) = perturb(&s.model, &draw) {
+                        prop_assert!(!e.to_string().trim().is_empty());
+                    }
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
+/// The sweep files of the repository, their scenario made absolute.
+fn sweep_texts() -> Vec<(String, String)> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scenarios = root.join("scenarios");
+    [
+        "case1_payload.toml",
+        "case1_payload_free.toml",
+        "case1_mount_random.toml",
+    ]
+    .iter()
+    .map(|name| {
+        let text = std::fs::read_to_string(root.join("sweeps").join(name)).unwrap();
+        let text = text.replace("\"../scenarios/", &format!("\"{}/", scenarios.display()));
+        (name.to_string(), text)
+    })
+    .collect()
+}
+
+#[test]
+fn sweep_files_and_their_points_survive_mutations() {
+    let dir = scratch("sweep");
+    let sweeps = sweep_texts();
+    for (name, text) in &sweeps {
+        let file = dir.join(name);
+        std::fs::write(&file, text).unwrap();
+        Sweep::load(&file).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    let strategy = (mutations(), any::<usize>(), any::<usize>());
+    runner()
+        .run(&strategy, |(list, which, point)| {
+            let (name, text) = &sweeps[which % sweeps.len()];
+            let text = mutate(text, &list);
+            let file = dir.join(name);
+            std::fs::write(&file, &text).unwrap();
+            match Sweep::load(&file) {
+                Err(e) => {
+                    let m = flextraj::limits::chain_message(&e);
+                    prop_assert!(
+                        names_something(&m) || m.contains(name.as_str()),
+                        "{m}\n--- from ---\n{text}"
+                    );
+                    prop_assert!(m.len() <= 2_100, "{} characters", m.len());
+                }
+                Ok(sweep) => {
+                    let points = sweep.points();
+                    prop_assert!(points.len() <= flextraj::limits::MAX_SWEEP_POINTS);
+                    prop_assert!(!points.is_empty());
+                    // the points are finite, and each one's scenario builds or says why not
+                    for id in [0, point % points.len(), points.len() - 1] {
+                        prop_assert!(points[id].iter().all(|x| x.is_finite()), "{:?}", points[id]);
+                        match sweep.scenario_of(id) {
+                            Err(e) => prop_assert!(names_something(&e.to_string()), "{e}"),
+                            Ok(f) => {
+                                if let Err(e) = Scenario::build(f, sweep.origin().clone()) {
+                                    let m = e.to_string();
+                                    prop_assert!(names_something(&m), "{m}");
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The built-in scenario with a `[geometry]` section using every key, and (`bspline`) its path
+/// as a `[path.bspline]` record: the quintic Bézier curve of the line, control points evenly
+/// spaced.
+fn scenario_with_new_fields(bspline: bool) -> String {
+    let (head, _) = BUILTIN_SCENARIO.split_once("[geometry]").unwrap();
+    let mut text = head.to_string();
+    if bspline {
+        let (qa, qb) = (
+            [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0],
+            [0.7, -0.85, 0.5, 1.45, -0.6, 0.85, 0.9],
+        );
+        let points: Vec<String> = (0..6)
+            .map(|i| {
+                let q: Vec<String> = (0..7)
+                    .map(|j| {
+                        let x: f64 = qa[j] + (qb[j] - qa[j]) * i as f64 / 5.0;
+                        format!("{x:?}")
+                    })
+                    .collect();
+                format!("  [{}],", q.join(", "))
+            })
+            .collect();
+        let (before, after) = text.split_once("[profile]").unwrap();
+        text = format!(
+            "{before}[path.bspline]\ndegree = 5\nknots = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, \
+             1.0, 1.0, 1.0, 1.0]\ncontrol_points = [\n{}\n]\n\n[profile]{after}",
+            points.join("\n")
+        );
+    }
+    text + r#"[geometry]
+check = false
+clearance = 0.05
+tolerance = 1e-3
+keep_out = [
+  { name = "antenna", shape = { sphere = { radius = 0.3 } }, pose = { xyz = [0.0, 3.5, 2.5] } },
+  { name = "panel", shape = { box = { size = [0.2, 0.4, 0.1] } }, pose = { xyz = [3.5, 0.0, 0.0], rpy = [0.0, 0.1, 0.0] } },
+  { name = "drum", shape = { capsule = { radius = 0.2, length = 0.5 } }, pose = { xyz = [-3.0, 0.0, 1.0] } },
+]
+exclude = [["base", "keep_out"]]
+pairs = [
+  { bodies = ["payload", "base"], clearance = 0.3 },
+  { bodies = ["arm", "antenna"], check = false },
+  { bodies = ["payload", "panel"], check = true },
+]
+"#
+}
+
+#[test]
+fn geometry_and_bspline_fields_survive_mutations() {
+    let texts = [
+        scenario_with_new_fields(false),
+        scenario_with_new_fields(true),
+    ];
+    for t in &texts {
+        let s = ScenarioFile::parse(t, &Origin::Builtin)
+            .and_then(|f| Scenario::build(f, Origin::Builtin))
+            .unwrap_or_else(|e| panic!("{e}\n{t}"));
+        s.geometry.path_clearance(&s.path).unwrap();
+    }
+    let refused = std::cell::Cell::new(0);
+    let accepted = std::cell::Cell::new(0);
+    // the mutations aimed at the new sections: positions past `[path]`
+    runner()
+        .run(&(mutations(), any::<bool>()), |(list, bspline)| {
+            let base = &texts[usize::from(bspline)];
+            let split = base.find("[path]").unwrap();
+            let (head, tail) = base.split_at(split);
+            let text = format!("{head}{}", mutate(tail, &list));
+            let built = ScenarioFile::parse(&text, &Origin::Builtin)
+                .and_then(|f| Scenario::build(f, Origin::Builtin));
+            match built {
+                Err(e) => {
+                    refused.set(refused.get() + 1);
+                    let m = e.to_string();
+                    prop_assert!(names_something(&m), "{m}\n--- from ---\n{tail}");
+                }
+                Ok(s) => {
+                    accepted.set(accepted.get() + 1);
+                    // the clearance along the path is measured, or refused with a reason
+                    match s.geometry.path_clearance(&s.path) {
+                        Ok(c) => {
+                            for p in &c.pairs {
+                                prop_assert!(p.distance.is_finite(), "{p:?}");
+                            }
+                        }
+                        Err(e) => prop_assert!(names_something(&e.to_string()), "{e}"),
+                    }
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        refused.get() > 0 && accepted.get() > 0,
+        "{refused:?} {accepted:?}"
+    );
 }

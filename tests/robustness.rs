@@ -165,11 +165,95 @@ fn bad_input_is_named() {
         robustness(&case, &u, 2, 0, &|| {}).unwrap_err().to_string(),
         "trial 0: the perturbed model is invalid (payload_mass: the model has no payload)"
     );
-    let u = uncertainty("[stiffness]\nspread = 0\nbias = -1.5\n");
+    // a plant made meaningless by a draw is refused before any trial, also when the
+    // uncertainty is built in code
+    let u = Uncertainty {
+        parameters: vec![Spread {
+            parameter: Parameter::Stiffness,
+            distribution: Distribution::Uniform,
+            spread: 0.0,
+            bias: -1.5,
+        }],
+    };
     let msg = robustness(&case, &u, 1, 0, &|| {}).unwrap_err().to_string();
     assert!(
-        msg.starts_with("trial 0: the perturbed model is invalid ("),
+        msg.starts_with("uncertainty: [stiffness]:") && msg.contains("δ down to -1.5"),
         "{msg}"
+    );
+}
+
+#[test]
+fn draws_that_make_the_plant_meaningless_are_refused_at_read() {
+    let err = |t: &str| {
+        Uncertainty::parse("u.toml", t)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    };
+    // ±150 % uniform reaches K = −0.5 K
+    let m = err("[stiffness]\ndistribution = \"uniform\"\nspread = 1.5\n").unwrap_err();
+    assert!(
+        m.starts_with(
+            "u.toml: [stiffness]: a uniform spread of 1.5 with bias 0 draws δ down to -1.5"
+        ) && m.contains("≤ 0 on K")
+            && m.contains("expected bias − spread > −1"),
+        "{m}"
+    );
+    // a normal draw is truncated at 4 standard deviations: 0.3 reaches −1.2, 0.2 only −0.8
+    let m = err("[base_mass]\nspread = 0.3\n").unwrap_err();
+    assert!(
+        m.contains("[base_mass]: a normal spread of 0.3")
+            && m.contains("δ down to -1.2")
+            && m.contains("4·spread > −1"),
+        "{m}"
+    );
+    assert_eq!(err("[base_mass]\nspread = 0.2\n"), Ok(()));
+    // the bias counts: −0.5 ± 0.5 reaches a zero mass
+    assert!(
+        err("[payload_mass]\ndistribution = \"uniform\"\nspread = 0.5\nbias = -0.5\n")
+            .unwrap_err()
+            .contains("[payload_mass]")
+    );
+    // a damping may vanish but not turn negative
+    let u = "[motor_damping]\ndistribution = \"uniform\"\nspread = ";
+    assert_eq!(err(&format!("{u}1\n")), Ok(()));
+    let m = err(&format!("{u}1.01\n")).unwrap_err();
+    assert!(m.contains("< 0 on b_m") && m.contains("≥ −1"), "{m}");
+    // absolute parameters are not bounded below (the link damping is clamped at 0)
+    assert_eq!(
+        err("[link_damping]\ndistribution = \"uniform\"\nspread = 150\n"),
+        Ok(())
+    );
+    assert_eq!(err("[mount_position]\nspread = 2\nbias = -3\n"), Ok(()));
+    for p in Parameter::ALL {
+        let t = format!("[{}]\ndistribution = \"uniform\"\nspread = 1.5\n", p.name());
+        let relative = !matches!(
+            p,
+            Parameter::LinkDamping
+                | Parameter::PayloadCom
+                | Parameter::MountAngle
+                | Parameter::MountPosition
+        );
+        assert_eq!(err(&t).is_err(), relative, "{}", p.name());
+    }
+}
+
+#[test]
+fn normal_draws_stay_within_their_truncation() {
+    let u = uncertainty("[payload_com]\nspread = 1\nbias = 10\n");
+    let mut rng = trial_rng(3, 0);
+    let (mut widest, mut far) = (0.0_f64, 0);
+    for _ in 0..40_000 {
+        for d in &u.draw(&mut rng, 1).values[0].1 {
+            let z = (d - 10.0).abs();
+            widest = widest.max(z);
+            far += usize::from(z > 3.5);
+        }
+    }
+    // 120,000 draws: about 56 beyond 3.5 standard deviations, none beyond 4
+    assert!(widest <= NORMAL_TRUNCATION, "{widest}");
+    assert!(
+        far > 10,
+        "{far} draws beyond 3.5: the tail is cut too early"
     );
 }
 

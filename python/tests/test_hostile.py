@@ -125,3 +125,104 @@ def test_seeded_fuzz_of_scenario_fields():
             flextraj.plan(s)
         except flextraj.FlextrajError as e:
             assert len(str(e)) <= MAX_MESSAGE
+
+
+FLOATS = [float("nan"), float("inf"), -float("inf"), -1.0, 0.0, 1e-300, 1e308, -1e308, 1e-12, 3.0]
+ETAS = [
+    [0.04, 0.05, 0.02, 0.3],
+    [float("nan"), 0.05, 0.02, 0.3],
+    [0.04, 0.05, 0.02],
+    [0.04, 0.05, 0.02, 0.3, 1.0],
+    [0.0, 0.05, 0.02, 0.3],
+    [-0.04, 0.05, 0.02, 0.3],
+    [1e308, 1e308, 1e308, 1e308],
+    [1e-300, 0.05, 0.02, 0.3],
+    [],
+]
+NAMES = ["", "x", "free", "fixed", "controlled", "recursive", "optimal", "free-form", "\x00", "x" * 5000]
+
+
+def keyword_cases(rng):
+    """(function, args, kwargs) drawn from the calls that return in well under a second."""
+    pick = rng.choice
+    which = rng.randrange(4)
+    if which == 0:
+        return flextraj.profile, (pick(ETAS),), {"distance": pick(FLOATS), "kind": pick(NAMES)}
+    if which == 1:
+        kwargs = {}
+        for key, values in [("eta", ETAS), ("base", NAMES), ("rate", FLOATS), ("kind", NAMES)]:
+            if rng.random() < 0.5:
+                kwargs[key] = pick(values)
+        return flextraj.plan, (flextraj.Scenario.builtin(),), kwargs
+    if which == 2:
+        n = pick([0, 6, 7, 8])
+        kwargs = {key: [pick(FLOATS) for _ in range(n)] for key in ["q", "qd", "tau"] if rng.random() < 0.5}
+        return flextraj.inspect, (flextraj.Scenario.builtin(),), kwargs
+    return flextraj.multisine, (), {"f0": pick(FLOATS), "band": (pick(FLOATS), pick(FLOATS)), "peak": pick(FLOATS)}
+
+
+def test_seeded_fuzz_of_keyword_values():
+    rng = random.Random(31)
+    failures = 0
+    for _ in range(cases()):
+        f, args, kwargs = keyword_cases(rng)
+        try:
+            f(*args, **kwargs)
+        except flextraj.FlextrajError as e:
+            failures += 1
+            m = str(e)
+            assert m.strip() and len(m) <= MAX_MESSAGE, (f.__name__, kwargs, len(m))
+            assert "null" not in m, (f.__name__, kwargs, m)
+    assert failures > 0, "no hostile keyword was refused"
+
+
+NEW_FIELDS = [
+    ("geometry.clearance", FLOATS + ["x", [], None]),
+    ("geometry.tolerance", FLOATS + ["x", [1.0], None]),
+    ("geometry.check", [True, False, 1.0, "yes", None]),
+    (
+        "geometry.keep_out",
+        [
+            [{"name": "zone", "shape": {"sphere": {"radius": 0.3}}, "pose": {"xyz": [0.0, 3.5, 2.5]}}],
+            [{"name": "zone", "shape": {"sphere": {"radius": float("nan")}}}],
+            [{"name": "zone", "shape": {"sphere": {"radius": 50.0}}}],
+            [{"name": "base", "shape": {"box": {"size": [1.0, 1.0, 1.0]}}}],
+            [{"name": "zone", "shape": {"box": {"size": [1.0, -1.0]}}}],
+            [{"name": "zone", "shape": {"mesh": {"file": "no-such-file.stl"}}}],
+            [{"name": "zone"}],
+            [1.0],
+            "x",
+        ],
+    ),
+    ("geometry.exclude", [[["base", "payload"]], [["base", "nobody"]], [["base"]], [[1.0, 2.0]], "x"]),
+    (
+        "geometry.pairs",
+        [
+            [{"bodies": ["payload", "base"], "clearance": 0.3}],
+            [{"bodies": ["payload", "nobody"], "check": True}],
+            [{"bodies": ["arm", "payload"], "clearance": float("inf")}],
+            [{"bodies": ["arm"]}],
+            [{"clearance": 0.1}],
+        ],
+    ),
+    ("path.bspline", [{"degree": 5, "knots": [0.0, 1.0], "control_points": []}, {"degree": 10**6}, "x", 1.0]),
+]
+
+
+def test_seeded_fuzz_of_new_scenario_fields():
+    rng = random.Random(37)
+    for _ in range(cases()):
+        s = flextraj.Scenario.builtin()
+        field, values = rng.choice(NEW_FIELDS)
+        value = rng.choice(values)
+        try:
+            s.set(field, value)
+        except flextraj.FlextrajError as e:
+            m = str(e)
+            assert len(m) <= MAX_MESSAGE, (field, value, len(m))
+            assert field.split(".")[0] in m or "scenario" in m, (field, value, m)
+            continue
+        try:
+            flextraj.plan(s, rate=25.0)
+        except flextraj.FlextrajError as e:
+            assert str(e).strip() and len(str(e)) <= MAX_MESSAGE

@@ -1,9 +1,27 @@
 //! The output folders of the commands, each written as one unit ([`OutputFolder`]) with the
 //! scenario it was made from ([`super::provenance`]).
+//!
+//! Every JSON record is checked before the folder is begun ([`finite_json_text`]): a NaN or
+//! ±inf where a result belongs is an error naming the file and the field, and nothing is
+//! written. The only non-finite figures written are the documented statuses of a robustness
+//! analysis: a diverged trial or sensitivity run (NaN in `trials.csv`, `null` in the
+//! sensitivity table of `robustness.json`) and the percentiles of a command none of whose
+//! trials completed (`null`, with `diverged` = `trials`); and the figures of a simulation that
+//! diverged (its `summary.json` says `diverged`, and `simulate` exits with an error).
+
+/// No non-finite number is a status in these records.
+fn none(_: &str) -> bool {
+    false
+}
+
+/// `path` of a file `name` in the target folder `target` under `prefix`, for messages.
+fn named(target: &Path, prefix: &str, name: &str) -> PathBuf {
+    target.join(format!("{prefix}{name}"))
+}
 
 use super::{
-    json_text, provenance, simulation, trajectory, FolderKind, IoError, OutputFolder, COMPARE_FILE,
-    SIMULATION_FILE, SUMMARY_FILE, TIMELAW_FILE, TRAJECTORY_FILE,
+    finite_json_text, provenance, simulation, trajectory, FolderKind, IoError, OutputFolder,
+    COMPARE_FILE, SIMULATION_FILE, SUMMARY_FILE, TIMELAW_FILE, TRAJECTORY_FILE,
 };
 use crate::plan::Plan;
 use crate::robustness::{figures, trials_csv, RobustnessOutcome};
@@ -35,10 +53,12 @@ pub fn write_plan_folder(
     scenario: &Scenario,
     inputs: &[&Path],
 ) -> Result<PathBuf, IoError> {
+    let summary = finite_json_text(summary, &target.join(SUMMARY_FILE), &none)?;
+    let law = finite_json_text(&law.to_record(), &target.join(TIMELAW_FILE), &none)?;
     let folder = OutputFolder::begin(target, kind, inputs)?;
     folder.file(TRAJECTORY_FILE, trajectory::write(plan).as_bytes())?;
-    folder.file(SUMMARY_FILE, json_text(summary).as_bytes())?;
-    folder.file(TIMELAW_FILE, json_text(&law.to_record()).as_bytes())?;
+    folder.file(SUMMARY_FILE, summary.as_bytes())?;
+    folder.file(TIMELAW_FILE, law.as_bytes())?;
     describe(&folder, "", &provenance::files(scenario)?)?;
     folder.commit()
 }
@@ -50,24 +70,45 @@ pub fn write_sim_folder(
     scenario: &Scenario,
     inputs: &[&Path],
 ) -> Result<PathBuf, IoError> {
+    let summary = sim_summary(target, "", outcome)?;
     let folder = OutputFolder::begin(target, FolderKind::Simulate, inputs)?;
-    write_sim_files(&folder, "", outcome, &provenance::files(scenario)?)?;
+    write_sim_files(
+        &folder,
+        "",
+        outcome,
+        &summary,
+        &provenance::files(scenario)?,
+    )?;
     folder.commit()
+}
+
+/// The text of a simulate folder's `summary.json`, checked ([`finite_json_text`]).
+fn sim_summary(target: &Path, prefix: &str, outcome: &SimOutcome) -> Result<String, IoError> {
+    // a diverged run is written for diagnosis and reported as an error by the command: its
+    // figures may be what diverged
+    let diverged = outcome.divergence().is_some();
+    let status = |p: &str| diverged && (p.starts_with("metrics.") || p.starts_with("health."));
+    let text = finite_json_text(
+        &outcome.summary,
+        &named(target, prefix, SUMMARY_FILE),
+        &status,
+    )?;
+    // simulate has always written its summary without a final newline.
+    Ok(text.trim_end().to_string())
 }
 
 fn write_sim_files(
     folder: &OutputFolder,
     prefix: &str,
     outcome: &SimOutcome,
+    summary: &str,
     provenance: &Provenance,
 ) -> Result<(), IoError> {
     folder.file(
         &format!("{prefix}{SIMULATION_FILE}"),
         simulation::write(&outcome.run, &outcome.evaluation, outcome.base).as_bytes(),
     )?;
-    // simulate has always written its summary without a final newline.
-    let text = serde_json::to_string_pretty(&outcome.summary).unwrap_or_default();
-    folder.file(&format!("{prefix}{SUMMARY_FILE}"), text.as_bytes())?;
+    folder.file(&format!("{prefix}{SUMMARY_FILE}"), summary.as_bytes())?;
     describe(folder, prefix, provenance)
 }
 
@@ -79,36 +120,50 @@ pub fn write_compare_folder(
     scenario: &Scenario,
     inputs: &[&Path],
 ) -> Result<PathBuf, IoError> {
+    let plans = [
+        ("plan-fixed", &comparison.plan_fixed),
+        ("plan-free", &comparison.plan_free),
+    ];
+    let mut plan_texts = Vec::new();
+    for (name, plan) in plans {
+        let prefix = format!("{name}/");
+        plan_texts.push((
+            finite_json_text(&plan.summary, &named(target, &prefix, SUMMARY_FILE), &none)?,
+            finite_json_text(
+                &plan.profile.to_record(),
+                &named(target, &prefix, TIMELAW_FILE),
+                &none,
+            )?,
+        ));
+    }
+    let sim_texts = comparison
+        .rows
+        .iter()
+        .map(|row| sim_summary(target, &format!("{}/", row.folder), &row.outcome))
+        .collect::<Result<Vec<_>, _>>()?;
+    let compare = finite_json_text(&comparison.summary, &target.join(COMPARE_FILE), &none)?;
     let folder = OutputFolder::begin(target, FolderKind::Compare, inputs)?;
     // read (a model file) and formatted once for the seven folders that carry it
     let provenance = provenance::files(scenario)?;
-    for (name, plan) in [
-        ("plan-fixed", &comparison.plan_fixed),
-        ("plan-free", &comparison.plan_free),
-    ] {
+    for ((name, plan), (summary, law)) in plans.into_iter().zip(&plan_texts) {
         folder.file(
             &format!("{name}/{TRAJECTORY_FILE}"),
             trajectory::write(&plan.plan).as_bytes(),
         )?;
-        folder.file(
-            &format!("{name}/{SUMMARY_FILE}"),
-            json_text(&plan.summary).as_bytes(),
-        )?;
-        folder.file(
-            &format!("{name}/{TIMELAW_FILE}"),
-            json_text(&plan.profile.to_record()).as_bytes(),
-        )?;
+        folder.file(&format!("{name}/{SUMMARY_FILE}"), summary.as_bytes())?;
+        folder.file(&format!("{name}/{TIMELAW_FILE}"), law.as_bytes())?;
         describe(&folder, &format!("{name}/"), &provenance)?;
     }
-    for row in &comparison.rows {
+    for (row, summary) in comparison.rows.iter().zip(&sim_texts) {
         write_sim_files(
             &folder,
             &format!("{}/", row.folder),
             &row.outcome,
+            summary,
             &provenance,
         )?;
     }
-    folder.file(COMPARE_FILE, json_text(&comparison.summary).as_bytes())?;
+    folder.file(COMPARE_FILE, compare.as_bytes())?;
     describe(&folder, "", &provenance)?;
     folder.commit()
 }
@@ -121,8 +176,23 @@ pub fn write_robustness_folder(
     scenario: &Scenario,
     inputs: &[&Path],
 ) -> Result<PathBuf, crate::Error> {
+    // the documented statuses: a diverged sensitivity run, and the percentiles of a command
+    // none of whose trials completed
+    let all_diverged: Vec<usize> = (outcome.commands.iter().enumerate())
+        .filter(|(_, c)| c.diverged == outcome.trials)
+        .map(|(i, _)| i)
+        .collect();
+    let status = |path: &str| {
+        path.starts_with("sensitivity[")
+            || all_diverged.iter().any(|i| {
+                ["tracking.", "residual.", "peak_torque.", "base_drift."]
+                    .iter()
+                    .any(|f| path.starts_with(&format!("commands[{i}].{f}")))
+            })
+    };
+    let record = finite_json_text(outcome, &target.join("robustness.json"), &status)?;
     let folder = OutputFolder::begin(target, FolderKind::Robustness, inputs)?;
-    folder.file("robustness.json", json_text(outcome).as_bytes())?;
+    folder.file("robustness.json", record.as_bytes())?;
     folder.file("trials.csv", trials_csv(outcome).as_bytes())?;
     // With no completed trial there is nothing to draw: the table and the record (each
     // command's `diverged` count) are written, the figures left out.

@@ -30,6 +30,7 @@
 //! are recognised by their files). Files that a folder holds besides its own and the report's
 //! are never deleted: the command refuses and names them.
 
+pub mod finite;
 mod folders;
 pub mod mcap;
 pub mod mesh;
@@ -101,6 +102,20 @@ pub enum IoError {
         column: Option<usize>,
         /// What is wrong and what was expected.
         message: String,
+    },
+    /// A record to be written holds NaN or ±inf where a result belongs ([`finite`]): nothing of
+    /// the folder is written.
+    #[error(
+        "'{}': {field} = {value} is not a finite number: a result cannot be written as null",
+        file.display()
+    )]
+    NonFinite {
+        /// The file that would have held it.
+        file: PathBuf,
+        /// The field, as its path in the record (`peaks.motor_torque[3]`).
+        field: String,
+        /// The value (NaN, inf or -inf).
+        value: f64,
     },
     /// A write that would destroy something: an input, another command's folder, a user's file.
     #[error("refusing to write '{}': {message}", path.display())]
@@ -199,6 +214,24 @@ pub fn json_text(record: &impl serde::Serialize) -> String {
     // fail; a failure would be a bug in a record type, reported in the text itself.
     serde_json::to_string_pretty(record).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
         + "\n"
+}
+
+/// [`json_text`] of a record that holds no NaN or ±inf ([`finite::first_non_finite`]), except
+/// at the paths `allowed` accepts (a documented status, written as `null`); `file` names the
+/// file in the error.
+pub fn finite_json_text(
+    record: &impl serde::Serialize,
+    file: &Path,
+    allowed: &dyn Fn(&str) -> bool,
+) -> Result<String, IoError> {
+    match finite::first_non_finite(record, allowed) {
+        None => Ok(json_text(record)),
+        Some((field, value)) => Err(IoError::NonFinite {
+            file: file.to_owned(),
+            field,
+            value,
+        }),
+    }
 }
 
 /// Reads a JSON file into a record; errors name the file, line and column.

@@ -4,6 +4,41 @@
 use crate::sweep::{Row, Status, Sweep, SweepError};
 use std::path::{Path, PathBuf};
 
+impl Row {
+    /// The row as the table may hold it: a result that is not finite (T_f, η, the worst
+    /// ratio) would be written as `NaN` or `inf` beside a status that claims a plan, so the
+    /// point becomes `failed` with the field named in its reason and its results left empty.
+    pub(crate) fn finite_or_failed(self) -> Row {
+        let mut bad = None;
+        let mut check = |name: &str, v: Option<f64>| {
+            if let (None, Some(x)) = (&bad, v) {
+                if !x.is_finite() {
+                    bad = Some(format!("{name} = {x} is not a finite number"));
+                }
+            }
+        };
+        check("T_f", self.duration);
+        check("T_f_bounded_snap", self.bounded_snap_duration);
+        for (k, name) in ["eta_v", "eta_a", "eta_j", "eta_s"].iter().enumerate() {
+            check(name, self.eta.map(|e| e[k]));
+        }
+        check("worst_ratio", self.worst_ratio);
+        match bad {
+            None => self,
+            Some(reason) => Row {
+                status: Status::Failed,
+                duration: None,
+                bounded_snap_duration: None,
+                eta: None,
+                worst_ratio: None,
+                binding: String::new(),
+                reason,
+                ..self
+            },
+        }
+    }
+}
+
 impl Sweep {
     /// The header of the table (`T_f_bounded_snap` after `T_f` in a free-form sweep only).
     pub fn header(&self) -> Vec<String> {
@@ -325,4 +360,42 @@ pub(crate) fn record_bytes(rec: &[String]) -> Vec<u8> {
     // Writing to a Vec cannot fail.
     let _ = w.write_record(rec);
     w.into_inner().unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::sweep::{Row, Status};
+
+    fn planned() -> Row {
+        Row {
+            point: 3,
+            inputs: vec![1.0],
+            status: Status::WithinLimits,
+            duration: Some(2.0),
+            bounded_snap_duration: None,
+            eta: Some([1.0, 2.0, 3.0, 4.0]),
+            worst_ratio: Some(0.5),
+            binding: "motor_torque:j1".into(),
+            wall_time: 0.1,
+            reason: String::new(),
+        }
+    }
+
+    #[test]
+    fn a_non_finite_result_makes_the_point_failed_naming_the_field() {
+        assert_eq!(planned().finite_or_failed(), planned());
+        let mut r = planned();
+        r.eta = Some([1.0, 2.0, f64::INFINITY, 4.0]);
+        let r = r.finite_or_failed();
+        assert_eq!(r.status, Status::Failed);
+        assert_eq!(r.reason, "eta_j = inf is not a finite number");
+        assert_eq!((r.duration, r.eta, r.worst_ratio), (None, None, None));
+        assert_eq!((r.point, r.inputs.clone()), (3, vec![1.0]));
+        let mut r = planned();
+        r.worst_ratio = Some(f64::NAN);
+        assert_eq!(
+            r.finite_or_failed().reason,
+            "worst_ratio = NaN is not a finite number"
+        );
+    }
 }

@@ -9,7 +9,7 @@
 //! | `moves.csv` | [`moves_csv`] | [`parse_moves`] |
 //! | `spectrum.csv`, `spectrum.png` | [`spectrum_csv`], [`spectrum_figure`] | — |
 //! | `trace_<T>s.csv` | [`trace_csv`] | — |
-//! | `summary.json` | [`super::json_text`] of the [`TestbedReport`] | — |
+//! | `summary.json` | [`super::finite_json_text`] of the [`TestbedReport`] | — |
 //! | `mismatch_grid.csv`, `mismatch_grid.png` | [`mismatch_grid_csv`], [`mismatch_grid_figure`] | [`parse_mismatch_grid`] |
 //!
 //! Numbers are written in Rust's shortest form that reads back to the same f64.
@@ -71,6 +71,7 @@ pub fn write_testbed_folder(
     grid: Option<&[GridPoint]>,
     inputs: &[&Path],
 ) -> Result<PathBuf, crate::Error> {
+    let summary = super::finite_json_text(report, &target.join(SUMMARY_FILE), &|_| false)?;
     let folder = OutputFolder::begin(target, FolderKind::Testbed, inputs)?;
     folder.file(TABLE3_FILE, table3_csv(report).as_bytes())?;
     folder.file(MOVES_FILE, moves_csv(report).as_bytes())?;
@@ -82,7 +83,7 @@ pub fn write_testbed_folder(
     for tr in &report.traces {
         folder.file(&trace_file(tr.duration), trace_csv(tr).as_bytes())?;
     }
-    folder.file(SUMMARY_FILE, super::json_text(report).as_bytes())?;
+    folder.file(SUMMARY_FILE, summary.as_bytes())?;
     if let Some(points) = grid {
         folder.file(MISMATCH_GRID_FILE, mismatch_grid_csv(points).as_bytes())?;
         let figure = mismatch_grid_figure(points)?;

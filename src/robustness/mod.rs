@@ -19,6 +19,14 @@
 //! carrying body's frame), `mount_angle` (rad, a rotation vector of the arm's root in the base,
 //! per axis), `mount_position` (m, per axis).
 //!
+//! A draw never makes the plant meaningless. A normal draw is truncated at ±4 standard
+//! deviations ([`NORMAL_TRUNCATION`]: beyond, it is drawn again), so every δ lies in bias ±
+//! 4·spread (normal) or bias ± spread (uniform); a relative parameter whose lowest δ gives a
+//! factor 1 + δ ≤ 0 (a stiffness, inertia, mass or gear ratio ≤ 0; for `motor_damping`, < 0: a
+//! negative damping) is an error when the file is read, naming the parameter, its spread and
+//! the bound (`[stiffness]` uniform with spread 1.5 draws K ≤ 0; normal with spread 0.3 reaches
+//! δ = −1.2). The link damping, absolute, is clamped at 0 instead.
+//!
 //! # Trials
 //!
 //! Trial k draws from an RNG seeded with a mix of (seed, k) (`StdRng`, portable), so that its
@@ -52,7 +60,9 @@ pub use outcome::{
 };
 pub use perturb::perturb;
 pub use run::{monte_carlo, robustness};
-pub use uncertainty::{trial_rng, Distribution, Draw, Parameter, Spread, Uncertainty};
+pub use uncertainty::{
+    trial_rng, Distribution, Draw, Parameter, Spread, Uncertainty, NORMAL_TRUNCATION,
+};
 
 /// `trials.csv` of an outcome (written by [`crate::io`]).
 pub use crate::io::robustness::trials_csv;

@@ -143,6 +143,7 @@ fn analyse(
     with_sensitivity: bool,
 ) -> Result<RobustnessOutcome, RobustnessError> {
     let started = std::time::Instant::now();
+    uncertainty.check()?;
     if trials == 0 {
         return Err(RobustnessError::Invalid {
             item: "trials".into(),

@@ -70,6 +70,26 @@ impl Parameter {
         }
     }
 
+    /// For a relative parameter, the symbol of the nominal value it scales and whether a zero
+    /// factor 1 + δ = 0 is allowed (a damping may vanish; a stiffness, an inertia, a mass or a
+    /// gear ratio may not); `None` for an absolute parameter.
+    fn scaled(self) -> Option<(&'static str, bool)> {
+        match self {
+            Parameter::Stiffness => Some(("K", false)),
+            Parameter::MotorDamping => Some(("b_m", true)),
+            Parameter::MotorInertia => Some(("I_m", false)),
+            Parameter::GearRatio => Some(("N", false)),
+            Parameter::PayloadMass => Some(("the payload mass", false)),
+            Parameter::PayloadInertia => Some(("the payload inertia", false)),
+            Parameter::BaseMass => Some(("the base mass", false)),
+            Parameter::BaseInertia => Some(("the base inertia", false)),
+            Parameter::LinkDamping
+            | Parameter::PayloadCom
+            | Parameter::MountAngle
+            | Parameter::MountPosition => None,
+        }
+    }
+
     fn from_name(name: &str) -> Option<Parameter> {
         Parameter::ALL.into_iter().find(|p| p.name() == name)
     }
@@ -98,6 +118,11 @@ pub enum Distribution {
     Uniform,
 }
 
+/// Where a normal draw is truncated, in standard deviations: a unit draw beyond ±4 is drawn
+/// again (a probability of 6.3 × 10⁻⁵ a draw), so that every draw lies in
+/// [bias − 4·spread, bias + 4·spread] ([`Spread::support`]).
+pub const NORMAL_TRUNCATION: f64 = 4.0;
+
 /// How one parameter is uncertain.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Spread {
@@ -109,6 +134,58 @@ pub struct Spread {
     pub spread: f64,
     /// Added to every draw.
     pub bias: f64,
+}
+
+impl Spread {
+    /// The smallest and largest δ a draw can take: bias ± spread (uniform), bias ±
+    /// [`NORMAL_TRUNCATION`]·spread (normal).
+    pub fn support(&self) -> (f64, f64) {
+        let w = match self.distribution {
+            Distribution::Normal => NORMAL_TRUNCATION * self.spread,
+            Distribution::Uniform => self.spread,
+        };
+        (self.bias - w, self.bias + w)
+    }
+
+    /// Whether every draw keeps the plant meaningful: a relative parameter's factor 1 + δ
+    /// stays > 0 (≥ 0 for the motor damping) over the whole [`Spread::support`]; `Err` names
+    /// the parameter, its spread and what is allowed.
+    pub fn check(&self) -> Result<(), String> {
+        let name = self.parameter.name();
+        if !(self.spread.is_finite() && self.spread >= 0.0 && self.bias.is_finite()) {
+            return Err(format!(
+                "[{name}]: spread = {}, bias = {}, expected a finite spread ≥ 0 and a finite bias",
+                self.spread, self.bias
+            ));
+        }
+        let Some((symbol, zero_allowed)) = self.parameter.scaled() else {
+            return Ok(());
+        };
+        let (low, _) = self.support();
+        if low > -1.0 || (zero_allowed && low == -1.0) {
+            return Ok(());
+        }
+        let (how, width) = match self.distribution {
+            Distribution::Normal => (
+                format!(
+                    "a normal spread of {} (truncated at ±{NORMAL_TRUNCATION} standard deviations)",
+                    self.spread
+                ),
+                format!("{NORMAL_TRUNCATION}·spread"),
+            ),
+            Distribution::Uniform => (
+                format!("a uniform spread of {}", self.spread),
+                "spread".to_string(),
+            ),
+        };
+        Err(format!(
+            "[{name}]: {how} with bias {} draws δ down to {low}, a factor 1 + δ {} 0 on {symbol}; \
+             expected bias − {width} {} −1",
+            self.bias,
+            if zero_allowed { "<" } else { "≤" },
+            if zero_allowed { "≥" } else { ">" },
+        ))
+    }
 }
 
 /// The uncertain parameters (those not listed are exact).
@@ -199,14 +276,28 @@ impl Uncertainty {
                     )))
                 }
             };
-            parameters.push(Spread {
+            let entry = Spread {
                 parameter,
                 distribution,
                 spread,
                 bias,
-            });
+            };
+            entry.check().map_err(fail)?;
+            parameters.push(entry);
         }
         Ok(Uncertainty { parameters })
+    }
+
+    /// Checks every entry ([`Spread::check`]): for an uncertainty built in code rather than
+    /// read.
+    pub fn check(&self) -> Result<(), RobustnessError> {
+        for s in &self.parameters {
+            s.check().map_err(|message| RobustnessError::Uncertainty {
+                file: "uncertainty".into(),
+                message,
+            })?;
+        }
+        Ok(())
     }
 
     /// One draw for a model of `n` joints.
@@ -219,7 +310,7 @@ impl Uncertainty {
                     let v = (0..s.parameter.width(n))
                         .map(|_| {
                             let unit = match s.distribution {
-                                Distribution::Normal => gaussian(rng),
+                                Distribution::Normal => truncated_gaussian(rng),
                                 Distribution::Uniform => rng.random_range(-1.0..=1.0),
                             };
                             s.bias + s.spread * unit
@@ -228,6 +319,16 @@ impl Uncertainty {
                     (s.parameter, v)
                 })
                 .collect(),
+        }
+    }
+}
+
+/// A standard normal sample truncated to ±[`NORMAL_TRUNCATION`] (drawn again beyond).
+fn truncated_gaussian(rng: &mut StdRng) -> f64 {
+    loop {
+        let z = gaussian(rng);
+        if z.abs() <= NORMAL_TRUNCATION {
+            return z;
         }
     }
 }

@@ -116,7 +116,7 @@ impl Sweep {
             todo.par_iter()
                 .map(|&id| {
                     let row = match self.point_row(id) {
-                        Ok(r) => r,
+                        Ok(r) => r.finite_or_failed(),
                         // Ids come from the sweep itself and the paths were checked at load.
                         Err(e) => Outcome::failed(Status::Failed, &e).into_row(
                             id,
