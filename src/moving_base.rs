@@ -101,8 +101,8 @@ impl BaseMotion {
         initial_twist: [f64; 6],
         step: f64,
         horizon: f64,
-    ) -> Result<Self, crate::feedforward::FeedforwardError> {
-        use crate::feedforward::FeedforwardError as E;
+    ) -> Result<Self, crate::feedforward::error::FeedforwardError> {
+        use crate::feedforward::error::FeedforwardError as E;
         for (name, value) in [("base motion step (s)", step), ("horizon (s)", horizon)] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(E::Setting {

@@ -168,8 +168,12 @@ impl Geometry {
             ko.shape
                 .validate(&format!("{item}.shape"))
                 .map_err(|e| invalid(format!("{item}.shape"), e.to_string()))?;
-            let pose = crate::scenario::pose_of(&format!("{item}.pose"), &ko.pose)
-                .map_err(|e| invalid(format!("{item}.pose"), e.to_string()))?;
+            let pose = ko.pose.transform().map_err(|(entry, v)| {
+                invalid(
+                    format!("{item}.pose.{entry}"),
+                    format!("value {v} is not a finite number"),
+                )
+            })?;
             bodies.push(Body {
                 name: ko.name.clone(),
                 kind: BodyKind::KeepOut,

@@ -24,7 +24,7 @@
 //! ones, and `pairs` override `exclude`.
 
 use crate::dynamics::model::Shape;
-use crate::scenario::PoseSpec;
+use crate::scenario::values::PoseSpec;
 use serde::{Deserialize, Serialize};
 
 /// `[geometry]`.

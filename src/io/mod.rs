@@ -703,5 +703,27 @@ pub fn refuse_overwriting_input(output: &Path, inputs: &[&Path]) -> Result<(), I
     Ok(())
 }
 
+/// A fresh folder under the system's temporary folder for a unit test of another module,
+/// removed when dropped (the folder is `.0`).
+#[cfg(test)]
+pub(crate) struct Scratch(pub(crate) PathBuf);
+
+#[cfg(test)]
+impl Scratch {
+    pub(crate) fn new(tag: &str) -> Scratch {
+        let dir = std::env::temp_dir().join(format!("flextraj-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Scratch(dir)
+    }
+}
+
+#[cfg(test)]
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
 #[cfg(test)]
 mod tests;

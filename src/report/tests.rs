@@ -1,25 +1,6 @@
 use super::*;
-use crate::io::FolderKind;
+use crate::io::{FolderKind, Scratch};
 use crate::study::{self, CompareOptions, PlanOptions, SimulateOptions};
-
-/// A fresh folder under the system's temporary folder, removed when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(tag: &str) -> Scratch {
-        let dir =
-            std::env::temp_dir().join(format!("flextraj-report-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        Scratch(dir)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 /// The page and every figure's SVG text.
 fn rendered(contents: &Contents, scenario: &Scenario) -> (String, Vec<(String, String)>) {
@@ -50,7 +31,7 @@ fn assert_same(memory: &Contents, folder: &Contents, scenario: &Scenario, expect
 fn a_plan_in_memory_and_read_back_give_the_same_report() {
     let scenario = Scenario::load(None).unwrap();
     let outcome = study::plan(&scenario, &PlanOptions::default()).unwrap();
-    let scratch = Scratch::new("plan");
+    let scratch = Scratch::new("report-plan");
     let dir = scratch.0.join("plan");
     io::write_plan_folder(
         &dir,
@@ -77,7 +58,7 @@ fn a_plan_in_memory_and_read_back_give_the_same_report() {
 #[test]
 fn a_simulation_and_a_comparison_in_memory_and_read_back_give_the_same_report() {
     let scenario = Scenario::load(None).unwrap();
-    let scratch = Scratch::new("sim");
+    let scratch = Scratch::new("report-sim");
 
     let plan = study::plan(&scenario, &PlanOptions::default()).unwrap();
     let plan_dir = scratch.0.join("plan");

@@ -38,22 +38,13 @@ fn per_joint_positive(field: &str, spec: &PerJoint, n: usize) -> Result<Vec<f64>
 }
 
 /// A scenario pose as a transform; an error names `field` when a value is not finite.
-pub(crate) fn pose_of(
-    field: &str,
-    p: &PoseSpec,
-) -> Result<flextraj_dynamics::Transform, ScenarioError> {
-    pose(field, p)
-}
-
 fn pose(field: &str, p: &PoseSpec) -> Result<flextraj_dynamics::Transform, ScenarioError> {
-    for (i, x) in p.xyz.iter().chain(p.rpy.iter()).enumerate() {
-        let name = if i < 3 { "xyz" } else { "rpy" };
-        check_finite(&format!("{field}.{name}[{}]", i % 3), *x)?;
-    }
-    Ok(flextraj_dynamics::Transform::from_xyz_rpy(
-        p.xyz.into(),
-        p.rpy.into(),
-    ))
+    p.transform().map_err(|(entry, v)| {
+        invalid(
+            format!("{field}.{entry}"),
+            format!("value {v} is not a finite number"),
+        )
+    })
 }
 
 /// Mass, COM (in the body frame) and rotational inertia about the COM of a body spec.

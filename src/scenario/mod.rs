@@ -65,16 +65,17 @@
 //! Every check names the field, the value and what was expected; see [`ScenarioError`].
 
 mod build;
-pub(crate) use build::pose_of;
 mod builtin;
 mod format;
 mod load;
+pub(crate) mod values;
 
 pub use builtin::{BUILTIN_NAME, BUILTIN_SCENARIO};
 pub use format::{
     BSplineSpec, BaseSpec, BodySpec, ControlSpec, DrivesSpec, LimitsSpec, PathSpec, PayloadSpec,
-    PerAxis, PerJoint, PoseSpec, ProfileSpec, RobotSpec, ScenarioFile,
+    PerAxis, PerJoint, ProfileSpec, RobotSpec, ScenarioFile,
 };
+pub use values::PoseSpec;
 
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;

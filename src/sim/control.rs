@@ -487,12 +487,15 @@ impl FeedbackLoop<'_> {
     }
 }
 
+/// Default link-angle tolerance ε of the LQR weights of [`super::design`], rad.
+pub const DEFAULT_TOLERANCE: f64 = 1e-3;
+
 /// How the link-aware feedback is set up, as a user gives it (the motor encoder and the delay
 /// are those of [`LoopSettings`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct FeedbackSettings {
     /// Link-angle tolerance ε of the design's weights, rad
-    /// ([`super::design::DEFAULT_TOLERANCE`] when None).
+    /// ([`DEFAULT_TOLERANCE`] when None).
     pub tolerance: Option<f64>,
     /// The link sensor: resolution and noise in rad (link encoder) or N·m (torque sensor).
     pub link_sensor: Sensor,
@@ -501,7 +504,7 @@ pub struct FeedbackSettings {
 impl FeedbackSettings {
     /// The tolerance ε, rad.
     pub fn tolerance(&self) -> f64 {
-        self.tolerance.unwrap_or(super::design::DEFAULT_TOLERANCE)
+        self.tolerance.unwrap_or(DEFAULT_TOLERANCE)
     }
 }
 

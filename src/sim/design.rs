@@ -73,8 +73,8 @@ use crate::scenario::BaseMode;
 use flextraj_dynamics::{Model, Workspace};
 use nalgebra::DMatrix;
 
-/// Default link-angle tolerance ε of the LQR weights, rad.
-pub const DEFAULT_TOLERANCE: f64 = 1e-3;
+/// Default link-angle tolerance ε of the LQR weights, rad (kept with the settings that use it).
+pub use super::control::DEFAULT_TOLERANCE;
 
 /// How many times ε may be raised fourfold before the design gives up.
 pub const BACKOFF_STEPS: usize = 8;

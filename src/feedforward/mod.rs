@@ -40,31 +40,8 @@ use flextraj_dynamics::algorithms as alg;
 use flextraj_dynamics::{Model, ModelSpec, Workspace};
 use std::sync::Arc;
 
-/// Errors of the feedforward.
-#[derive(Debug, thiserror::Error)]
-pub enum FeedforwardError {
-    /// The dynamics rejected the model or a state.
-    #[error("dynamics: {0}")]
-    Dynamics(#[from] flextraj_dynamics::Error),
-    /// A setting is out of range.
-    #[error("{name} = {value}: expected {expected}")]
-    Setting {
-        /// The setting.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-        /// What was expected.
-        expected: &'static str,
-    },
-    /// The path and the model disagree.
-    #[error("the path has {path} joints but the model has {model}")]
-    Dof {
-        /// Joints of the path.
-        path: usize,
-        /// Joints of the model.
-        model: usize,
-    },
-}
+pub(crate) mod error;
+pub use error::FeedforwardError;
 
 /// Inverse dynamics along the path for one base mode, as [`RigidEval`] for the path fit.
 struct Rigid<'m> {
