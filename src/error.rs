@@ -74,7 +74,7 @@ pub enum Error {
     /// A setting out of its range.
     #[error("{item} {value}: expected {expected}")]
     Invalid {
-        /// The setting, as the user names it (`--rate`, `limits.margin`, …).
+        /// The setting, as the library and the scenario name it (`rate`, `limits.margin`, …).
         item: String,
         /// The value given.
         value: String,

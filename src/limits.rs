@@ -347,7 +347,7 @@ pub fn sim_steps(intervals: u64, substeps: u64, input: &str) -> Result<u64, Limi
             intervals as f64 * substeps as f64,
             MAX_SIM_STEPS,
             "MAX_SIM_STEPS",
-            "lower --settle or --substeps",
+            "lower the settling time or the substeps",
         )
     })
 }

@@ -131,13 +131,13 @@ impl PyProfile {
         let data = py
             .detach(|| -> Res<Vec<f64>> {
                 if !(rate.is_finite() && rate > 0.0) {
-                    bail!("--rate = {rate} Hz, expected a finite value > 0");
+                    bail!("rate = {rate} Hz, expected a finite value > 0");
                 }
                 let mut samples = Vec::new();
                 p.sample_into(rate, &mut samples);
                 if samples.is_empty() {
                     bail!(
-                        "--rate = {rate} Hz gives too many samples for T_f = {} s",
+                        "rate = {rate} Hz gives too many samples for T_f = {} s",
                         p.duration()
                     );
                 }

@@ -68,4 +68,4 @@ def test_eta_count_error_is_the_cli_message(cli):
         flextraj.profile([0.1, 0.2, 0.3])
     msg = cli_error(cli("profile", "--eta", "0.1,0.2,0.3", check=False))
     assert str(e.value) == msg
-    assert "--eta (3 values given): expected 4 values V,A,J,S" in msg
+    assert "eta (3 values given): expected 4 values V,A,J,S" in msg

@@ -141,7 +141,7 @@ impl Case {
                 return Err(SimError::PlanMismatch {
                     dir: dir.to_path_buf(),
                     message:
-                        "--fixed-base-plan expects a plan of the same motion made with --base fixed"
+                        "the fixed-base plan must be a plan of the same motion made for a fixed base"
                             .into(),
                 });
             }

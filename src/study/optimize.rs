@@ -31,10 +31,10 @@ pub struct OptimizeOptions {
 }
 
 /// The scenario with another safety margin (the limits rebuilt from its file).
-pub fn with_margin(scenario: &Scenario, margin: f64) -> Result<Scenario, Error> {
+pub(crate) fn with_margin(scenario: &Scenario, margin: f64) -> Result<Scenario, Error> {
     if !(margin.is_finite() && (0.0..100.0).contains(&margin)) {
         return Err(Error::Invalid {
-            item: "--margin".into(),
+            item: "margin".into(),
             value: margin.to_string(),
             expected: "a percentage in [0, 100)".into(),
         });

@@ -246,11 +246,11 @@ const EXACT_PEAKS: &str =
     "continuous time: every profile segment scanned and refined, both sides of each snap switch";
 const SAMPLED_PEAKS: &str = "at the samples (b_l > 0)";
 
-/// η = [v, a, j, s] from a list of values (as `--eta V,A,J,S` or a Python list gives it): four
+/// η = [v, a, j, s] from a list of values (as the command line's `V,A,J,S` or a Python list gives it): four
 /// values, or an error naming the count; the values themselves are checked with the profile.
 pub fn eta_from_values(values: &[f64]) -> Result<Limits, Error> {
     let [v, a, j, s] = <[f64; 4]>::try_from(values).map_err(|_| Error::Invalid {
-        item: "--eta".into(),
+        item: "eta".into(),
         value: format!("({} values given)", values.len()),
         expected: "4 values V,A,J,S".into(),
     })?;
@@ -263,7 +263,7 @@ pub(crate) fn check_rate(rate: f64) -> Result<(), Error> {
         Ok(())
     } else {
         Err(Error::Invalid {
-            item: "--rate".into(),
+            item: "rate".into(),
             value: rate.to_string(),
             expected: "a finite rate > 0 Hz".into(),
         })
@@ -337,7 +337,7 @@ pub fn plan_time_law(
 /// `ff` for the scenario's moving free base along `profile`: the base's momentum and pose on a
 /// grid of one control period, up to T_f plus a second (plus the motors' settling time when
 /// b_l > 0).
-pub fn moving_feedforward(
+pub(crate) fn moving_feedforward(
     ff: &Feedforward,
     scenario: &Scenario,
     profile: &Profile,

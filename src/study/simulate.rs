@@ -389,7 +389,7 @@ pub fn simulate(
             return Err(mismatch(
                 options,
                 format!(
-                    "--command fixed-base expects a plan made with --base fixed, this one is for a {} base",
+                    "command fixed-base expects a plan made for a fixed base, this one is for a {} base",
                     plan.base_mode
                 ),
             ))
@@ -411,8 +411,8 @@ pub fn simulate(
         )?,
         (CommandKind::Naive, Drive::Torque | Drive::Loop) => {
             return Err(Error::Usage(format!(
-                "--command naive is a motor position (q_m = N q_d); --drive {} needs the \
-                 plan's τ_m (--command feedforward or fixed-base)",
+                "command naive is a motor position (q_m = N q_d); drive {} needs the \
+                 plan's τ_m (command feedforward or fixed-base)",
                 options.drive
             )))
         }

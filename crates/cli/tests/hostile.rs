@@ -36,7 +36,7 @@ fn the_binary_reports_sizes_and_negative_numbers_with_its_own_messages() {
         "{code}: {err}"
     );
     let (code, err) = flextraj(&["plan", "--rate", "-1", "--out", out]);
-    assert!(code == 1 && err.contains("--rate -1"), "{code}: {err}");
+    assert!(code == 1 && err.contains("rate -1"), "{code}: {err}");
     let (code, err) = flextraj(&["optimize", "--margin", "-5", "--out", out]);
     assert!(
         code == 1 && err.contains("-5") && !err.contains("tip:"),

@@ -81,7 +81,7 @@ fn cli_rejects_bad_input_with_a_message() {
     };
     let (code, err) = run(&["--margin".as_ref(), "100".as_ref()]);
     assert_eq!(code, Some(1));
-    assert!(err.contains("--margin 100"), "{err}");
+    assert!(err.contains("margin 100"), "{err}");
     // A joint-speed limit of zero: no motion satisfies it.
     let file = dir.join("zero_speed.toml");
     std::fs::write(

@@ -211,7 +211,7 @@ fn simulate_command_names_what_is_wrong() {
         "--out",
         o,
     ]);
-    assert!(msg.contains("--command naive is a motor position"), "{msg}");
+    assert!(msg.contains("command naive is a motor position"), "{msg}");
     let missing = dir.join("nowhere");
     let msg = stderr(&["simulate", "--plan", missing.to_str().unwrap(), "--out", o]);
     assert!(
@@ -257,7 +257,7 @@ fn simulate_command_names_what_is_wrong() {
         o,
     ]);
     assert!(
-        msg.contains("expects a plan made with --base fixed"),
+        msg.contains("expects a plan made for a fixed base"),
         "{msg}"
     );
     let _ = std::fs::remove_dir_all(&dir);

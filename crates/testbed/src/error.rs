@@ -19,7 +19,7 @@ pub enum TestbedError {
         expected: String,
     },
     /// An excitation period that is not a whole number (≥ 4) of the record's samples.
-    #[error("--period {period} s is {samples} samples of {step} s, expected a whole number ≥ 4")]
+    #[error("period {period} s is {samples} samples of {step} s, expected a whole number ≥ 4")]
     PeriodSamples {
         /// The period given (s).
         period: f64,
