@@ -17,6 +17,11 @@ pub struct PairClearance {
     pub distance: f64,
     /// Where it is reached.
     pub lambda: f64,
+    /// A certified lower bound on the pair's smallest distance along the path, m: within the
+    /// tolerance of `distance` for the pairs that matter (module doc of
+    /// [`Geometry::path_clearance`]), lower for the pairs far from their clearance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower_bound: Option<f64>,
     /// The pair's clearance, m.
     pub clearance: f64,
     /// Whether coming closer than the clearance is an error for this pair.
@@ -31,7 +36,9 @@ pub struct PairClearance {
 pub struct Clearance {
     /// The pairs, the one closest to its clearance (smallest distance − clearance) first.
     pub pairs: Vec<PairClearance>,
-    /// The guarantee: no pair comes closer than its reported distance minus this, m.
+    /// The guarantee: no pair comes closer than its `lower_bound`, and for the binding pair,
+    /// the closest pair and every pair within [`SKIP_MARGIN`] of its clearance the lower bound
+    /// is within this of the reported distance, m.
     pub tolerance: f64,
 }
 
@@ -103,6 +110,10 @@ use std::collections::BinaryHeap;
 
 /// Samples per unit of λ before any refinement (at least 8 per smooth piece of the path).
 const INITIAL_SAMPLES: f64 = 128.0;
+
+/// A pair whose certified lower bound is this far above its clearance, m, is not refined
+/// further: it cannot bind, and its distance is the polished smallest sample.
+pub const SKIP_MARGIN: f64 = 0.05;
 
 /// The most distance evaluations spent on one pair before the check gives up.
 const MAX_EVALUATIONS: usize = 2_000_000;
@@ -278,9 +289,22 @@ impl Geometry {
         }
         let is_break = |l: f64| breaks.contains(&l);
 
+        // The sampled minimum of each pair: the binding pair (smallest distance − clearance)
+        // and the closest one are refined to the tolerance whatever their margin.
+        let sampled_min = |k: usize| {
+            (0..grid.len())
+                .map(|i| dist[i * np + k])
+                .fold(f64::INFINITY, f64::min)
+        };
+        let by = |f: &dyn Fn(usize) -> f64| (0..np).min_by(|&x, &y| f(x).total_cmp(&f(y)));
+        let binding = by(&|k| sampled_min(k) - self.pairs[k].clearance);
+        let closest = by(&|k| sampled_min(k));
+
         let mut out = Vec::with_capacity(np);
         let mut heap = BinaryHeap::new();
         for (k, pair) in self.pairs.iter().enumerate() {
+            let full = Some(k) == binding || Some(k) == closest;
+            let skip_above = pair.clearance + SKIP_MARGIN;
             self.reach.pair(pair.a, pair.b, &mut lever);
             let mut eval = |l: f64, ws: &mut super::distance::DistanceWorkspace| {
                 path.eval(l, &mut jet);
@@ -312,10 +336,16 @@ impl Geometry {
                 );
             }
             let mut evaluations = 0;
-            while let Some(iv) = heap.pop() {
-                if iv.lb >= best - self.tolerance {
+            while let Some(top) = heap.peek() {
+                let target = if full {
+                    best - self.tolerance
+                } else {
+                    (best - self.tolerance).min(skip_above)
+                };
+                if top.lb >= target {
                     break; // the smallest bound left is high enough: so are all the others
                 }
+                let Some(iv) = heap.pop() else { break };
                 evaluations += 1;
                 if evaluations > MAX_EVALUATIONS || iv.b - iv.a < 1e-14 {
                     return Err(GeometryError::Invalid {
@@ -341,6 +371,8 @@ impl Geometry {
                 push(&mut heap, iv.a, c, iv.da, dc);
                 push(&mut heap, c, iv.b, dc, iv.db);
             }
+            // Every λ lies in one interval left: the smallest bound holds for the whole path.
+            let lower_bound = heap.peek().map_or(best, |iv| iv.lb.min(best));
             if width == 0.0 {
                 width = 2.0 / INITIAL_SAMPLES;
             }
@@ -383,6 +415,7 @@ impl Geometry {
                 b: self.bodies[pair.b].name.clone(),
                 distance: best,
                 lambda: at,
+                lower_bound: Some(lower_bound),
                 clearance: pair.clearance,
                 check: pair.check,
                 t: None,

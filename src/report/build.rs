@@ -602,6 +602,17 @@ pub fn build(
                 .into(),
         });
     }
+    if let Some(figure) = super::clearance::clearance_figure(plan, scenario)? {
+        figs.push(ReportFigure {
+            stem: "clearance".into(),
+            figure,
+            caption: "Smallest distance of each group of checked pairs (m) at the plan's \
+                      samples against t, the closest pair of each group named, with the \
+                      group's clearance (red); the certified minimum along the continuous \
+                      motion is `clearance` in summary.json."
+                .into(),
+        });
+    }
     report = report.section("3D view");
     report = match super::view3d::html(plan, &runs, scenario) {
         Ok(view) => report.html(view),

@@ -42,6 +42,7 @@
 //! frame B, about the base centre of mass.
 
 mod build;
+mod clearance;
 mod records;
 mod robustness;
 mod sweep;

@@ -116,6 +116,10 @@ pub struct FreeSummary {
     pub bounded_snap: OptimizeSummary,
     /// The limits (margin applied).
     pub limits: PlanLimits,
+    /// Every measured pair's smallest distance along the free-form optimum's motion (as in
+    /// `plan`); `None` when the scenario has no pair to measure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clearance: Option<crate::geometry::Clearance>,
     /// Wall time, both stages, s.
     pub wall_time_s: f64,
 }
@@ -206,6 +210,11 @@ pub fn optimize_free_law(
         constraint_evaluations: s.evaluations,
         lp_time_s: s.lp_seconds,
         free_time_s,
+        clearance: bounded
+            .summary
+            .clearance
+            .clone()
+            .map(|c| c.with_times(&s.profile)),
         bounded_snap: bounded.summary,
         limits: scenario.limits.clone(),
         wall_time_s: started.elapsed().as_secs_f64(),

@@ -171,6 +171,10 @@ pub struct OptimizeSummary {
     pub runs: Vec<RunSummary>,
     /// The limits (margin applied).
     pub limits: PlanLimits,
+    /// Every measured pair's smallest distance along the optimum's motion (as in `plan`);
+    /// `None` when the scenario has no pair to measure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clearance: Option<crate::geometry::Clearance>,
     /// Wall time, s.
     pub wall_time_s: f64,
 }
@@ -254,7 +258,11 @@ pub fn optimize(
         initial: scenario.eta,
     };
     let solution = crate::optimize::optimize(&problem, &settings, on_progress)?;
-    let summary = summary(&scenario, base, &constraints, &settings, &solution, started);
+    // The path decides the clearance, the optimum's time law when it is reached: a colliding
+    // path is refused as by `plan`.
+    let clearance = super::clearance(&scenario, &solution.profile)?;
+    let mut summary = summary(&scenario, base, &constraints, &settings, &solution, started);
+    summary.clearance = clearance;
     Ok(OptimizeOutcome {
         scenario,
         constraints,
@@ -317,6 +325,7 @@ fn summary(
             })
             .collect(),
         limits: scenario.limits.clone(),
+        clearance: None,
         wall_time_s: started.elapsed().as_secs_f64(),
     }
 }
