@@ -414,7 +414,13 @@ fn pairs(
                 ));
             }
         }
+        // A group (`arm`, `keep_out`) sets the pairs it names that are measured; two bodies
+        // named one by one switch their pair on even when it is excluded.
+        let group = ps.bodies.iter().any(|b| GROUPS.contains(&b.as_str()));
         each(&ps.bodies, &format!("{item}.bodies"), &mut |p, a, b| {
+            if group && p.is_none() {
+                return;
+            }
             let mut pair = p.clone().unwrap_or(Pair {
                 a,
                 b,

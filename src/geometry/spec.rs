@@ -21,7 +21,10 @@
 //!
 //! A name in `exclude` or `pairs` is a body (`base`, `payload`, a link of the arm, a keep-out)
 //! or a group: `arm` (every link), `keep_out` (every keep-out). Later entries override earlier
-//! ones, and `pairs` override `exclude`.
+//! ones, and `pairs` override `exclude`. An entry that names a group sets only the pairs of the
+//! group that are measured (`{ bodies = ["arm", "arm"], clearance = 0.0 }` leaves the links
+//! joined by a joint excluded); an entry that names two bodies measures their pair even when it
+//! is excluded.
 
 use crate::dynamics::model::Shape;
 use crate::scenario::PoseSpec;
