@@ -156,7 +156,11 @@ fn moved(rng: &mut StdRng, sc: &Scenario, qa: &[f64]) -> Vec<f64> {
         .map(|(q, j)| {
             let d = signed(rng, 0.3, 0.7);
             let (lo, hi) = (j.lower + 0.02, j.upper - 0.02);
-            let x = if (lo..=hi).contains(&(q + d)) { q + d } else { q - d };
+            let x = if (lo..=hi).contains(&(q + d)) {
+                q + d
+            } else {
+                q - d
+            };
             round(x.clamp(lo, hi))
         })
         .collect()

@@ -333,3 +333,181 @@ fn meshes_are_read_and_a_malformed_one_is_refused() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The smallest value of `f` on [0, 1]: 4,001 samples, then a golden-section search about the
+/// smallest.
+fn dense_min(f: &dyn Fn(f64) -> f64) -> f64 {
+    let n = 4_000;
+    let (mut best, mut at) = (f64::INFINITY, 0.0);
+    for i in 0..=n {
+        let l = i as f64 / n as f64;
+        let d = f(l);
+        if d < best {
+            best = d;
+            at = l;
+        }
+    }
+    let (mut a, mut b) = (
+        (at - 1.0 / n as f64).max(0.0),
+        (at + 1.0 / n as f64).min(1.0),
+    );
+    for _ in 0..100 {
+        let (u, v) = (b - 0.618 * (b - a), a + 0.618 * (b - a));
+        if f(u) < f(v) {
+            b = v;
+        } else {
+            a = u;
+        }
+    }
+    best.min(f(0.5 * (a + b)))
+}
+
+#[test]
+fn every_pairs_lower_bound_holds_and_the_pairs_that_can_bind_are_exact() {
+    // The shipped case study and the first releases' path: every pair's certified lower bound
+    // is below a dense search's minimum; the pairs refined to the tolerance (within
+    // SKIP_MARGIN of their clearance, or the closest) agree with it to 1e-9 m.
+    for sc in [
+        Scenario::load(None).unwrap(),
+        with_geometry("check = false").unwrap(),
+    ] {
+        let g = &sc.geometry;
+        let line = sc.path.as_path();
+        let c = g.path_clearance(line).unwrap();
+        let closest = c.closest().unwrap().clone();
+        let ws = std::cell::RefCell::new(g.distance_workspace());
+        let jet = std::cell::RefCell::new(flextraj::path::Jet::new(7));
+        let mut skipped = 0;
+        for (k, p) in g.pairs().iter().enumerate() {
+            let (a, b) = (&g.bodies()[p.a].name, &g.bodies()[p.b].name);
+            let r = c.pairs.iter().find(|r| &r.a == a && &r.b == b).unwrap();
+            let f = |l: f64| {
+                let mut jet = jet.borrow_mut();
+                line.eval(l, &mut jet);
+                g.pair_distance(jet.order(0), k, &mut ws.borrow_mut())
+                    .unwrap()
+            };
+            let exact = dense_min(&f);
+            let lb = r.lower_bound.unwrap();
+            assert!(lb <= exact + 1e-12, "{a}–{b}: bound {lb} above {exact}");
+            assert!(
+                r.distance >= lb,
+                "{a}–{b}: {} below its bound {lb}",
+                r.distance
+            );
+            let refined = lb < r.clearance + flextraj::geometry::clearance::SKIP_MARGIN
+                || (r.a == closest.a && r.b == closest.b);
+            if refined {
+                assert!(
+                    r.distance - lb <= c.tolerance,
+                    "{a}–{b}: {} vs {lb}",
+                    r.distance
+                );
+                assert!(
+                    (r.distance - exact).abs() < 1e-9,
+                    "{a}–{b}: {} vs {exact}",
+                    r.distance
+                );
+            } else {
+                skipped += 1;
+                assert!(lb >= r.clearance + flextraj::geometry::clearance::SKIP_MARGIN);
+            }
+        }
+        assert!(
+            skipped > 0,
+            "no pair was skipped: the test does not reach that branch"
+        );
+    }
+}
+
+#[test]
+fn the_case_study_clears_every_pair_by_its_clearance() {
+    // The shipped case study (the built-in scenario): checked, and every checked pair at least
+    // its clearance along the whole motion; base–payload, base–arm and payload–arm 0.3 m but
+    // the documented exceptions.
+    let sc = Scenario::load(None).unwrap();
+    let g = &sc.geometry;
+    assert!(g.pairs().iter().any(|p| p.check));
+    let outcome = flextraj::study::plan(&sc, &Default::default()).unwrap();
+    let c = outcome.summary.clearance.expect("clearance reported");
+    c.check().unwrap();
+    let exceptions = [
+        ("base", "left_lower_shoulder", 0.05),
+        ("base", "left_upper_elbow", 0.05),
+        ("left_lower_elbow", "payload", 0.1),
+    ];
+    let mut held = 0;
+    for p in &c.pairs {
+        let arm = |n: &str| n.starts_with("left_");
+        if arm(&p.a) && arm(&p.b) {
+            assert_eq!(p.clearance, 0.0, "{}–{}", p.a, p.b);
+            continue;
+        }
+        let expected = exceptions
+            .iter()
+            .find(|e| (e.0 == p.a && e.1 == p.b) || (e.0 == p.b && e.1 == p.a))
+            .map_or(0.3, |e| e.2);
+        assert_eq!(p.clearance, expected, "{}–{}", p.a, p.b);
+        assert!(p.check, "{}–{}", p.a, p.b);
+        assert!(p.distance >= expected, "{}–{}: {}", p.a, p.b, p.distance);
+        held += (expected == 0.3) as usize;
+    }
+    assert!(held >= 10, "{held} pairs held to 0.3 m");
+    let bp = c.pairs.iter().find(|p| p.a == "base" && p.b == "payload");
+    assert!(bp.unwrap().distance >= 0.3);
+    // Every joint moves ≥ 0.25 rad, the payload in six degrees of freedom.
+    let mut jet = flextraj::path::Jet::new(7);
+    sc.path.eval(0.0, &mut jet);
+    let qa = jet.order(0).to_vec();
+    sc.path.eval(1.0, &mut jet);
+    let qb = jet.order(0).to_vec();
+    for (j, (a, b)) in qa.iter().zip(&qb).enumerate() {
+        assert!((b - a).abs() >= 0.25, "joint {j}: {a} → {b}");
+    }
+    let xa = payload_pose(&sc, &qa);
+    let xb = payload_pose(&sc, &qb);
+    let dp = xb.translation() - xa.translation();
+    let rot = nalgebra::Rotation3::from_matrix_unchecked(xb.rotation() * xa.rotation().transpose())
+        .scaled_axis();
+    for x in dp.iter().chain(rot.iter()) {
+        assert!(x.abs() >= 0.1, "payload motion {dp:?} {rot:?}");
+    }
+}
+
+#[test]
+fn a_group_in_pairs_sets_measured_pairs_only() {
+    // `arm`–`arm` with a clearance leaves the links joined by a joint unmeasured; the same
+    // pair named body by body is measured.
+    let measured = |sc: &Scenario, a: &str, b: &str| {
+        let g = &sc.geometry;
+        g.pairs().iter().any(|p| {
+            let (x, y) = (&g.bodies()[p.a].name, &g.bodies()[p.b].name);
+            (x == a && y == b) || (x == b && y == a)
+        })
+    };
+    let group =
+        with_geometry(r#"pairs = [{ bodies = ["arm", "arm"], clearance = 0.01 }]"#).unwrap();
+    assert!(!measured(
+        &group,
+        "left_upper_shoulder",
+        "left_lower_shoulder"
+    ));
+    assert!(group
+        .geometry
+        .pairs()
+        .iter()
+        .filter(
+            |p| group.geometry.bodies()[p.a].kind == flextraj::geometry::BodyKind::Link
+                && group.geometry.bodies()[p.b].kind == flextraj::geometry::BodyKind::Link
+        )
+        .all(|p| p.clearance == 0.01));
+    let named = with_geometry(
+        r#"pairs = [{ bodies = ["left_upper_shoulder", "left_lower_shoulder"], check = false }]"#,
+    )
+    .unwrap();
+    assert!(measured(
+        &named,
+        "left_upper_shoulder",
+        "left_lower_shoulder"
+    ));
+}

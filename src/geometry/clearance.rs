@@ -249,7 +249,15 @@ impl Geometry {
     /// (d_a + d_b − L (b − a)) / 2. Starting from a grid of 128 samples per unit of λ (and the
     /// path's breaks), every interval whose bound is below the smallest distance found minus
     /// the tolerance is halved, until none is: no pair comes closer than its reported distance
-    /// minus [`Geometry::tolerance`]. The smallest sample is then polished by a golden-section
+    /// minus [`Geometry::tolerance`]. A pair that cannot bind stops earlier: once every
+    /// interval's bound is at least [`SKIP_MARGIN`] above the pair's clearance it is not
+    /// refined further (its `lower_bound` is that certified bound, its distance the polished
+    /// smallest sample, which may lie above the true minimum by more than the tolerance). The
+    /// pair with the smallest sampled distance − clearance and the pair with the smallest
+    /// sampled distance are refined to the tolerance whatever their margin, so that the
+    /// binding and the closest pair are reported to the tolerance unless every pair clears by
+    /// [`SKIP_MARGIN`]. A pair is therefore never reported clear of its clearance when it is
+    /// not. The smallest sample is then polished by a golden-section
     /// search on its neighbourhood, so that the distance and λ reported are the local minimum
     /// itself (to the accuracy of the distance query).
     ///
