@@ -5,12 +5,15 @@
 //! ```text
 //! maximise δ   subject to   sᵢ (rᵢ + gᵢ·Δx + hᵢ δ) ≤ max(target, |rᵢ|)   at every near-active
 //!                           check point and channel i,
+//!                           mₖ + gₖ·Δx ≥ 0   for every near-active keep-out margin k,
 //!                           |Δx_k| ≤ ρ,  lower ≤ x + Δx ≤ upper,  0 ≤ δ ≤ δ_max
 //! ```
 //!
 //! rᵢ is the channel's value over its limit, sᵢ its sign, gᵢ its derivative in the free control
 //! points (forward differences: one path-dynamics fit per coordinate), hᵢ its derivative in the
-//! speed factor (the physical jet [λ, c λ̇, c² λ̈, c³ λ⃛, c⁴ λ⁗]). The check points are the start,
+//! speed factor (the physical jet [λ, c λ̇, c² λ̈, c³ λ⃛, c⁴ λ⁗]). The keep-out margins mₖ
+//! and their gradients gₖ are those of [`super::keepout::linearise`] (a margin already below its
+//! aim may not shrink). The check points are the start,
 //! middle and end of every piece of the law. The step's direction is what matters: the caller
 //! re-solves the time law along the moved path and keeps the step only when T_f falls.
 
@@ -80,6 +83,7 @@ pub fn step(
     law: &Profile,
     radius: f64,
     target: f64,
+    keep: &[super::keepout::Row],
     evaluations: &mut usize,
 ) -> Option<(Vec<f64>, f64)> {
     let pts = check_points(law);
@@ -132,6 +136,18 @@ pub fn step(
         cols.push(nf);
         vals.push(s * h[a]);
         rhs.push(target.max(r0[i].abs()) - r0[i].abs());
+    }
+    // Keep-out margins: −g·ξ ≤ m (g already scaled by ρ).
+    for row in keep {
+        let r = rhs.len();
+        for (k, &g) in row.g.iter().enumerate() {
+            if g != 0.0 {
+                rows.push(r);
+                cols.push(k);
+                vals.push(-g);
+            }
+        }
+        rhs.push(row.m.max(0.0));
     }
     for (k, &idx) in free.iter().enumerate() {
         let j = idx % dof;

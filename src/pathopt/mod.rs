@@ -63,6 +63,7 @@ use flextraj_dynamics::Model;
 use flextraj_profile::{Limits, Profile};
 use std::sync::Arc;
 
+mod keepout;
 mod linearise;
 pub mod spec;
 
@@ -211,6 +212,9 @@ pub struct PathProblem<'a> {
     /// self-motion (the null space of the frame's Jacobian), projected back onto the pose by
     /// [`crate::ik::solve`] after every step.
     pub goal: Option<(crate::ik::IkFrame, flextraj_dynamics::Transform)>,
+    /// The collision model: when its check is on, no checked pair may come closer than its
+    /// clearance anywhere along the result (module doc, "Collision keep-outs").
+    pub geometry: Option<&'a crate::geometry::Geometry>,
 }
 
 /// One generation of the search, in `summary.json`.
@@ -258,6 +262,15 @@ pub struct PathSolution {
     pub linearisations: usize,
     /// Path-dynamics fits for them (one per free coordinate and linearisation).
     pub fits: usize,
+    /// The certified clearance of `path` (`None` without checked pairs).
+    pub clearance: Option<crate::geometry::Clearance>,
+    /// The certified clearance of the start path (`None` without checked pairs).
+    pub start_clearance: Option<crate::geometry::Clearance>,
+    /// Phase-1 steps (linear programmes) spent pushing a colliding start path out of
+    /// collision (0 when it was clear).
+    pub phase1_steps: usize,
+    /// Steps refused by the continuous collision check.
+    pub collision_rejections: usize,
 }
 
 /// One inner solve: the free-form law along the path of control points `points`.
@@ -323,8 +336,89 @@ pub fn optimize_path(
         inner.sampled += s.evaluations.sampled;
         *it += s.iterations;
     };
-    let first = solve(problem, start, &x0, warm, m_s).ok_or_else(|| Error::Invalid {
-        item: "start path".into(),
+    // Collision keep-outs: the checked pairs, the start path's certified clearance.
+    let keep = problem
+        .geometry
+        .and_then(|g| keepout::checked_pairs(g).map(|pairs| (g, pairs)));
+    let bspline = |pts: &[f64]| {
+        start.with_points_flat(pts).map_err(|e| Error::Invalid {
+            item: "path of free shape".into(),
+            value: e.to_string(),
+            expected: "a valid B-spline".into(),
+        })
+    };
+    let certify = |pts: &[f64]| -> Result<Option<keepout::Certified>, Error> {
+        match &keep {
+            None => Ok(None),
+            Some((g, _)) => keepout::certify(g, &bspline(pts)?).map(Some),
+        }
+    };
+    let start_certified = certify(&x0)?;
+    let start_clear = start_certified.as_ref().is_none_or(|c| c.margin >= 0.0);
+    let mut x = x0.clone();
+    let mut certified = start_certified.clone();
+    let mut extra: Vec<f64> = Vec::new();
+    let mut phase1_steps = 0usize;
+    let mut collision_rejections = 0usize;
+    // Phase 1 (a colliding start path): maximise the smallest keep-out margin until the
+    // continuous check certifies the path (module doc).
+    if let (false, Some((g, pairs)), Some(mut cur)) = (start_clear, &keep, certified.clone()) {
+        let interior: Vec<usize> = (dof..(n - 1) * dof).collect();
+        let mut radius = settings.step;
+        let most = 4 * settings.max_evaluations.max(10);
+        while cur.margin < 0.0 && phase1_steps < most && radius > settings.step * 1e-3 {
+            phase1_steps += 1;
+            let ls = keepout::lambdas(&cur, &extra);
+            let rows = keepout::linearise(g, pairs, start, &x, &interior, &ls, radius)?;
+            let Some(x_new) = keepout::phase1_step(problem, &rows, &x, &interior, radius) else {
+                radius *= 0.3;
+                continue;
+            };
+            let c = keepout::certify(g, &bspline(&x_new)?)?;
+            if c.margin > cur.margin {
+                x = x_new;
+                cur = c;
+                radius = (radius * 1.5).min(settings.step * 8.0);
+            } else {
+                if extra.len() < 64 {
+                    extra.push(c.lambda);
+                }
+                radius *= 0.5;
+            }
+        }
+        if cur.margin < 0.0 {
+            let p = cur
+                .clearance
+                .pairs
+                .iter()
+                .filter(|p| p.check)
+                .min_by(|a, b| (a.distance - a.clearance).total_cmp(&(b.distance - b.clearance)));
+            let what = p.map_or_else(String::new, |p| {
+                format!(
+                    "pair '{}'–'{}' at distance {:.6} m (clearance {} m) near λ = {:.4}",
+                    p.a, p.b, p.distance, p.clearance, p.lambda
+                )
+            });
+            return Err(Error::Invalid {
+                item: "free path".into(),
+                value: format!(
+                    "still in collision after {phase1_steps} steps out of the start path's \
+                     collision: {what}"
+                ),
+                expected: "a collision-free path between the end configurations near the \
+                           start path (a keep-out the motion can pass around, ends clear of \
+                           every keep-out)"
+                    .into(),
+            });
+        }
+        certified = Some(cur);
+    }
+    let first = solve(problem, start, &x, warm, m_s).ok_or_else(|| Error::Invalid {
+        item: if start_clear {
+            "start path".into()
+        } else {
+            "first collision-free path".into()
+        },
         value: "no feasible free-form time law".into(),
         expected: "a path along which the limits can be met".into(),
     })?;
@@ -334,7 +428,6 @@ pub fn optimize_path(
     let mut best = (start_search_duration, first.2.profile.clone());
 
     // Sequential linear programming on the control points (module doc).
-    let mut x = x0.clone();
     let mut radius = settings.step;
     let mut history = vec![Generation {
         evaluations,
@@ -345,6 +438,13 @@ pub fn optimize_path(
     let mut fits = 0usize;
     while evaluations < settings.max_evaluations && radius > settings.step * 0.02 {
         linearisations += 1;
+        let rows = match (&keep, &certified) {
+            (Some((g, pairs)), Some(c)) => {
+                let ls = keepout::lambdas(c, &extra);
+                keepout::linearise(g, pairs, start, &x, &free, &ls, radius)?
+            }
+            _ => Vec::new(),
+        };
         let stepped = linearise::step(
             problem,
             start,
@@ -353,6 +453,7 @@ pub fn optimize_path(
             &best.1,
             radius,
             1.0 - 1e-5,
+            &rows,
             &mut fits,
         );
         let Some((mut x_new, delta)) = stepped else {
@@ -380,6 +481,18 @@ pub fn optimize_path(
             radius *= 0.3;
             continue;
         }
+        // The continuous collision check before the inner solve.
+        let c_new = certify(&x_new)?;
+        if let Some(c) = &c_new {
+            if c.margin < 0.0 {
+                collision_rejections += 1;
+                if extra.len() < 64 {
+                    extra.push(c.lambda);
+                }
+                radius *= 0.4;
+                continue;
+            }
+        }
         let solved = solve(problem, start, &x_new, &best.1, m_s);
         evaluations += 1;
         match solved {
@@ -388,6 +501,7 @@ pub fn optimize_path(
                 let gain = best.0 / s.duration - 1.0;
                 let quality = gain / delta;
                 x = x_new;
+                certified = c_new;
                 best = (s.duration, s.profile);
                 if quality > 0.5 {
                     radius = (radius * 1.5).min(settings.step * 8.0);
@@ -414,7 +528,20 @@ pub fn optimize_path(
     let best_search_duration = best.0;
     let (fixed_ff, fixed_free) = fixed;
     let mut outcome = None;
-    if best_search_duration < start_search_duration {
+    if !start_clear {
+        // The start path collides: the certified path found is the answer, however long.
+        let (path, ff, s) =
+            solve(problem, start, &best_y, &best.1, intervals).ok_or_else(|| Error::Invalid {
+                item: "free path".into(),
+                value: format!(
+                    "no feasible free-form time law on {intervals} intervals along the \
+                     collision-free path"
+                ),
+                expected: "a path along which the limits can be met".into(),
+            })?;
+        add(&s, &mut inner, &mut inner_iterations);
+        outcome = Some((path, ff, s));
+    } else if best_search_duration < start_search_duration {
         let pts = best_y;
         if let Some((path, ff, s)) = solve(problem, start, &pts, &best.1, intervals) {
             add(&s, &mut inner, &mut inner_iterations);
@@ -424,6 +551,9 @@ pub fn optimize_path(
         }
     }
     let improved = outcome.is_some();
+    if !improved {
+        certified = start_certified.clone();
+    }
     let (path, feedforward, free) =
         outcome.unwrap_or_else(|| (start.clone(), fixed_ff.clone(), fixed_free.clone()));
     let largest_offset = path
@@ -448,5 +578,9 @@ pub fn optimize_path(
         largest_offset,
         linearisations,
         fits,
+        clearance: certified.map(|c| c.clearance),
+        start_clearance: start_certified.map(|c| c.clearance),
+        phase1_steps,
+        collision_rejections,
     })
 }

@@ -303,6 +303,7 @@ fn run(
         rate,
         eta: fixed.scenario.eta,
         goal,
+        geometry: Some(&fixed.scenario.geometry),
     };
     let s = optimize_path(
         &problem,
