@@ -11,7 +11,7 @@
 
 use super::PathProblem;
 use crate::bspline::BSplinePath;
-use crate::geometry::{Clearance, Geometry};
+use crate::geometry::{BodyKind, Clearance, Geometry};
 use crate::path::{Jet, Path};
 use crate::Error;
 use clarabel::algebra::CscMatrix;
@@ -43,6 +43,52 @@ pub(super) fn checked_pairs(geometry: &Geometry) -> Option<Vec<usize>> {
         .filter(|&k| geometry.pairs()[k].check)
         .collect();
     (!pairs.is_empty()).then_some(pairs)
+}
+
+/// Refuses end configurations that a checked pair leaves closer than its clearance: the
+/// optimiser moves only the interior of the path (and, towards a goal pose, the end along the
+/// self-motion), so no path between such ends can be clear. The error names the keep-out
+/// (or the pair), the end, the distance and the clearance.
+pub(super) fn check_ends(
+    geometry: &Geometry,
+    pairs: &[usize],
+    shape: &BSplinePath,
+) -> Result<(), Error> {
+    let pts = shape.points();
+    let ends = [
+        (&pts[0], "the start configuration (λ = 0)"),
+        (&pts[pts.len() - 1], "the end configuration (λ = 1)"),
+    ];
+    let mut ws = geometry.distance_workspace();
+    let bodies = geometry.bodies();
+    for (q, what) in ends {
+        for &k in pairs {
+            let p = &geometry.pairs()[k];
+            let d = geometry.pair_distance(q, k, &mut ws)?;
+            if d >= p.clearance {
+                continue;
+            }
+            let (a, b) = (&bodies[p.a], &bodies[p.b]);
+            let (item, other) = match (a.kind, b.kind) {
+                (BodyKind::KeepOut, _) => (format!("geometry.keep_out '{}'", a.name), &b.name),
+                (_, BodyKind::KeepOut) => (format!("geometry.keep_out '{}'", b.name), &a.name),
+                _ => (format!("geometry pair '{}'–'{}'", a.name, b.name), &b.name),
+            };
+            let how = if d < 0.0 {
+                format!("overlaps body '{other}' by {:.6} m", -d)
+            } else {
+                format!("is {d:.6} m from body '{other}'")
+            };
+            return Err(Error::Invalid {
+                item,
+                value: format!("{how} at {what} (clearance {} m)", p.clearance),
+                expected: "end configurations at least the clearance away from every checked \
+                           body (the path optimiser moves only the path between them)"
+                    .into(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The certified clearance of a path: the continuous check, and the smallest certified margin
@@ -177,9 +223,15 @@ pub(super) fn linearise(
     Ok(rows)
 }
 
+/// Weight of ½|ξ|² in the phase-1 objective, m per unit step²: small against the margins'
+/// gradients (a unit step in the trust region moves a margin by centimetres), so the margin
+/// comes first and the length of the step second.
+const STEP_WEIGHT: f64 = 1e-4;
+
 /// The phase-1 step: maximise the smallest linearised margin t (up to [`BUFFER`] beyond the
-/// aim) over the trust region and the joint box, m + g·ξ ≥ t for every row. Returns the new
-/// control points, or `None` when the programme fails.
+/// aim) over the trust region and the joint box, m + g·ξ ≥ t for every row, by the shortest
+/// step that does so (objective −t + ½ w |ξ|²). Returns the new control points, or `None`
+/// when the programme fails.
 pub(super) fn phase1_step(
     problem: &PathProblem,
     rows: &[Row],
@@ -228,7 +280,16 @@ pub(super) fn phase1_step(
     rhs.push(BUFFER);
     let m = rhs.len();
     let a = CscMatrix::new_from_triplets(m, n, ri, ci, vals);
-    let p = CscMatrix::zeros((n, n));
+    // A small weight on the step: among the steps that reach the cap, the shortest (an
+    // interior-point solver would otherwise return the middle of the optimal face, moving
+    // every coordinate far for nothing).
+    let p = CscMatrix::new_from_triplets(
+        n,
+        n,
+        (0..nf).collect(),
+        (0..nf).collect(),
+        vec![STEP_WEIGHT; nf],
+    );
     let mut q = vec![0.0; n];
     q[nf] = -1.0;
     let settings = DefaultSettingsBuilder::default()

@@ -353,6 +353,9 @@ pub fn optimize_path(
             Some((g, _)) => keepout::certify(g, &bspline(pts)?).map(Some),
         }
     };
+    if let Some((g, pairs)) = &keep {
+        keepout::check_ends(g, pairs, start)?;
+    }
     let start_certified = certify(&x0)?;
     let start_clear = start_certified.as_ref().is_none_or(|c| c.margin >= 0.0);
     let mut x = x0.clone();

@@ -47,7 +47,7 @@ pub use ik::{ik, IkOptions, IkOutcome};
 pub use optimize::{optimize, OptimizeOptions, OptimizeOutcome, OptimizeSummary, SampledSummary};
 pub use pathopt::{
     optimize_free_path, optimize_free_path_to_pose, start_path, GoalSummary, JointLimitSummary,
-    PathOutcome, PathSearchSummary, PathSummary,
+    PathClearanceSummary, PathOutcome, PathSearchSummary, PathSummary, CLEARANCE_BINDING,
 };
 pub use plan::{
     binding, eta_from_values, peak_tables, plan, plan_law, plan_time_law, plan_with, PeakEntry,

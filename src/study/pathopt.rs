@@ -6,6 +6,7 @@ use super::free::{optimize_free_law, FreeOutcome, FreeSummary};
 use super::optimize::{OptimizeOptions, SampledSummary};
 use super::plan::{binding, peak_tables, PeakEntry, PeakTables};
 use crate::bspline::BSplinePath;
+use crate::geometry::Clearance;
 use crate::optimize::free::FreeEvaluations;
 use crate::optimize::Progress;
 use crate::path::{Jet, Path};
@@ -55,6 +56,43 @@ pub struct PathSearchSummary {
     pub linearisations: usize,
     /// Path-dynamics fits for them.
     pub path_dynamics_fits: usize,
+    /// Phase-1 steps that pushed a colliding start path out of collision (0: it was clear).
+    pub phase1_steps: usize,
+    /// Steps refused by the continuous collision check.
+    pub collision_rejections: usize,
+}
+
+/// How close to its clearance the closest checked pair of the result must come for the
+/// keep-outs to count as binding, m.
+pub const CLEARANCE_BINDING: f64 = 0.01;
+
+/// The clearance of the start path and of the result, in `summary.json`: every measured pair's
+/// smallest distance along each path, continuous in λ (certified to `tolerance`), with λ and
+/// the time along each path's own law.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PathClearanceSummary {
+    /// Whether the checked pairs constrained the search (`[geometry] check` on, pairs checked).
+    pub checked: bool,
+    /// The start path's clearance, timed by the fixed path's free-form optimum.
+    pub start: Clearance,
+    /// The result's clearance, timed by its law.
+    pub result: Clearance,
+    /// Smallest distance − clearance over the checked pairs along the start path, m
+    /// (negative: it collides or comes too close; `None` without checked pairs).
+    pub start_margin: Option<f64>,
+    /// The same along the result, m.
+    pub result_margin: Option<f64>,
+    /// Whether a keep-out binds at the optimum: the result's smallest margin below
+    /// [`CLEARANCE_BINDING`].
+    pub binds: bool,
+}
+
+fn checked_margin(c: &Clearance) -> Option<f64> {
+    c.pairs
+        .iter()
+        .filter(|p| p.check)
+        .map(|p| p.distance - p.clearance)
+        .reduce(f64::min)
 }
 
 /// `summary.json` of `optimize --path free`.
@@ -100,6 +138,9 @@ pub struct PathSummary {
     pub sampled_motor_model: SampledSummary,
     /// Joint position limits.
     pub joint_limits: JointLimitSummary,
+    /// The clearance of the start path and of the result (`None` when no pair is measured).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub clearance: Option<PathClearanceSummary>,
     /// The outer search.
     pub search: PathSearchSummary,
     /// The fixed path's free-form optimum (the warm start).
@@ -339,6 +380,30 @@ fn run(
         })
         .fold(f64::INFINITY, f64::min);
     let t_fixed = fixed.solution.duration;
+    let geometry = &fixed.scenario.geometry;
+    let clearance = if geometry.pairs().is_empty() {
+        None
+    } else {
+        let start_c = match &s.start_clearance {
+            Some(c) => c.clone(),
+            None => geometry.path_clearance(&start)?,
+        }
+        .with_times(&fixed.solution.profile);
+        let result_c = match &s.clearance {
+            Some(c) => c.clone(),
+            None => geometry.path_clearance(&s.path)?,
+        }
+        .with_times(&s.free.profile);
+        let result_margin = checked_margin(&result_c);
+        Some(PathClearanceSummary {
+            checked: s.clearance.is_some(),
+            start_margin: checked_margin(&start_c),
+            result_margin,
+            binds: result_margin.is_some_and(|m| m < CLEARANCE_BINDING),
+            start: start_c,
+            result: result_c,
+        })
+    };
     let summary = PathSummary {
         scenario: new_scenario.name.clone(),
         base_mode: base,
@@ -383,7 +448,10 @@ fn run(
             history: s.history.clone(),
             linearisations: s.linearisations,
             path_dynamics_fits: s.fits,
+            phase1_steps: s.phase1_steps,
+            collision_rejections: s.collision_rejections,
         },
+        clearance,
         fixed_path: fixed.summary.clone(),
         goal: None,
         limits: new_scenario.limits.clone(),
