@@ -31,6 +31,22 @@
 //! - **Joint limits.** Every candidate's control points are projected into the model's joint
 //!   box [lower, upper]: by the convex-hull property the whole path then stays within the
 //!   limits for every λ, with no check needed along λ (a sufficient condition).
+//! - **Collision keep-outs** (`keepout.rs`, when the scenario's `[geometry]` checks pairs).
+//!   No checked pair may come closer than its clearance anywhere along the result, checked
+//!   continuously in λ. Each outer step adds to its programme the signed distance of every
+//!   checked pair, linearised in the control points at 48 uniform check points in λ, at the
+//!   λ where each pair was closest and where earlier candidates failed: a margin that could
+//!   fall within 5 cm of its aim (clearance + the check's tolerance + 1 mm) inside the trust
+//!   region must stay above the aim (or, already below it, may not shrink). Every candidate
+//!   then passes the certified continuous check ([`crate::geometry::Geometry::path_clearance`])
+//!   before its time law is solved; one that fails is refused, its λ added to the check
+//!   points, the radius shrunk. A start path that collides (or comes too close) is first
+//!   pushed out by phase 1: the shortest step that raises the smallest linearised margin to
+//!   its aim (a small quadratic programme), repeated until the continuous check certifies the
+//!   path; that path, however long its motion, is then the start of the search, and the
+//!   result is the best certified path (the fixed path, colliding, is no answer). End
+//!   configurations within a checked pair's clearance are refused first: only the interior of
+//!   the path moves.
 //! - **Final solve.** The best path is solved again at the scenario's M, warm-started from its
 //!   coarse law, and kept only if it is shorter than the fixed path's own free-form optimum at
 //!   that M (the caller's `fixed_duration`); otherwise the start path is the answer. The
@@ -273,6 +289,19 @@ pub struct PathSolution {
     pub collision_rejections: usize,
 }
 
+/// Refuses end configurations of `start` that leave a checked pair of `geometry` closer than
+/// its clearance (nothing to refuse when the check is off): no path between them can be
+/// clear. The error names the keep-out (or the pair), the end, the distance and the clearance.
+pub fn check_keep_out_ends(
+    geometry: &crate::geometry::Geometry,
+    start: &BSplinePath,
+) -> Result<(), Error> {
+    match keepout::checked_pairs(geometry) {
+        Some(pairs) => keepout::check_ends(geometry, &pairs, start),
+        None => Ok(()),
+    }
+}
+
 /// One inner solve: the free-form law along the path of control points `points`.
 fn solve(
     problem: &PathProblem,
@@ -301,7 +330,8 @@ fn solve(
 /// optimum along the start path, `fixed_duration` its T_f at the final `intervals`.
 ///
 /// Errors: invalid settings, a start path whose control points leave the joint limits, a start
-/// path on which the inner solve fails.
+/// path on which the inner solve fails, end configurations within a checked pair's clearance
+/// ([`check_keep_out_ends`]), a colliding start path that phase 1 cannot clear.
 pub fn optimize_path(
     problem: &PathProblem,
     settings: &PathSettings,

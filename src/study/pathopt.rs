@@ -330,6 +330,8 @@ fn run(
             expected: "end configurations within the model's joint limits".into(),
         });
     }
+    // Ends within a keep-out's clearance: refused before any optimisation.
+    crate::pathopt::check_keep_out_ends(&scenario.geometry, &start)?;
     let fixed = optimize_free_law(scenario, options, intervals, on_progress)?;
     let base = fixed.summary.base_mode;
     let rate = fixed.summary.rate;
