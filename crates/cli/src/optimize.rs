@@ -187,9 +187,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             &outcome.scenario,
         )?;
         let binding = &outcome.fixed.constraints.channels()[s.worst.channel];
+        let clearance = match &outcome.summary.clearance {
+            Some(c) => match (
+                c.start_margin,
+                c.result_margin,
+                c.result.pairs.iter().filter(|p| p.check).min_by(|a, b| {
+                    (a.distance - a.clearance).total_cmp(&(b.distance - b.clearance))
+                }),
+            ) {
+                (Some(before), Some(after), Some(p)) => format!(
+                    ", closest checked pair '{}'–'{}' {:.4} m beyond its clearance (start path \
+                     {:.4} m)",
+                    p.a, p.b, after, before
+                ),
+                _ => String::new(),
+            },
+            None => String::new(),
+        };
         eprintln!(
             "optimize: free path T_f = {:.4} s on {} intervals (fixed path {:.4} s, gain {:.1} %), \
-             {} base, binding {} of '{}', {} inner solves -> {}",
+             {} base, binding {} of '{}', {} inner solves{clearance} -> {}",
             s.duration,
             s.intervals,
             outcome.summary.t_f_fixed_path,
