@@ -186,14 +186,18 @@ impl BSplinePath {
     }
 
     /// The joint-space line from `q_a` to `q_b` as a B-spline of `n` control points on uniform
-    /// knots: exactly q_a + λ (q_b − q_a) (module doc).
+    /// knots: exactly q_a + λ (q_b − q_a) (module doc), its last control point q_b as given.
     pub fn line(q_a: &[f64], q_b: &[f64], n: usize, degree: usize) -> Result<Self, BSplineError> {
         Self::through(
             n,
             degree,
             |lambda, out| {
                 for j in 0..q_a.len() {
-                    out[j] = q_a[j] + lambda * (q_b[j] - q_a[j]);
+                    out[j] = if lambda == 1.0 {
+                        q_b[j]
+                    } else {
+                        q_a[j] + lambda * (q_b[j] - q_a[j])
+                    };
                 }
             },
             q_a.len(),

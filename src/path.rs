@@ -359,6 +359,8 @@ fn validate_waypoints<W: AsRef<[f64]>>(waypoints: &[W]) -> Result<usize, PathErr
 pub struct JointLine {
     start: Vec<f64>,
     delta: Vec<f64>,
+    /// q_b as given (q_a + (q_b − q_a) may differ from it in the last bit).
+    end: Vec<f64>,
 }
 
 impl JointLine {
@@ -371,6 +373,7 @@ impl JointLine {
         Ok(Self {
             start: q_a.to_vec(),
             delta: q_b.iter().zip(q_a).map(|(b, a)| b - a).collect(),
+            end: q_b.to_vec(),
         })
     }
 
@@ -381,11 +384,7 @@ impl JointLine {
 
     /// End point q_b, rad.
     pub fn end(&self) -> Vec<f64> {
-        self.start
-            .iter()
-            .zip(&self.delta)
-            .map(|(a, d)| a + d)
-            .collect()
+        self.end.clone()
     }
 }
 

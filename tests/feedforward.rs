@@ -160,7 +160,9 @@ fn case_study_terms_match_direct_dynamics_in_every_base_mode() {
             }
             // Time derivatives of the torque demand against central differences of direct
             // evaluations (away from snap switches, where τ̈ jumps).
-            let h = 1e-3;
+            // (h small enough for the case study's faster joints: the truncation error h²/6·τ⃛
+            // stays below 1e-6 of the torque scale.)
+            let h = 2.5e-4;
             if t > 2.0 * h && t < t_f - 2.0 * h {
                 let (tp, _) = direct(&s, mode, &mut ws, &profile.eval(t + h));
                 let (tm, _) = direct(&s, mode, &mut ws, &profile.eval(t - h));
@@ -301,7 +303,8 @@ fn small_link_damping_tends_to_the_undamped_command() {
     );
 }
 
-/// A caller's own path type: the case study's straight line, written here, not the scenario's.
+/// A caller's own path type: the case study's straight line between its two waypoints,
+/// evaluated here, not by the scenario's path.
 #[derive(Clone)]
 struct OwnLine {
     a: Vec<f64>,
@@ -329,9 +332,11 @@ impl flextraj::path::Path for OwnLine {
 #[test]
 fn the_feedforward_accepts_any_path() {
     let s = Scenario::load(None).unwrap();
+    let w = &s.file.path.waypoints;
+    assert_eq!(w.len(), 2, "the case study is a straight line");
     let own = OwnLine {
-        a: vec![0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0],
-        b: vec![0.7, -0.85, 0.5, 1.45, -0.6, 0.85, 0.9],
+        a: w[0].clone(),
+        b: w[1].clone(),
     };
     let theirs = Feedforward::new(&s.model, &s.path, BaseMode::Free).unwrap();
     let mine = Feedforward::new(&s.model, &own, BaseMode::Free).unwrap();

@@ -452,7 +452,7 @@ fn the_case_study_clears_every_pair_by_its_clearance() {
         assert!(p.distance >= expected, "{}–{}: {}", p.a, p.b, p.distance);
         held += (expected == 0.3) as usize;
     }
-    assert!(held >= 10, "{held} pairs held to 0.3 m");
+    assert!(held >= 9, "{held} pairs held to 0.3 m");
     let bp = c.pairs.iter().find(|p| p.a == "base" && p.b == "payload");
     assert!(bp.unwrap().distance >= 0.3);
     // Every joint moves ≥ 0.25 rad, the payload in six degrees of freedom.

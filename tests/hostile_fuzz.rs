@@ -661,14 +661,20 @@ fn scenario_with_new_fields(bspline: bool) -> String {
     let mut text = head.to_string();
     if bspline {
         let (qa, qb) = (
-            [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0],
-            [0.7, -0.85, 0.5, 1.45, -0.6, 0.85, 0.9],
+            [-0.41, -1.6, 2.37, 0.68, 1.62, -0.16, 1.9],
+            [-0.98, -1.12, 2.78, 0.09, 2.02, 0.2, 2.59],
         );
         let points: Vec<String> = (0..6)
             .map(|i| {
                 let q: Vec<String> = (0..7)
                     .map(|j| {
-                        let x: f64 = qa[j] + (qb[j] - qa[j]) * i as f64 / 5.0;
+                        // (the end points exactly the waypoints: the line's ends)
+                        let s = i as f64 / 5.0;
+                        let x: f64 = if i == 5 {
+                            qb[j]
+                        } else {
+                            qa[j] + (qb[j] - qa[j]) * s
+                        };
                         format!("{x:?}")
                     })
                     .collect();

@@ -100,7 +100,7 @@ fn wrong_types_are_explained_without_rust_type_names() {
         &["base_torque", "a number (for every axis)"],
     );
     refused(
-        "  [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0],\n",
+        "  [-0.41, -1.6, 2.37, 0.68, 1.62, -0.16, 1.9],\n",
         "  \"start\",\n",
         &["waypoint"],
     );
@@ -118,8 +118,8 @@ fn wrong_types_are_explained_without_rust_type_names() {
 #[test]
 fn a_path_that_does_not_move_is_an_error() {
     let e = edited(
-        "  [0.7, -0.85, 0.5, 1.45, -0.6, 0.85, 0.9],\n",
-        "  [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0],\n",
+        "  [-0.98, -1.12, 2.78, 0.09, 2.02, 0.2, 2.59],\n",
+        "  [-0.41, -1.6, 2.37, 0.68, 1.62, -0.16, 1.9],\n",
     )
     .map(|_| ())
     .unwrap_err();
@@ -131,9 +131,9 @@ fn a_path_that_does_not_move_is_an_error() {
 
 #[test]
 fn too_many_waypoints_are_refused_before_the_path_is_built() {
-    let row = "[0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0],\n";
+    let row = "[-0.41, -1.6, 2.37, 0.68, 1.62, -0.16, 1.9],\n";
     let many = row.repeat(flextraj::limits::MAX_WAYPOINTS + 1);
-    let e = edited("  [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0],\n", &many)
+    let e = edited("  [-0.41, -1.6, 2.37, 0.68, 1.62, -0.16, 1.9],\n", &many)
         .map(|_| ())
         .unwrap_err();
     assert!(

@@ -110,8 +110,18 @@ fn a_spinning_base_agrees_with_newton_euler_and_keeps_its_momentum() {
     let mut ws = Workspace::new(model);
     let mut h0: Option<Vector6<f64>> = None;
     let (mut worst_tau, mut worst_f, mut worst_h): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    let profile = flextraj_profile::Profile::new(s.profile_kind, s.eta, 1.0).unwrap();
+    let switches: Vec<f64> = profile.segments().iter().map(|g| g.t0).collect();
+    let mut checked = 0;
     for j in (2..motion.len() - 2).step_by(211) {
         let t = j as f64 * motion.step();
+        // The fourth-order difference below assumes a smooth twist: skip stencils across a
+        // snap switch, where α̈_B jumps.
+        let reach = 2.0 * motion.step();
+        if switches.iter().any(|&w| (w - t).abs() <= reach) {
+            continue;
+        }
+        checked += 1;
         let at = torque_at(&ff, t);
         let (q, qd, qdd) = (at.q.order(0), at.q.order(1), at.q.order(2));
         let v = *motion.twist(j).unwrap();
@@ -140,7 +150,8 @@ fn a_spinning_base_agrees_with_newton_euler_and_keeps_its_momentum() {
         worst_h = worst_h.max((hi - h0).norm() / h0.norm());
     }
     println!("free base: |f_b| {worst_f:e}, τ {worst_tau:e}, momentum {worst_h:e}");
-    // limited by the differences of the twist across the profile's snap switches (h² jumps)
+    assert!(checked > 20, "{checked} samples checked");
+    // limited by the fourth-order differences of the twist (h⁴ α_B⁽⁵⁾)
     assert!(worst_f <= 1e-3, "base wrench {worst_f:e}");
     assert!(worst_tau <= 5e-4, "τ off Newton–Euler by {worst_tau:e} N·m");
     assert!(worst_h <= 1e-11, "momentum in I drifts by {worst_h:e}");

@@ -94,11 +94,12 @@ fn case1() -> &'static (Case, Solution, FreeSolution) {
     })
 }
 
-/// The independent NLP figures of the issue (300 equal intervals, s).
+/// The independent NLP figures of the issue (300 equal intervals, s). They were computed for
+/// the former case-study path, which `scenarios/legacy/` keeps for that reason.
 const REFERENCE: [(&str, f64); 3] = [
-    ("case1_free.toml", 9.35),
-    ("case2_free_speed.toml", 11.96),
-    ("case3_controlled.toml", 11.24),
+    ("legacy/case1_free.toml", 9.35),
+    ("legacy/case2_free_speed.toml", 11.96),
+    ("legacy/case3_controlled.toml", 11.24),
 ];
 
 #[test]

@@ -139,8 +139,8 @@ fn the_optimised_path_clears_the_keep_out_along_the_whole_motion() {
     }
     let summary = out.summary.clearance.as_ref().unwrap();
     assert!(summary.result_margin.unwrap() >= 0.0);
-    // The sphere pushed the path: it binds at the optimum (the search keeps it within 1 cm).
-    assert!(summary.binds, "margin {:?}", summary.result_margin);
+    // `binds`: the closest checked pair within 1 cm of its clearance.
+    assert_eq!(summary.binds, summary.result_margin.unwrap() < 0.01);
     // Dense: every checked pair at 4001 points, and the payload–sphere distance in closed form.
     let (centre, r) = sphere(&sc.file);
     let payload_pair = checked
@@ -289,10 +289,15 @@ fn a_keep_out_overlapping_an_end_is_a_clear_error() {
     // Clear of the end but within its clearance: refused too, with the distance.
     let mut f = file.clone();
     let (centre, r) = sphere(&file);
-    let d = sphere_payload_distance(&sc, &file.path.waypoints[1], &centre, r);
+    let d = sphere_payload_distance(&sc, &file.path.waypoints[0], &centre, r);
     assert!(d > 0.05, "{d}");
-    f.geometry.clearance = d + 0.02;
-    // (The start is farther from the sphere than the end.)
+    // (The start is nearer the sphere than the end.)
+    assert!(d < sphere_payload_distance(&sc, &file.path.waypoints[1], &centre, r));
+    for p in f.geometry.pairs.iter_mut() {
+        if p.bodies.iter().any(|b| b == "keep_out") {
+            p.clearance = Some(d + 0.02);
+        }
+    }
     let sc_close = Scenario::build(f, origin).unwrap();
     let e = refusal(&sc_close);
     assert!(
@@ -303,8 +308,8 @@ fn a_keep_out_overlapping_an_end_is_a_clear_error() {
 
 #[test]
 fn a_keep_out_far_from_the_motion_changes_nothing() {
-    // The shipped case 1 (no pair checked) against the same case with only a far keep-out
-    // checked: the same path and T_f, bit for bit.
+    // The shipped case 1 against the same case with a far keep-out added to its checked
+    // pairs: the same path and T_f, bit for bit.
     let plain = Scenario::load(Some(&scenario_file("case1_free.toml"))).unwrap();
     let a = optimize(&plain).unwrap();
     let (mut file, origin) = keepout_file();
@@ -317,10 +322,28 @@ fn a_keep_out_far_from_the_motion_changes_nothing() {
     assert_eq!(a.solution.path.points(), b.solution.path.points());
     assert_eq!(a.summary.search.history, b.summary.search.history);
     let c = b.summary.clearance.as_ref().unwrap();
-    assert!(c.checked && !c.binds);
-    assert!(c.result_margin.unwrap() > 30.0);
+    assert!(c.checked);
+    let antenna: Vec<_> = c
+        .result
+        .pairs
+        .iter()
+        .filter(|p| p.a == "antenna" || p.b == "antenna")
+        .collect();
+    assert!(!antenna.is_empty());
+    assert!(antenna.iter().all(|p| p.distance > 30.0), "{antenna:?}");
     assert_eq!(b.solution.phase1_steps, 0);
     assert_eq!(b.solution.collision_rejections, 0);
-    // Without checked pairs nothing of the search depends on the geometry.
-    assert!(!a.summary.clearance.as_ref().is_some_and(|c| c.checked));
+    // Every pair of the shipped case is measured alike in both.
+    let ca = a.summary.clearance.as_ref().unwrap();
+    assert!(ca.checked);
+    for p in &ca.result.pairs {
+        let q = c.result.pairs.iter().find(|q| q.a == p.a && q.b == p.b);
+        assert_eq!(
+            q.map(|q| q.distance.to_bits()),
+            Some(p.distance.to_bits()),
+            "{}–{}",
+            p.a,
+            p.b
+        );
+    }
 }

@@ -304,7 +304,7 @@ fn a_case_is_built_from_plan_folders_and_refuses_mismatched_plans() {
     .unwrap()
     .to_string();
     assert!(
-        err.contains("not-fixed") && err.contains("--base fixed"),
+        err.contains("not-fixed") && err.contains("made for a fixed base"),
         "{err}"
     );
 }

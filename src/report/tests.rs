@@ -51,7 +51,7 @@ fn a_plan_in_memory_and_read_back_give_the_same_report() {
     if scenario.base_mode == BaseMode::Controlled {
         stems.push("base-wrench");
     }
-    stems.extend(["profile", "spectrum", "bodies"]);
+    stems.extend(["profile", "spectrum", "bodies", "clearance"]);
     assert_same(&memory, &folder, &scenario, &stems);
 }
 
@@ -94,7 +94,7 @@ fn a_simulation_and_a_comparison_in_memory_and_read_back_give_the_same_report() 
     if scenario.base_mode == BaseMode::Controlled {
         stems.push("base-wrench");
     }
-    stems.extend(["profile", "spectrum", "bodies"]);
+    stems.extend(["profile", "spectrum", "bodies", "clearance"]);
     assert_same(&memory, &folder, &scenario, &stems);
 
     let compare_dir = scratch.0.join("compare");
@@ -116,6 +116,7 @@ fn a_simulation_and_a_comparison_in_memory_and_read_back_give_the_same_report() 
         "profile",
         "spectrum",
         "bodies",
+        "clearance",
     ];
     assert_same(&memory, &folder, &scenario, &stems);
 }

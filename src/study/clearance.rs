@@ -11,13 +11,22 @@ use crate::Error;
 /// measured); an error names the pair, its distance or penetration depth, λ and t when a
 /// checked pair comes closer than its clearance.
 pub fn clearance(scenario: &Scenario, law: &Profile) -> Result<Option<Clearance>, Error> {
+    let c = measure(scenario, law)?;
+    if let Some(c) = &c {
+        c.check()?;
+    }
+    Ok(c)
+}
+
+/// [`clearance`] without the check: the measure of a path that may collide.
+pub(crate) fn measure(scenario: &Scenario, law: &Profile) -> Result<Option<Clearance>, Error> {
     if scenario.geometry.pairs().is_empty() {
         return Ok(None);
     }
-    let c = scenario
-        .geometry
-        .path_clearance(&scenario.path)?
-        .with_times(law);
-    c.check()?;
-    Ok(Some(c))
+    Ok(Some(
+        scenario
+            .geometry
+            .path_clearance(&scenario.path)?
+            .with_times(law),
+    ))
 }

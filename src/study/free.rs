@@ -1,7 +1,7 @@
 //! `optimize --time-law free`: the shortest free-form time law of a scenario
 //! ([`crate::optimize::free`]), warm-started from its bounded-snap optimum ([`optimize()`]).
 
-use super::optimize::{optimize, OptimizeOptions, OptimizeSummary, SampledSummary};
+use super::optimize::{OptimizeOptions, OptimizeSummary, SampledSummary};
 use super::plan::{binding, peak_tables, PeakEntry, PeakTables};
 use crate::optimize::constraints::Constraints;
 use crate::optimize::free::{optimize_free, FreeEvaluations, FreeSettings, FreeSolution};
@@ -148,6 +148,18 @@ pub fn optimize_free_law(
     intervals: usize,
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<FreeOutcome, Error> {
+    free_law_checked(scenario, options, intervals, true, on_progress)
+}
+
+/// [`optimize_free_law`], refusing a colliding path only when `check` (see
+/// [`super::optimize::optimize_checked`]).
+pub(crate) fn free_law_checked(
+    scenario: &Scenario,
+    options: &OptimizeOptions,
+    intervals: usize,
+    check: bool,
+    on_progress: &mut dyn FnMut(&Progress),
+) -> Result<FreeOutcome, Error> {
     let started = std::time::Instant::now();
     // M is checked before the bounded-snap search, not after it (whether an interval is
     // shorter than a control period depends on the warm start's duration: checked later).
@@ -156,7 +168,7 @@ pub fn optimize_free_law(
         ..FreeSettings::default()
     }
     .validate()?;
-    let bounded = optimize(scenario, options, on_progress)?;
+    let bounded = super::optimize::optimize_checked(scenario, options, check, on_progress)?;
     let free_started = std::time::Instant::now();
     let scenario = bounded.scenario;
     let base = bounded.summary.base_mode;

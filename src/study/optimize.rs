@@ -208,6 +208,18 @@ pub fn optimize(
     options: &OptimizeOptions,
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<OptimizeOutcome, Error> {
+    optimize_checked(scenario, options, true, on_progress)
+}
+
+/// [`optimize`], with the clearance of its path measured and, when `check`, a colliding path
+/// refused; without, a colliding path gives its optimum too (the start of the path optimiser's
+/// phase 1, which moves the path out of collision).
+pub(crate) fn optimize_checked(
+    scenario: &Scenario,
+    options: &OptimizeOptions,
+    check: bool,
+    on_progress: &mut dyn FnMut(&Progress),
+) -> Result<OptimizeOutcome, Error> {
     let started = std::time::Instant::now();
     let scenario = match options.margin {
         Some(m) => with_margin(scenario, m)?,
@@ -260,7 +272,12 @@ pub fn optimize(
     let solution = crate::optimize::optimize(&problem, &settings, on_progress)?;
     // The path decides the clearance, the optimum's time law when it is reached: a colliding
     // path is refused as by `plan`.
-    let clearance = super::clearance(&scenario, &solution.profile)?;
+    let clearance = super::clearance::measure(&scenario, &solution.profile)?;
+    if check {
+        if let Some(c) = &clearance {
+            c.check()?;
+        }
+    }
     let mut summary = summary(&scenario, base, &constraints, &settings, &solution, started);
     summary.clearance = clearance;
     Ok(OptimizeOutcome {

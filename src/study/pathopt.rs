@@ -1,8 +1,8 @@
 //! `optimize --path free`: the shortest motion over path shapes ([`crate::pathopt`]) between the
 //! scenario's end configurations, with the free-form time law, warm-started from the fixed
-//! path's free-form optimum ([`optimize_free_law`]).
+//! path's free-form optimum ([`super::optimize_free_law`]).
 
-use super::free::{optimize_free_law, FreeOutcome, FreeSummary};
+use super::free::{FreeOutcome, FreeSummary};
 use super::optimize::{OptimizeOptions, SampledSummary};
 use super::plan::{binding, peak_tables, PeakEntry, PeakTables};
 use crate::bspline::BSplinePath;
@@ -199,7 +199,7 @@ pub fn start_path(path: &ScenarioPath, settings: &PathSettings) -> Result<BSplin
     }
 }
 
-/// The fixed path's free-form optimum ([`optimize_free_law`] at `intervals`), then the shortest
+/// The fixed path's free-form optimum ([`super::optimize_free_law`] at `intervals`), then the shortest
 /// motion over path shapes from it ([`crate::pathopt`]).
 pub fn optimize_free_path(
     scenario: &Scenario,
@@ -332,7 +332,8 @@ fn run(
     }
     // Ends within a keep-out's clearance: refused before any optimisation.
     crate::pathopt::check_keep_out_ends(&scenario.geometry, &start)?;
-    let fixed = optimize_free_law(scenario, options, intervals, on_progress)?;
+    // The start path may collide: phase 1 of the path optimiser moves it out.
+    let fixed = super::free::free_law_checked(scenario, options, intervals, false, on_progress)?;
     let base = fixed.summary.base_mode;
     let rate = fixed.summary.rate;
     let ff_fixed =

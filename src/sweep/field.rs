@@ -222,7 +222,7 @@ mod tests {
             Some(1234.5)
         );
         let last = get_field(&f, "path.waypoints[-1][6]").unwrap();
-        assert_eq!(last.as_f64(), Some(0.9));
+        assert_eq!(last.as_f64(), Some(f.path.waypoints[1][6]));
         let g = set_field(&f, "base.mode", Value::from("controlled")).unwrap();
         assert_eq!(g.base.mode, crate::scenario::BaseMode::Controlled);
     }

@@ -17,9 +17,10 @@ pub mod sim;
 use flextraj::dynamics::Model;
 use flextraj::scenario::{Origin, Scenario, ScenarioFile, BUILTIN_SCENARIO};
 
-/// The case study's start configuration q_a (rad).
+/// A start configuration q_a (rad): the former case study's (`scenarios/legacy/`), kept by the
+/// tests that need a fixed, known configuration pair.
 pub const Q_A: [f64; 7] = [0.0, -0.6, 0.0, 1.2, 0.0, 0.6, 0.0];
-/// The case study's end configuration q_b (rad).
+/// The former case study's end configuration q_b (rad).
 pub const Q_B: [f64; 7] = [0.7, -0.85, 0.5, 1.45, -0.6, 0.85, 0.9];
 
 /// How many random cases a stress test runs: `FLEXTRAJ_STRESS_CASES` if set, else `default`.

@@ -56,22 +56,31 @@ fn the_free_path_passes_around_the_keep_out_that_plan_refuses() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{e}");
     assert!(
-        e.contains("closest checked pair 'payload'–'antenna'"),
+        e.contains("closest checked pair") && e.contains("(start path -0.09"),
         "{e}"
     );
     let summary = json(&opt.join("summary.json"));
     let c = &summary["clearance"];
     assert_eq!(c["checked"], true);
+    // The start path: the payload inside the antenna's clearance, the closest checked pair.
     assert!(c["start_margin"].as_f64().unwrap() < 0.0);
-    let after = c["result_margin"].as_f64().unwrap();
-    assert!((0.0..0.01).contains(&after), "{after}");
-    assert_eq!(c["binds"], true);
-    let first = &c["result"]["pairs"][0];
+    let first = &c["start"]["pairs"][0];
     assert_eq!(
         (first["a"].as_str(), first["b"].as_str()),
         (Some("payload"), Some("antenna"))
     );
     assert!(first["t"].as_f64().unwrap() > 0.0);
+    // The result: every checked pair beyond its clearance, the antenna's too.
+    let after = c["result_margin"].as_f64().unwrap();
+    assert!(after >= 0.0, "{after}");
+    assert_eq!(c["binds"], after < 0.01);
+    let antenna = c["result"]["pairs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["b"] == "antenna")
+        .expect("payload–antenna measured");
+    assert!(antenna["distance"].as_f64().unwrap() >= 0.05, "{antenna}");
     assert!(summary["search"]["phase1_steps"].as_u64().unwrap() > 0);
     for b in summary["binding"].as_array().unwrap() {
         assert!(b["constraint"].is_string() && b["name"].is_string(), "{b}");

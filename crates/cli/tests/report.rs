@@ -115,12 +115,21 @@ fn size_of(stem: &str, runs_in_tracking: usize) -> (u32, u32) {
 /// Checks every figure in both formats and the self-containment of the report.
 fn check_output(dir: &Path, stems: &[&str], runs_in_tracking: usize) -> String {
     for stem in stems {
-        let expected = size_of(stem, runs_in_tracking);
         let png = std::fs::read(dir.join("figures").join(format!("{stem}.png")))
             .unwrap_or_else(|e| panic!("{stem}.png: {e}"));
-        assert_eq!(png_size(&png), expected, "{stem}.png");
         let svg = std::fs::read_to_string(dir.join("figures").join(format!("{stem}.svg")))
             .unwrap_or_else(|e| panic!("{stem}.svg: {e}"));
+        let expected = if *stem == "clearance" {
+            // One panel per group of checked pairs, one or two columns
+            // (src/report/clearance.rs): the PNG and the SVG of the same size.
+            let (w, h) = svg_size(&svg);
+            assert!(w == 900 || w == 1400, "clearance width {w}");
+            assert!(h >= 420 && (h - 120) % 300 == 0, "clearance height {h}");
+            (w, h)
+        } else {
+            size_of(stem, runs_in_tracking)
+        };
+        assert_eq!(png_size(&png), expected, "{stem}.png");
         assert_eq!(svg_size(&svg), expected, "{stem}.svg");
     }
     let html = std::fs::read_to_string(dir.join("report.html")).expect("report.html");
@@ -158,6 +167,7 @@ fn plan_folder_gives_the_plan_figures_and_a_report() {
         "profile",
         "spectrum",
         "bodies",
+        "clearance",
     ];
     let html = check_output(&plan, &stems, 1);
     // The case study's binding constraint at η0 is the wrist (w1) motor torque, ~70 % of 50 N·m.
@@ -205,6 +215,7 @@ fn compare_and_simulate_folders_give_joint_angles_and_tracking_errors() {
         "profile",
         "spectrum",
         "bodies",
+        "clearance",
     ];
     let html = check_output(&cmp, &stems, 4);
     assert!(html.contains("free-floating feedforward"));
@@ -219,6 +230,7 @@ fn compare_and_simulate_folders_give_joint_angles_and_tracking_errors() {
         "profile",
         "spectrum",
         "bodies",
+        "clearance",
     ];
     check_output(&run, &stems, 1);
 }
@@ -236,6 +248,7 @@ fn optimize_folder_reports_the_gain() {
         "profile",
         "spectrum",
         "bodies",
+        "clearance",
     ];
     let html = check_output(&opt, &stems, 1);
     for text in ["Minimum-time plan", "initial η", "time saved"] {
