@@ -15,7 +15,13 @@ def test_optimised_cases_reproduces_the_readme_table(tmp_path):
     )
     rows = [l for l in p.stdout.splitlines() if l.startswith("| 1:") or l.startswith("| 2:") or l.startswith("| 3:")]
     assert len(rows) == 3, p.stdout
-    # The README: 11.327 s (59.4 %), 13.027 s (53.3 %), 14.943 s (46.4 %).
-    for row, (tf, gain) in zip(rows, [("11.327", "59.4"), ("13.027", "53.3"), ("14.943", "46.4")]):
-        assert f" | {tf} s | {gain} % | " in row, row
+    # The README's table of the optimised cases: the same T_f and gain, row by row.
+    readme = (EXAMPLES.parents[1] / "README.md").read_text(encoding="utf-8")
+    table = [l for l in readme.splitlines() if l.startswith("| 1: free base, τ_m ≤")]
+    assert len(table) == 1, "the README's optimised-cases table"
+    start = readme.splitlines().index(table[0])
+    expected = [l.split(" | ")[1:3] for l in readme.splitlines()[start:start + 3]]
+    assert len(expected) == 3 and all(len(e) == 2 for e in expected), expected
+    for row, (tf, gain) in zip(rows, expected):
+        assert f" | {tf} | {gain} | " in row, (row, tf, gain)
     assert fig.exists() or "no figure" in p.stdout

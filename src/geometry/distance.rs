@@ -177,8 +177,7 @@ impl Geometry {
         Ok(self.body_distance(ws, p.a, p.b))
     }
 
-    /// The closest checked pair at `q` (`None` when no pair is checked): the cheap query for
-    /// a path optimiser's constraint.
+    /// The closest measured pair at `q` (`None` without pairs), checked or not.
     pub fn min_distance(
         &self,
         q: &[f64],
@@ -198,6 +197,35 @@ impl Geometry {
             }
         }
         Ok(best)
+    }
+
+    /// The pair nearest its clearance at `q` (smallest distance − clearance) among the checked
+    /// pairs, or among all measured pairs when none is checked; `None` without pairs.
+    pub fn closest_to_clearance(
+        &self,
+        q: &[f64],
+        ws: &mut DistanceWorkspace,
+    ) -> Result<Option<Closest>, GeometryError> {
+        self.place(q, ws)?;
+        let any_checked = self.pairs.iter().any(|p| p.check);
+        let mut best: Option<(f64, Closest)> = None;
+        for (k, p) in self.pairs.iter().enumerate() {
+            if any_checked && !p.check {
+                continue;
+            }
+            let d = self.body_distance(ws, p.a, p.b);
+            let margin = d - p.clearance;
+            if best.is_none_or(|b| margin < b.0) {
+                let c = Closest {
+                    distance: d,
+                    pair: k,
+                    a: p.a,
+                    b: p.b,
+                };
+                best = Some((margin, c));
+            }
+        }
+        Ok(best.map(|b| b.1))
     }
 
     pub(super) fn place(&self, q: &[f64], ws: &mut DistanceWorkspace) -> Result<(), GeometryError> {

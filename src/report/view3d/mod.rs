@@ -12,8 +12,9 @@
 //! one; after its end a track holds its last pose. The base moves as it does: on a free base
 //! the desired pose of B is the zero-momentum motion along the plan's time law
 //! ([`crate::study::plan_base_poses`]), the simulated one is the run's. At each frame the
-//! closest pair of bodies of the desired motion ([`Geometry::min_distance`]) and its distance
-//! are listed; the page tints the pair.
+//! pair of the desired motion nearest its clearance ([`Geometry::closest_to_clearance`]: the
+//! checked pairs, or every measured pair when none is checked), its distance and clearance are
+//! listed; the page tints the pair.
 //!
 //! # Why the renderer is written here
 //!
@@ -26,9 +27,8 @@
 //! (`#flextraj-view-state`), with a count of the canvas pixels drawn, for tests that read the
 //! page back.
 
-use crate::geometry::spec::GeometrySpec;
 use crate::geometry::{Body, Geometry, Shape};
-use crate::scenario::{BaseMode, BodySpec, Scenario};
+use crate::scenario::{BaseMode, Scenario};
 use crate::Error;
 use flextraj_dynamics::Transform;
 use nalgebra::{Rotation3, UnitQuaternion, Vector3};
@@ -59,33 +59,10 @@ struct Track<'a> {
     base: Vec<[f64; 7]>,
 }
 
-/// The shape of a scenario body (the base or the payload), when it has one.
-fn body_shape(spec: &BodySpec) -> Option<Shape> {
-    match spec {
-        BodySpec::Cylinder { radius, length, .. } => Some(Shape::Cylinder {
-            radius: *radius,
-            length: *length,
-        }),
-        BodySpec::Box { size, .. } => Some(Shape::Box { size: *size }),
-        _ => None,
-    }
-}
-
-/// The collision model of `scenario` (meshes are not read for the view).
+/// The collision model the view draws: the scenario's own ([`Scenario::geometry`]), keep-outs,
+/// meshes and the pairs' checks and clearances included.
 pub fn geometry(scenario: &Scenario) -> Result<Geometry, Error> {
-    let payload = scenario
-        .file
-        .payload
-        .as_ref()
-        .and_then(|p| body_shape(&p.body));
-    Geometry::build(
-        &scenario.model,
-        body_shape(&scenario.file.base.body),
-        payload,
-        &GeometrySpec::default(),
-        &mut |file, _| Err(format!("mesh '{file}' not read by the report's 3D view")),
-    )
-    .map_err(|e| Error::Usage(format!("3D view: {e}")))
+    Ok(scenario.geometry.clone())
 }
 
 fn transform(p: &[f64; 7]) -> Transform {
@@ -230,7 +207,7 @@ fn data_json(geometry: &Geometry, tracks: &[Track<'_>], rate: f64) -> Result<Str
             out.push(']');
             if ti == 0 {
                 let c = geometry
-                    .min_distance(&track.q[k], &mut dist)
+                    .closest_to_clearance(&track.q[k], &mut dist)
                     .map_err(|e| Error::Usage(format!("3D view: {e}")))?;
                 if i > 0 {
                     closest.push(',');
@@ -239,6 +216,8 @@ fn data_json(geometry: &Geometry, tracks: &[Track<'_>], rate: f64) -> Result<Str
                     Some(c) => {
                         let _ = write!(closest, "[{},{},", c.a, c.b);
                         num(&mut closest, c.distance);
+                        closest.push(',');
+                        num(&mut closest, geometry.pairs()[c.pair].clearance);
                         closest.push(']');
                     }
                     None => closest.push_str("null"),
@@ -314,8 +293,8 @@ style=\"width:100%;max-width:960px;border:1px solid #eee;background:#fafbfc;touc
 <span id=\"flextraj-view-time\" style=\"font-variant-numeric:tabular-nums;min-width:7em\"></span></div>\n\
 <div id=\"flextraj-view-closest\" style=\"color:#555\"></div>\n\
 <figcaption>The bodies as their collision shapes along the motion (drag to orbit, wheel to \
-zoom; world axes: x red, y green, z blue).{free} Side by side: {}. The closest pair of the \
-desired motion is tinted red.</figcaption>\n\
+zoom; world axes: x red, y green, z blue).{free} Side by side: {}. The pair of the desired \
+motion nearest its clearance is tinted red.</figcaption>\n\
 <pre id=\"flextraj-view-state\" hidden></pre>\n\
 <script type=\"application/json\" id=\"flextraj-view-data\">{data}</script>\n\
 <script>\n{SCRIPT}</script>\n</figure>",

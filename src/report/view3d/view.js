@@ -224,8 +224,9 @@
     });
     timeLabel.textContent = "t = " + data.t[current].toFixed(2) + " s";
     closestLabel.textContent = closest
-      ? "closest pair (desired): " + data.bodies[closest[0]].name + " – " + data.bodies[closest[1]].name +
-        ", " + (closest[2] < 0 ? "overlap " + (-closest[2]).toFixed(3) : "distance " + closest[2].toFixed(3)) + " m"
+      ? "nearest its clearance (desired): " + data.bodies[closest[0]].name + " – " + data.bodies[closest[1]].name +
+        ", " + (closest[2] < 0 ? "overlap " + (-closest[2]).toFixed(3) : "distance " + closest[2].toFixed(3)) +
+        " m (clearance " + closest[3].toFixed(3) + " m)"
       : "";
   }
 
