@@ -94,15 +94,6 @@ def inspect(
     }
 
 
-# The rows of `flextraj compare`: (base, command, folder, plan base, simulate command, base).
-_COMPARE_ROWS = [
-    ("fixed base", "naive q_m = N q_d", "fixed-naive", "fixed", "naive", "fixed"),
-    ("fixed base", "feedforward (eq. 7)", "fixed-feedforward", "fixed", "feedforward", "fixed"),
-    ("free base", "fixed-base feedforward", "free-fixed-base", "fixed", "fixed-base", "free"),
-    ("free base", "free-floating feedforward (eq. 11)", "free-feedforward", "free", "feedforward", "free"),
-]
-
-
 def compare(scenario: Scenario, settle: float = 30.0) -> Dict[str, Any]:
     """The two comparisons of the paper's section 6.1 at the scenario's η (``flextraj compare``).
 
@@ -110,32 +101,11 @@ def compare(scenario: Scenario, settle: float = 30.0) -> Dict[str, Any]:
     base under the base-unaware (fixed-base) feedforward and under the free-floating one of
     eq. 11; each simulated for ``settle`` s after the motion. Returns the dict of compare.json:
     ``scenario``, ``eta``, ``rate`` and ``rows`` (base, command, folder, max_error_during,
-    max_error_after, residual_vibration), with each row's full simulation under
-    ``"simulations"`` (by folder name).
+    max_error_after, residual_vibration, status; the errors after the motion are None when a
+    run diverged before it), with each row's full simulation under ``"simulations"`` (by folder
+    name). The library computes it, as for the command.
     """
-    plans = {b: plan(scenario, base=b) for b in ("fixed", "free")}
-    rows, sims = [], {}
-    for base_name, command_name, folder, plan_base, command, base in _COMPARE_ROWS:
-        sim = simulate(scenario, plans[plan_base], command=command, settle=settle, base=base)
-        sims[folder] = sim
-        o = sim.metrics["overall"]
-        nan = float("nan")
-        rows.append({
-            "base": base_name,
-            "command": command_name,
-            "folder": folder,
-            "max_error_during": o.get("max_motion", nan),
-            "max_error_after": o.get("max_after", nan) if o.get("max_after") is not None else nan,
-            "residual_vibration": o.get("residual_vibration", nan)
-            if o.get("residual_vibration") is not None else nan,
-        })
-    return {
-        "scenario": scenario.name,
-        "eta": list(scenario.eta),
-        "rate": scenario.rate,
-        "rows": rows,
-        "simulations": sims,
-    }
+    return _native.compare(scenario, settle)
 
 
 def table(rows: Iterable[Dict[str, Any]], header: Optional[Sequence[str]] = None) -> Dict[str, np.ndarray]:

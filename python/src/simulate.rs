@@ -12,7 +12,10 @@ use flextraj::named::parse;
 use flextraj::plan::Plan;
 use flextraj::scenario::BaseMode;
 use flextraj::sim::{Hold, Integrator};
-use flextraj::study::{simulate as study_simulate, CommandKind, Drive, SimulateOptions};
+use flextraj::study::{
+    compare as study_compare, simulate as study_simulate, CommandKind, CompareOptions, Drive,
+    SimOutcome, SimulateOptions,
+};
 use nalgebra::DMatrix;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -118,63 +121,114 @@ fn simulate(
             if let Some(message) = out.divergence().or_else(|| out.saturation()) {
                 bail!("{message}");
             }
-            let base = out.base;
-            let (rec, ev) = (&out.run.record, &out.evaluation);
-            let rows = |m: &DMatrix<f64>, name: &str, cols: &mut Vec<(String, Vec<f64>)>| {
-                for i in 0..m.nrows() {
-                    cols.push((
-                        format!("{name}_{}", i + 1),
-                        m.row(i).iter().copied().collect(),
-                    ));
-                }
-            };
-            let mut cols = vec![("t".to_string(), rec.t.clone())];
-            rows(&rec.q, "q", &mut cols);
-            rows(&rec.qd, "qd", &mut cols);
-            if base == BaseMode::Free {
-                let names = [
-                    "base_x", "base_y", "base_z", "base_qw", "base_qx", "base_qy", "base_qz",
-                ];
-                let mut v: Vec<Vec<f64>> = (0..7).map(|_| Vec::with_capacity(rec.len())).collect();
-                for g in &rec.base_pose {
-                    let q = g.attitude.quaternion();
-                    for (k, x) in [
-                        g.position[0],
-                        g.position[1],
-                        g.position[2],
-                        q.w,
-                        q.i,
-                        q.j,
-                        q.k,
-                    ]
-                    .into_iter()
-                    .enumerate()
-                    {
-                        v[k].push(x);
-                    }
-                }
-                cols.extend(names.iter().map(|s| s.to_string()).zip(v));
-            }
-            rows(&ev.link_error, "err", &mut cols);
-            if base == BaseMode::Controlled {
-                for c in 0..6 {
-                    cols.push((
-                        format!("f_b_{}", c + 1),
-                        rec.hold_wrench.iter().map(|w| w[c]).collect(),
-                    ));
-                }
-            }
+            let cols = columns_of(&out);
             Ok((cols, serde_json::to_value(&out.summary)?))
         })
         .or_py()?;
+    simulation_of(py, cols, &summary)
+}
+
+/// A `Simulation` from its columns and summary.
+fn simulation_of(
+    py: Python<'_>,
+    cols: Vec<(String, Vec<f64>)>,
+    summary: &serde_json::Value,
+) -> PyResult<PySimulation> {
     let d = PyDict::new(py);
     for (name, v) in cols {
         d.set_item(name, PyArray1::from_vec(py, v))?;
     }
     Ok(PySimulation {
         columns: d.unbind(),
-        summary: json_to_py(py, &summary)?.unbind(),
+        summary: json_to_py(py, summary)?.unbind(),
     })
+}
+
+/// The columns of simulation.csv of a run, by header name.
+fn columns_of(out: &SimOutcome) -> Vec<(String, Vec<f64>)> {
+    let base = out.base;
+    let (rec, ev) = (&out.run.record, &out.evaluation);
+    let rows = |m: &DMatrix<f64>, name: &str, cols: &mut Vec<(String, Vec<f64>)>| {
+        for i in 0..m.nrows() {
+            cols.push((
+                format!("{name}_{}", i + 1),
+                m.row(i).iter().copied().collect(),
+            ));
+        }
+    };
+    let mut cols = vec![("t".to_string(), rec.t.clone())];
+    rows(&rec.q, "q", &mut cols);
+    rows(&rec.qd, "qd", &mut cols);
+    if base == BaseMode::Free {
+        let names = [
+            "base_x", "base_y", "base_z", "base_qw", "base_qx", "base_qy", "base_qz",
+        ];
+        let mut v: Vec<Vec<f64>> = (0..7).map(|_| Vec::with_capacity(rec.len())).collect();
+        for g in &rec.base_pose {
+            let q = g.attitude.quaternion();
+            for (k, x) in [
+                g.position[0],
+                g.position[1],
+                g.position[2],
+                q.w,
+                q.i,
+                q.j,
+                q.k,
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                v[k].push(x);
+            }
+        }
+        cols.extend(names.iter().map(|s| s.to_string()).zip(v));
+    }
+    rows(&ev.link_error, "err", &mut cols);
+    if base == BaseMode::Controlled {
+        for c in 0..6 {
+            cols.push((
+                format!("f_b_{}", c + 1),
+                rec.hold_wrench.iter().map(|w| w[c]).collect(),
+            ));
+        }
+    }
+    cols
+}
+
+/// `flextraj compare`: the two comparisons of the paper's section 6.1 at the scenario's η, as
+/// the library computes them (`flextraj::study::compare`): the dict of compare.json with each
+/// row's simulation under `"simulations"` (by folder name). A row whose run diverged is kept,
+/// its status saying so.
+#[pyfunction]
+#[pyo3(signature = (scenario, settle=30.0))]
+fn compare(py: Python<'_>, scenario: PyRef<'_, PyScenario>, settle: f64) -> PyResult<Py<PyAny>> {
+    let sc = &scenario.built;
+    type Out = (serde_json::Value, Vec<(String, Vec<(String, Vec<f64>)>, serde_json::Value)>);
+    let (table, runs) = py
+        .detach(|| -> Res<Out> {
+            let options = CompareOptions {
+                settle,
+                ..CompareOptions::default()
+            };
+            let c = study_compare(sc, &options, &mut |_| {})?;
+            let mut runs = Vec::with_capacity(c.rows.len());
+            for row in &c.rows {
+                runs.push((
+                    row.folder.to_string(),
+                    columns_of(&row.outcome),
+                    serde_json::to_value(&row.outcome.summary)?,
+                ));
+            }
+            Ok((serde_json::to_value(&c.summary)?, runs))
+        })
+        .or_py()?;
+    let out = json_to_py(py, &table)?;
+    let sims = PyDict::new(py);
+    for (folder, cols, summary) in runs {
+        sims.set_item(folder, simulation_of(py, cols, &summary)?)?;
+    }
+    out.set_item("simulations", sims)?;
+    Ok(out.unbind())
 }
 
 impl PyPlan {
@@ -218,5 +272,6 @@ impl PyPlan {
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySimulation>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
     Ok(())
 }

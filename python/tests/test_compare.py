@@ -10,7 +10,7 @@ from conftest import SCENARIOS
 
 def test_equals_the_cli(cli, tmp_path):
     sc = flextraj.Scenario.load(SCENARIOS / "case1_free.toml")
-    sc.set("profile.eta", [0.2, 0.2, 0.2, 2.0])  # a 5.6 s motion keeps the test short
+    sc.set("profile.eta", [0.17, 0.04, 0.03, 290.0])  # near case 1's optimum: 11.5 s
     path = tmp_path / "fast.toml"
     path.write_text(sc.to_toml())
     cli("compare", path, "--settle", "1", "--out", tmp_path / "cmp")
@@ -25,6 +25,8 @@ def test_equals_the_cli(cli, tmp_path):
         for k, v in r.items():
             assert g[k] == (pytest.approx(v, rel=1e-14) if isinstance(v, float) else v), k
     rows = {r["folder"]: r for r in got["rows"]}
-    # The paper's pattern: the feedforward that knows the base tracks, the others do not.
-    assert rows["fixed-feedforward"]["max_error_during"] < 1e-6 < rows["fixed-naive"]["max_error_during"]
-    assert rows["free-feedforward"]["max_error_during"] < 1e-6 < rows["free-fixed-base"]["max_error_during"]
+    # The paper's pattern: the feedforward that knows the base tracks (to the 400 Hz hold of a
+    # law with sub-millisecond snap phases), the others do not, by four orders of magnitude.
+    assert rows["fixed-feedforward"]["max_error_during"] < 1e-4 < 1e-2 < rows["fixed-naive"]["max_error_during"]
+    assert rows["free-feedforward"]["max_error_during"] < 1e-4 < 1e-2 < rows["free-fixed-base"]["max_error_during"]
+    assert all(r["status"] == "completed" for r in got["rows"])

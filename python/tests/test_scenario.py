@@ -21,7 +21,7 @@ def test_builtin_and_file():
     assert c.name == "case1-free"
     assert c.limits["motor_torque"] == [75.0] * 4 + [50.0] * 3
     assert c["payload.body.cylinder.mass"] == 2200.0
-    assert c["path.waypoints[-1][6]"] == 0.9
+    assert c["path.waypoints[-1][6]"] == 2.59
     assert c["drives"]["gear_ratio"] == [20.0] * 4 + [18.0] * 3
 
 

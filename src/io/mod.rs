@@ -156,6 +156,23 @@ pub fn ensure_dir(dir: &Path) -> Result<(), IoError> {
     })
 }
 
+/// A figure written to `path` as PNG or SVG by the file's extension (`.png`, `.svg`),
+/// atomically; another extension is an error naming the file.
+pub fn write_figure(path: &Path, figure: &flextraj_plot::Figure) -> Result<(), crate::Error> {
+    let bytes = match path.extension().and_then(|e| e.to_str()) {
+        Some("png") => flextraj_plot::to_png_bytes(figure)?,
+        Some("svg") => flextraj_plot::to_svg_string(figure)?.into_bytes(),
+        _ => {
+            return Err(crate::Error::Invalid {
+                item: "figure file".into(),
+                value: path.display().to_string(),
+                expected: "a .png or .svg file name".into(),
+            })
+        }
+    };
+    Ok(write_atomic(path, &bytes)?)
+}
+
 /// Writes `bytes` to `path` atomically: a temporary file beside it, synced, then renamed into
 /// place. On any failure the temporary is removed and `path` keeps its previous contents.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {

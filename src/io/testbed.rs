@@ -497,6 +497,37 @@ fn numeric_rows(path: &Path, text: &str, header: &[&str]) -> Result<Vec<Vec<f64>
         .collect()
 }
 
+/// The Bode data of an identification (`identify --bode-csv`): per line, the frequency (Hz),
+/// the measured and the fitted magnitude (dB) and phase (deg), and the line's relative error.
+pub fn bode_csv(fit: &flextraj_testbed::Fit) -> String {
+    let mut s = String::from(
+        "f_hz,measured_mag_db,measured_phase_deg,model_mag_db,model_phase_deg,relative_error\n",
+    );
+    for l in &fit.lines {
+        let db = |c: nalgebra::Complex<f64>| 20.0 * c.norm().log10();
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{}",
+            l.frequency_hz,
+            db(l.measured),
+            l.measured.arg().to_degrees(),
+            db(l.model),
+            l.model.arg().to_degrees(),
+            l.relative_error
+        );
+    }
+    s
+}
+
+/// A sampled command as CSV `t,q_m` (`flextraj multisine`): sample k at k / `rate_hz`.
+pub fn command_csv(samples: &[f64], rate_hz: f64) -> String {
+    let mut csv = String::from("t,q_m\n");
+    for (k, uk) in samples.iter().enumerate() {
+        let _ = writeln!(csv, "{},{uk}", k as f64 / rate_hz);
+    }
+    csv
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

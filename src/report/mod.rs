@@ -46,11 +46,13 @@ mod clearance;
 mod records;
 mod robustness;
 mod sweep;
+mod testbed;
 mod view3d;
 
 pub use build::{build, ReportFigure};
 pub use robustness::robustness_figures;
 pub use sweep::sweep_figure;
+pub use testbed::bode_figure;
 pub use view3d::geometry as view_geometry;
 
 use crate::io::{
@@ -465,16 +467,13 @@ impl Contents {
             .summary
             .rows
             .iter()
-            .map(|r| {
-                let finite = |x: f64| x.is_finite().then_some(x);
-                RowFile {
-                    base: Some(r.base.clone()),
-                    command: Some(r.command.clone()),
-                    folder: r.folder.clone(),
-                    max_error_during: finite(r.max_error_during),
-                    max_error_after: finite(r.max_error_after),
-                    residual_vibration: finite(r.residual_vibration),
-                }
+            .map(|r| RowFile {
+                base: Some(r.base.clone()),
+                command: Some(r.command.clone()),
+                folder: r.folder.clone(),
+                max_error_during: r.max_error_during.is_finite().then_some(r.max_error_during),
+                max_error_after: r.max_error_after,
+                residual_vibration: r.residual_vibration,
             })
             .collect();
         Contents::Compare(CompareData {

@@ -3,7 +3,7 @@
 //! feedforward vs the free-floating one (Fig. 6).
 
 use super::plan::{plan_with, PlanOptions, PlanOutcome};
-use super::simulate::{simulate, CommandKind, Drive, SimOutcome, SimulateOptions};
+use super::simulate::{simulate, CommandKind, Drive, RunStatus, SimOutcome, SimulateOptions};
 use crate::feedforward::Feedforward;
 use crate::scenario::{BaseMode, Scenario};
 use crate::sim::{Hold, Progress};
@@ -51,24 +51,15 @@ impl ComparisonRow {
         self.outcome.evaluation.metrics.overall.max_motion
     }
 
-    /// Max link error after the motion, rad (NaN without a settling window).
-    pub fn max_error_after(&self) -> f64 {
-        self.outcome
-            .evaluation
-            .metrics
-            .overall
-            .max_after
-            .unwrap_or(f64::NAN)
+    /// Max link error after the motion, rad (`None` without a settling window, or when the
+    /// run diverged before it).
+    pub fn max_error_after(&self) -> Option<f64> {
+        self.outcome.evaluation.metrics.overall.max_after
     }
 
-    /// Residual vibration after the motion, rad (NaN without a settling window).
-    pub fn residual_vibration(&self) -> f64 {
-        self.outcome
-            .evaluation
-            .metrics
-            .overall
-            .residual_vibration
-            .unwrap_or(f64::NAN)
+    /// Residual vibration after the motion, rad (`None` as for [`Self::max_error_after`]).
+    pub fn residual_vibration(&self) -> Option<f64> {
+        self.outcome.evaluation.metrics.overall.residual_vibration
     }
 }
 
@@ -96,10 +87,13 @@ pub struct RowSummary {
     pub folder: String,
     /// Max link error during the motion, rad.
     pub max_error_during: f64,
-    /// Max link error after it, rad.
-    pub max_error_after: f64,
-    /// Residual vibration, rad.
-    pub residual_vibration: f64,
+    /// Max link error after it, rad (null without a settling window, or when the run
+    /// diverged before it: `status` says).
+    pub max_error_after: Option<f64>,
+    /// Residual vibration, rad (null as `max_error_after`).
+    pub residual_vibration: Option<f64>,
+    /// How the row's simulation ended (its summary.json's `status`).
+    pub status: RunStatus,
 }
 
 /// The result of [`compare()`].
@@ -210,6 +204,7 @@ pub fn compare(
                 max_error_during: r.max_error_during(),
                 max_error_after: r.max_error_after(),
                 residual_vibration: r.residual_vibration(),
+                status: r.outcome.summary.status.clone(),
             })
             .collect(),
     };

@@ -10,6 +10,8 @@
 //! | [`simulate()`] | [`SimOutcome`]: the run, its metrics and health checks | `simulation.csv`, `summary.json` |
 //! | [`export()`] | [`Recording`]: a folder's motion as joint states, frames and the robot description | an MCAP file ([`crate::io::mcap`]) |
 //! | [`compare()`] | [`Comparison`]: the paper's section 6.1 table | a plan and a simulate folder per row, `compare.json` |
+//! | [`identify()`] | [`IdentifyOutcome`]: G(s) = q/q_m fitted to a multisine record | a Bode CSV ([`crate::io::testbed::bode_csv`]) and figure |
+//! | [`multisine()`] | [`MultisineOutcome`]: an identification command, and its virtual measurement | `t,q_m` and `t,q_m,q` CSVs |
 //!
 //! Every decision about a result lives here — which peaks are exact, which constraints bind,
 //! whether a plan is within its limits, which command and initial state a simulation uses —
@@ -38,6 +40,7 @@ mod optimize;
 mod pathopt;
 mod plan;
 mod simulate;
+mod testbed;
 
 pub use clearance::clearance;
 pub use compare::{compare, CompareOptions, CompareSummary, Comparison, ComparisonRow, RowSummary};
@@ -56,4 +59,7 @@ pub use plan::{
 pub use simulate::{
     simulate, CommandKind, ControlSummary, Drive, FeedbackSummary, RunStatus, SimOutcome,
     SimProgress, SimSummary, SimulateOptions,
+};
+pub use testbed::{
+    identify, multisine, IdentifyOptions, IdentifyOutcome, MultisineOutcome, VirtualMeasurement,
 };

@@ -45,14 +45,34 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "{:<11} {:<36} {:>14} {:>14} {:>14}",
         "base", "command", "max err (rad)", "after (rad)", "residual (rad)"
     );
+    let or_dash = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3e}"));
     for row in &comparison.summary.rows {
         println!(
-            "{:<11} {:<36} {:>14.3e} {:>14.3e} {:>14.3e}",
+            "{:<11} {:<36} {:>14.3e} {:>14} {:>14}",
             row.base,
             row.command,
             row.max_error_during,
-            row.max_error_after,
-            row.residual_vibration
+            or_dash(row.max_error_after),
+            or_dash(row.residual_vibration)
+        );
+    }
+    // A diverged row is written and printed like the others, and the command fails, as
+    // `simulate` does for a diverged run.
+    let diverged: Vec<String> = comparison
+        .summary
+        .rows
+        .iter()
+        .zip(&comparison.rows)
+        .filter_map(|(row, r)| {
+            r.outcome
+                .divergence()
+                .map(|m| format!("{} / {}: {m}", row.base, row.command))
+        })
+        .collect();
+    if !diverged.is_empty() {
+        anyhow::bail!(
+            "{} (compare.json and every row's folder are written)",
+            diverged.join("; ")
         );
     }
     Ok(())

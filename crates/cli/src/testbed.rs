@@ -16,12 +16,13 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::bail;
 use flextraj::io::testbed::{read_scenario, write_testbed_folder};
+use flextraj::study::{
+    self, IdentifyOptions, IdentifyOutcome, MultisineOutcome, VirtualMeasurement,
+};
 use flextraj::testbed::{
-    estimate_frf, fit_second_order, mismatch_grid, run_testbed, simulate_measurement, Coefficients,
-    Fit, FitRecord, FitSettings, FrfSettings, GridPoint, MismatchGrid, ModelFamily, Multisine,
-    MultisineDesign, Scenario, SecondOrder, TestbedReport,
+    mismatch_grid, run_testbed, Coefficients, FitRecord, GridPoint, MismatchGrid, MultisineDesign,
+    Scenario, SecondOrder, TestbedReport,
 };
 
 /// The paper's Table 3: mean RMSE and STD (rad) for 10 s naive, 10 s inverted, 20 s naive,
@@ -306,34 +307,21 @@ fn identify(args: IdentifyArgs) -> anyhow::Result<()> {
     for out in args.bode_csv.iter().chain(&args.plot) {
         flextraj::io::refuse_overwriting_input(out, &[&args.data])?;
     }
-    let samples_per_period = args
-        .period
-        .map(|p| record.samples_per_period(p))
-        .transpose()?;
-    let frf = estimate_frf(
+    let IdentifyOutcome { frf, fit } = study::identify(
         &record,
-        &FrfSettings {
-            samples_per_period,
-            discard_periods: args.discard,
-            band_hz: args.band,
-            zero_order_hold: !args.no_hold,
-            ..FrfSettings::default()
+        &IdentifyOptions {
+            period: args.period,
+            discard: Some(args.discard),
+            band: args.band,
+            no_hold: args.no_hold,
+            zero: args.zero,
         },
     )?;
-    let settings = FitSettings {
-        family: if args.zero {
-            ModelFamily::LeftHalfPlaneZero
-        } else {
-            ModelFamily::NoZero
-        },
-        ..FitSettings::default()
-    };
-    let fit = fit_second_order(&frf, &settings)?;
     if let Some(path) = &args.bode_csv {
-        write_file(path, &bode_csv(&fit))?;
+        flextraj::io::write_atomic(path, flextraj::io::testbed::bode_csv(&fit).as_bytes())?;
     }
     if let Some(path) = &args.plot {
-        render(&bode_figure(&fit)?, path)?;
+        flextraj::io::write_figure(path, &flextraj::report::bode_figure(&fit)?)?;
     }
     if args.json {
         println!(
@@ -406,112 +394,33 @@ fn identify(args: IdentifyArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn bode_csv(fit: &Fit) -> String {
-    let mut s = String::from(
-        "f_hz,measured_mag_db,measured_phase_deg,model_mag_db,model_phase_deg,relative_error\n",
-    );
-    for l in &fit.lines {
-        let db = |c: nalgebra::Complex<f64>| 20.0 * c.norm().log10();
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{}",
-            l.frequency_hz,
-            db(l.measured),
-            l.measured.arg().to_degrees(),
-            db(l.model),
-            l.model.arg().to_degrees(),
-            l.relative_error
-        );
-    }
-    s
-}
-
-/// Bode diagram of the fitted model (a line over a log grid spanning the lines, widened by 2 on
-/// each side) and of the measured lines (markers), phases unwrapped.
-fn bode_figure(fit: &Fit) -> anyhow::Result<flextraj::plot::Figure> {
-    let lo = fit.lines.first().map_or(0.01, |l| l.frequency_hz) / 2.0;
-    let hi = fit.lines.last().map_or(1.0, |l| l.frequency_hz) * 2.0;
-    let model_f: Vec<f64> = (0..400)
-        .map(|i| lo * (hi / lo).powf(i as f64 / 399.0))
-        .collect();
-    let model_g: Vec<nalgebra::Complex<f64>> = model_f
-        .iter()
-        .map(|f| fit.model.response(std::f64::consts::TAU * f))
-        .collect();
-    let data_f: Vec<f64> = fit.lines.iter().map(|l| l.frequency_hz).collect();
-    let data_g: Vec<nalgebra::Complex<f64>> = fit.lines.iter().map(|l| l.measured).collect();
-    let gains = |g: &[nalgebra::Complex<f64>]| g.iter().map(|c| c.norm()).collect::<Vec<_>>();
-    let (model_gain, model_phase) = (gains(&model_g), unwrapped_phase(&model_g));
-    let (data_gain, data_phase) = (gains(&data_g), unwrapped_phase(&data_g));
-    let label = format!(
-        "model: f_n = {:.4} Hz, ζ = {:.4}",
-        fit.model.natural_frequency_hz(),
-        fit.model.damping_ratio()
-    );
-    let model = flextraj::plot::figures::FrequencyResponse {
-        label: &label,
-        frequency: &model_f,
-        gain: &model_gain,
-        phase: &model_phase,
-    };
-    let data = flextraj::plot::figures::FrequencyResponse {
-        label: "measured",
-        frequency: &data_f,
-        gain: &data_gain,
-        phase: &data_phase,
-    };
-    Ok(flextraj::plot::figures::bode(&model, Some(&data))?)
-}
-
-/// Phases (rad) of `g` unwrapped along the sequence, starting in (−π, π].
-fn unwrapped_phase(g: &[nalgebra::Complex<f64>]) -> Vec<f64> {
-    let mut out: Vec<f64> = Vec::with_capacity(g.len());
-    for c in g {
-        let raw = c.arg();
-        let phase = match out.last() {
-            Some(&prev) => {
-                raw + std::f64::consts::TAU * ((prev - raw) / std::f64::consts::TAU).round()
-            }
-            None => raw,
-        };
-        out.push(phase);
-    }
-    out
-}
-
-/// A figure as PNG or SVG bytes, by the file's extension.
-fn rendered(figure: &flextraj::plot::Figure, path: &Path) -> anyhow::Result<Vec<u8>> {
-    Ok(match path.extension().and_then(|e| e.to_str()) {
-        Some("png") => flextraj::plot::to_png_bytes(figure)?,
-        Some("svg") => flextraj::plot::to_svg_string(figure)?.into_bytes(),
-        _ => bail!("{}: expected a .png or .svg file name", path.display()),
-    })
-}
-
-/// Renders a figure as PNG or SVG by the file's extension, written atomically.
-fn render(figure: &flextraj::plot::Figure, path: &Path) -> anyhow::Result<()> {
-    let bytes = rendered(figure, path)?;
-    Ok(flextraj::io::write_atomic(path, &bytes)?)
-}
-
 fn multisine(args: MultisineArgs) -> anyhow::Result<()> {
-    let signal = Multisine::design(MultisineDesign {
-        base_frequency_hz: args.f0,
-        band_hz: args.band,
-        peak: args.peak,
-        periods: args.periods,
-        rate_hz: args.rate,
-    })?;
-    let mut u = Vec::new();
-    signal.sample_into(&mut u);
-    let mut csv = String::from("t,q_m\n");
-    for (k, uk) in u.iter().enumerate() {
-        let _ = writeln!(csv, "{},{uk}", k as f64 / args.rate);
-    }
     if let Some(measured) = &args.measured {
         flextraj::io::refuse_overwriting_input(measured, &[&args.out])?;
     }
-    write_file(&args.out, &csv)?;
+    let measurement = args.measured.as_ref().map(|_| VirtualMeasurement {
+        plant: SecondOrder::paper(),
+        noise: args.noise,
+        seed: args.seed,
+    });
+    let MultisineOutcome {
+        signal,
+        samples: u,
+        measured,
+    } = study::multisine(
+        MultisineDesign {
+            base_frequency_hz: args.f0,
+            band_hz: args.band,
+            peak: args.peak,
+            periods: args.periods,
+            rate_hz: args.rate,
+        },
+        measurement.as_ref(),
+    )?;
+    write_file(
+        &args.out,
+        &flextraj::io::testbed::command_csv(&u, args.rate),
+    )?;
     let h = signal.harmonics();
     println!(
         "multisine: {} lines {}–{} Hz (spacing {} Hz), line amplitude {:.5} rad, peak {} rad, \
@@ -529,10 +438,8 @@ fn multisine(args: MultisineArgs) -> anyhow::Result<()> {
         args.rate,
         args.out.display()
     );
-    if let Some(path) = &args.measured {
-        let record =
-            simulate_measurement(&SecondOrder::paper(), &u, args.rate, args.noise, args.seed)?;
-        write_file(path, &flextraj::io::record::write(&record))?;
+    if let (Some(path), Some(record)) = (&args.measured, &measured) {
+        write_file(path, &flextraj::io::record::write(record))?;
         println!(
             "virtual measurement through the paper's G(s), vision noise {} rad → {}",
             args.noise,
