@@ -107,7 +107,7 @@ fn the_folder_reproduces_the_plan_bit_for_bit() {
     );
     assert_eq!(law.duration(), out.solution.free.duration);
     let ff = Feedforward::new(&sc.model, &sc.path, sc.base_mode).unwrap();
-    let planned = study::plan_law(&ff, &sc, law, None, std::time::Instant::now()).unwrap();
+    let planned = study::plan_law(&ff, &sc, law, None).unwrap();
     let s = &out.solution.free.plan;
     assert_eq!(planned.plan.q, s.q);
     assert_eq!(planned.plan.q_m, s.q_m);

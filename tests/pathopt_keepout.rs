@@ -189,7 +189,6 @@ fn the_optimised_path_clears_the_keep_out_along_the_whole_motion() {
         result,
         out.solution.free.profile.clone(),
         None,
-        std::time::Instant::now(),
     )
     .expect("the exported path plans");
     assert_eq!(planned.plan.q, out.solution.free.plan.q);

@@ -29,7 +29,7 @@
 //! the plan's base mode ([`crate::sim::locked_motor_frequencies`]).
 //!
 //! The summaries are read into records of their own (Deserialize subsets of the study's
-//! summaries, in the manner of [`crate::study::PlanRecord`]) rather than into the full summary
+//! summaries, `records.rs`) rather than into the full summary
 //! types: a report needs a dozen fields of each, every field it only shows is optional (a folder
 //! written before the field existed still gives a report, with "—" there), and a NaN, which
 //! JSON holds as `null`, reads as absent instead of failing the whole read. Reading the

@@ -2,7 +2,7 @@
 //! base, naive vs feedforward command (Fig. 5); free base, the base-unaware (fixed-base)
 //! feedforward vs the free-floating one (Fig. 6).
 
-use super::plan::{plan_with, PlanOptions, PlanOutcome};
+use super::plan::{plan_with_since, PlanOptions, PlanOutcome};
 use super::simulate::{simulate, CommandKind, Drive, RunStatus, SimOutcome, SimulateOptions};
 use crate::feedforward::Feedforward;
 use crate::scenario::{BaseMode, Scenario};
@@ -161,7 +161,7 @@ pub fn compare(
             base: Some(base),
             ..PlanOptions::default()
         };
-        plan_with(&ff, scenario, &opts, started)
+        plan_with_since(&ff, scenario, &opts, started)
     };
     let plan_fixed = plan_for(BaseMode::Fixed)?;
     let plan_free = plan_for(BaseMode::Free)?;

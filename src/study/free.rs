@@ -1,5 +1,5 @@
 //! `optimize --time-law free`: the shortest free-form time law of a scenario
-//! ([`crate::optimize::free`]), warm-started from its bounded-snap optimum ([`optimize()`]).
+//! ([`crate::optimize::free`]), warm-started from its bounded-snap optimum ([`optimize()`](super::optimize())).
 
 use super::optimize::{OptimizeOptions, OptimizeSummary, SampledSummary};
 use super::plan::{binding, peak_tables, PeakEntry, PeakTables};
@@ -15,7 +15,7 @@ use serde::Serialize;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum TimeLawFamily {
-    /// The bounded-snap profile of η = [v, a, j, s] (paper eq. 19): [`optimize()`].
+    /// The bounded-snap profile of η = [v, a, j, s] (paper eq. 19): [`optimize()`](super::optimize()).
     #[default]
     BoundedSnap,
     /// A free-form law, piecewise-constant snap on M equal intervals, warm-started from the
@@ -140,7 +140,7 @@ pub struct FreeOutcome {
     pub warnings: Vec<String>,
 }
 
-/// The bounded-snap optimum of `scenario` ([`optimize()`]), then the shortest free-form law on
+/// The bounded-snap optimum of `scenario` ([`optimize()`](super::optimize())), then the shortest free-form law on
 /// `intervals` snap intervals from it.
 pub fn optimize_free_law(
     scenario: &Scenario,

@@ -54,7 +54,7 @@ pub use pathopt::{
 };
 pub use plan::{
     binding, eta_from_values, peak_tables, plan, plan_law, plan_time_law, plan_with, PeakEntry,
-    PeakTables, PlanOptions, PlanOutcome, PlanRecord, PlanStatus, PlanSummary,
+    PeakTables, PlanOptions, PlanOutcome, PlanStatus, PlanSummary,
 };
 pub use simulate::{
     simulate, CommandKind, ControlSummary, Drive, FeedbackSummary, RunStatus, SimOutcome,

@@ -192,39 +192,6 @@ pub struct PlanSummary {
     pub compute_time_s: f64,
 }
 
-/// The fields every plan-like `summary.json` has (plan and optimize folders), for readers.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-pub struct PlanRecord {
-    /// Scenario name.
-    pub scenario: String,
-    /// Base mode of the plan.
-    pub base_mode: BaseMode,
-    /// Joint names, root to tip.
-    pub joints: Vec<String>,
-    /// η = [v, a, j, s]; `null` for a plan along a time law read from a record.
-    pub eta: Option<[f64; 4]>,
-    /// Profile family.
-    pub profile_kind: Kind,
-    /// Duration of the motion, s.
-    #[serde(rename = "T_f")]
-    pub t_f: f64,
-    /// Control rate, Hz.
-    pub rate: f64,
-    /// Status, for plans: within limits or not.
-    #[serde(default)]
-    pub status: Option<serde_json::Value>,
-    /// The peaks with their limits.
-    pub peaks: PeakTables,
-    /// The binding constraints.
-    pub binding: Vec<PeakEntry>,
-    /// Optimize folders: T_f of the initial guess and the gain.
-    #[serde(default)]
-    pub gain_percent: Option<f64>,
-    /// The clearance along the motion, when the folder records one.
-    #[serde(default)]
-    pub clearance: Option<crate::geometry::Clearance>,
-}
-
 /// Everything `plan` computes for one η.
 #[derive(Clone, Debug)]
 pub struct PlanOutcome {
@@ -278,13 +245,22 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<PlanOutcome, E
     // the rate is checked before the path dynamics are fitted, not after
     check_rate(options.rate.unwrap_or(scenario.rate))?;
     let ff = Feedforward::new(&scenario.model, &scenario.path, base)?;
-    plan_with(&ff, scenario, options, started)
+    plan_with_since(&ff, scenario, options, started)
 }
 
 /// [`plan()`] with a feedforward already built for the scenario's path and the base mode of
-/// `options` (the path dynamics are fitted once per path); `started` is when the work began,
-/// for the summary's compute time.
+/// `options` (the path dynamics are fitted once per path).
 pub fn plan_with(
+    ff: &Feedforward,
+    scenario: &Scenario,
+    options: &PlanOptions,
+) -> Result<PlanOutcome, Error> {
+    plan_with_since(ff, scenario, options, std::time::Instant::now())
+}
+
+/// [`plan_with`], the summary's compute time counted from `started` (when the caller began,
+/// the fit of `ff` included).
+pub(crate) fn plan_with_since(
     ff: &Feedforward,
     scenario: &Scenario,
     options: &PlanOptions,
@@ -302,6 +278,16 @@ pub fn plan_with(
 /// `timelaw.json` record: [`Profile::from_record`]), at `rate` Hz (the scenario's when `None`),
 /// with a feedforward built for the scenario's path and the wanted base mode.
 pub fn plan_law(
+    ff: &Feedforward,
+    scenario: &Scenario,
+    law: Profile,
+    rate: Option<f64>,
+) -> Result<PlanOutcome, Error> {
+    plan_law_since(ff, scenario, law, rate, std::time::Instant::now())
+}
+
+/// [`plan_law`], the summary's compute time counted from `started`.
+pub(crate) fn plan_law_since(
     ff: &Feedforward,
     scenario: &Scenario,
     law: Profile,
@@ -331,7 +317,7 @@ pub fn plan_time_law(
     let started = std::time::Instant::now();
     let base = options.base.unwrap_or(scenario.base_mode);
     let ff = Feedforward::new(&scenario.model, &scenario.path, base)?;
-    plan_law(&ff, scenario, law, options.rate, started)
+    plan_law_since(&ff, scenario, law, options.rate, started)
 }
 
 /// `ff` for the scenario's moving free base along `profile`: the base's momentum and pose on a
