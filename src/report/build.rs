@@ -602,6 +602,9 @@ pub fn build(
                 .into(),
         });
     }
+    if let Some(figures) = super::pathopt::path_figures(plan, scenario)? {
+        figs.extend(figures);
+    }
     if let Some(figure) = super::clearance::clearance_figure(plan, scenario)? {
         figs.push(ReportFigure {
             stem: "clearance".into(),

@@ -43,6 +43,7 @@
 
 mod build;
 mod clearance;
+mod pathopt;
 mod records;
 mod robustness;
 mod sweep;
@@ -85,11 +86,20 @@ pub struct PlanData {
     binding: Vec<PeakEntry>,
     limits: Option<PlanLimits>,
     optimized: Option<Optimized>,
+    /// Path-optimiser folders: the path and the law the optimiser started from.
+    path_change: Option<PathChange>,
     t: Vec<f64>,
     q: Vec<Vec<f64>>,
     qd: Vec<Vec<f64>>,
     tau_m: Vec<Vec<f64>>,
     f_b: Option<Vec<Vec<f64>>>,
+}
+
+/// What the path optimiser started from: the fixed path (as a B-spline) and its free-form law.
+#[derive(Clone, Debug)]
+struct PathChange {
+    start: crate::bspline::BSplinePath,
+    fixed_law: Profile,
 }
 
 /// What an optimisation adds to its plan.
@@ -227,6 +237,7 @@ impl PlanData {
             binding: s.binding.clone(),
             limits: Some(s.limits.clone()),
             optimized: None,
+            path_change: None,
             t: outcome.plan.t.clone(),
             q,
             qd,
@@ -264,16 +275,31 @@ impl PlanData {
             )
             .into());
         }
-        let optimized = (record.initial.is_some() || record.bounded_snap.is_some()).then(|| {
-            let initial = record.initial.as_ref();
-            Optimized {
-                initial_eta: initial.and_then(|i| i.eta),
-                initial_t_f: initial.and_then(|i| i.t_f),
-                gain_percent: record.gain_percent,
-                worst_ratio: record.worst_ratio,
-                iterations: record.iterations,
-            }
-        });
+        let path_change = match (&record.start_path, &record.fixed_path_time_law) {
+            (Some(start), Some(law)) => Some(PathChange {
+                start: crate::bspline::BSplinePath::new(
+                    start.degree,
+                    &start.knots,
+                    &start.control_points,
+                )
+                .map_err(|e| IoError::format(&file, format!("start_path: {e}")))?,
+                fixed_law: Profile::from_record(law)
+                    .map_err(|e| IoError::format(&file, format!("fixed_path_time_law: {e}")))?,
+            }),
+            _ => None,
+        };
+        let optimized =
+            (record.initial.is_some() || record.bounded_snap.is_some() || path_change.is_some())
+                .then(|| {
+                    let initial = record.initial.as_ref();
+                    Optimized {
+                        initial_eta: initial.and_then(|i| i.eta),
+                        initial_t_f: initial.and_then(|i| i.t_f).or(record.t_f_fixed_path),
+                        gain_percent: record.gain_percent.or(record.gain_over_fixed_path_percent),
+                        worst_ratio: record.worst_ratio,
+                        iterations: record.iterations,
+                    }
+                });
         let (q, qd, tau_m, f_b) = PlanData::samples(&plan);
         Ok(PlanData {
             dir: dir.to_owned(),
@@ -290,6 +316,7 @@ impl PlanData {
             binding: record.binding,
             limits: record.limits,
             optimized,
+            path_change,
             t: plan.t,
             q,
             qd,
@@ -419,6 +446,7 @@ impl Contents {
                 worst_ratio: Some(s.worst_ratio),
                 iterations: Some(s.iterations),
             }),
+            path_change: None,
             t: solution.plan.t.clone(),
             q,
             qd,

@@ -4,9 +4,9 @@
 //! number written as `null` (a NaN, e.g. the error after the motion of a run without a
 //! settling window) reads as absent.
 
-use crate::scenario::PlanLimits;
+use crate::scenario::{BSplineSpec, PlanLimits};
 use crate::study::{PeakEntry, PeakTables};
-use flextraj_profile::Kind;
+use flextraj_profile::{Kind, TimeLaw};
 use serde::Deserialize;
 
 /// `summary.json` of a plan or optimize folder.
@@ -41,6 +41,16 @@ pub(super) struct PlanFile {
     /// Free-form optimize folders only: the bounded-snap optimum it improves on.
     #[serde(default)]
     pub bounded_snap: Option<serde::de::IgnoredAny>,
+    /// Path-optimiser folders only: the start path, the fixed path's law and its duration,
+    /// and the gain over it.
+    #[serde(default)]
+    pub start_path: Option<BSplineSpec>,
+    #[serde(default)]
+    pub fixed_path_time_law: Option<TimeLaw>,
+    #[serde(default, rename = "T_f_fixed_path")]
+    pub t_f_fixed_path: Option<f64>,
+    #[serde(default)]
+    pub gain_over_fixed_path_percent: Option<f64>,
 }
 
 /// The initial guess of an optimisation.

@@ -226,7 +226,7 @@ pub struct PathSpec {
 }
 
 /// `[path.bspline]`: a clamped B-spline path ([`crate::bspline::BSplinePath`]), exactly.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct BSplineSpec {
     /// Degree (≥ 5).

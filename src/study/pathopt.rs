@@ -145,6 +145,11 @@ pub struct PathSummary {
     pub search: PathSearchSummary,
     /// The fixed path's free-form optimum (the warm start).
     pub fixed_path: FreeSummary,
+    /// The start path: the fixed path as a B-spline on the result's knots (exactly the
+    /// scenario's line for a line), for the report's before-and-after figure.
+    pub start_path: crate::scenario::BSplineSpec,
+    /// The fixed path's free-form time law (the record of a `timelaw.json`).
+    pub fixed_path_time_law: flextraj_profile::TimeLaw,
     /// The goal pose, when the end was given as one.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub goal: Option<GoalSummary>,
@@ -456,6 +461,8 @@ fn run(
         },
         clearance,
         fixed_path: fixed.summary.clone(),
+        start_path: crate::pathopt::spec::record(&start),
+        fixed_path_time_law: fixed.solution.profile.to_record(),
         goal: None,
         limits: new_scenario.limits.clone(),
         wall_time_s: started.elapsed().as_secs_f64(),

@@ -87,6 +87,35 @@ fn the_free_path_passes_around_the_keep_out_that_plan_refuses() {
         assert!((0.0..=1.0).contains(&b["lambda"].as_f64().unwrap()), "{b}");
     }
 
+    // summary.json records where the search started: the fixed path (a line, so every control
+    // point of its B-spline lies on it) and its law, longer than the result.
+    let start = &summary["start_path"]["control_points"];
+    let points: Vec<Vec<f64>> = serde_json::from_value(start.clone()).unwrap();
+    let (a, b) = (&points[0], &points[points.len() - 1]);
+    for p in &points {
+        let s: Vec<f64> = (0..7).map(|j| (p[j] - a[j]) / (b[j] - a[j])).collect();
+        assert!(s.iter().all(|x| (x - s[0]).abs() < 1e-12), "{s:?}");
+    }
+    let law = &summary["fixed_path_time_law"];
+    assert!(law["duration"].as_f64().unwrap() > summary["T_f"].as_f64().unwrap());
+    // The report draws the paths and the laws before and after.
+    let o = flextraj(&["report", s(&opt)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains("path-shape") && out.contains("time-laws"),
+        "{out}"
+    );
+    for f in ["path-shape.png", "time-laws.png"] {
+        assert!(opt.join("figures").join(f).is_file(), "{f}");
+    }
+    let html = std::fs::read_to_string(opt.join("report.html")).unwrap();
+    assert!(html.contains("Minimum-time plan") && html.contains("fixed path the optimiser"));
+
     // The folder's scenario holds the path: `plan` along the folder's law checks its
     // clearance (no error) and gives the same trajectory.
     let again = scratch.0.join("again");
