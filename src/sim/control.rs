@@ -35,7 +35,8 @@
 use super::Signal;
 use super::SimError;
 use flextraj_dynamics::Model;
-use nalgebra::DVector;
+use super::coupled::CoupledLoop;
+use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
@@ -230,7 +231,26 @@ pub(crate) struct Controller {
     pending: Vec<f64>,
     point: super::SignalPoint,
     link: Option<LinkState>,
+    coupled: Option<CoupledState>,
     pub summary: LoopSummary,
+}
+
+/// What the controller adds to the motor channel: nothing, a link channel per joint, or the
+/// centralised law (which replaces the motor channel's PID).
+#[derive(Clone, Copy)]
+pub(crate) enum Channel<'a> {
+    Motor,
+    Link(&'a LinkFeedback<'a>),
+    Coupled(&'a CoupledLoop<'a>),
+}
+
+/// The centralised law's memory: previous errors [e_θ; e_q], the link encoder's noise, the
+/// gain at the current λ and the error vector [e_θ; ė_θ; e_q; ė_q].
+struct CoupledState {
+    prev_error: Vec<f64>,
+    rng: StdRng,
+    gain: DMatrix<f64>,
+    errors: DVector<f64>,
 }
 
 /// The link channel's memory: the previous errors, the sensor's noise and the plant's
@@ -257,6 +277,7 @@ impl Controller {
             pending: vec![0.0; n],
             point: super::SignalPoint::zeros(n),
             link: None,
+            coupled: None,
             summary: LoopSummary {
                 peak_command: vec![0.0; n],
                 saturated_time: vec![0.0; n],
@@ -277,23 +298,125 @@ impl Controller {
         c
     }
 
+    /// The controller of the centralised law ([`CoupledLoop`]).
+    pub fn with_coupled(model: &Model, cl: &CoupledLoop<'_>) -> Self {
+        let mut c = Self::new(model, &cl.motor);
+        let n = c.n;
+        let cols = cl.design.schedule[0].gain.ncols();
+        c.coupled = Some(CoupledState {
+            prev_error: vec![0.0; 2 * n],
+            rng: StdRng::seed_from_u64(cl.link_sensor.seed),
+            gain: DMatrix::zeros(n, cols),
+            errors: DVector::zeros(4 * n),
+        });
+        c
+    }
+
     /// A standard normal sample (Box–Muller).
     fn gaussian(&mut self) -> f64 {
         gaussian(&mut self.rng)
     }
 
-    /// The torque to hold over interval `j` from the motor angles `q_m` (and, with a link
-    /// channel `link`, the link angles `q`) at t_j, into `out`.
-    pub fn command(
+    /// The motor encoder's reading of `q_m`.
+    fn read_motor(&mut self, q_m: f64) -> f64 {
+        let mut y = q_m;
+        if self.noise > 0.0 {
+            y += self.noise * self.gaussian();
+        }
+        if self.resolution > 0.0 {
+            y = (y / self.resolution).round() * self.resolution;
+        }
+        y
+    }
+
+    /// The motor channel's PID of joint `i` at instant `j` (reference in `self.point`), with
+    /// `link` the link channel's part added when there is one.
+    fn pid(&mut self, lp: &MotorLoop<'_>, j: usize, i: usize, q_m: f64, link: f64) -> f64 {
+        let y = self.read_motor(q_m);
+        let e = self.point.value[i] - y;
+        let de = if j == 0 {
+            0.0
+        } else {
+            (e - self.prev_error[i]) / self.period
+        };
+        self.prev_error[i] = e;
+        self.integral[i] += e * self.period;
+        let g = lp.gains[i];
+        let fb = g.kp * e + g.kd * de + g.ki * self.integral[i];
+        if self.link.is_some() {
+            fb + link
+        } else {
+            fb
+        }
+    }
+
+    /// The centralised law's feedback at instant `j` into `out` (before the delay).
+    fn coupled_feedback(
         &mut self,
-        lp: &MotorLoop<'_>,
-        link: Option<&LinkFeedback<'_>>,
+        cl: &CoupledLoop<'_>,
         j: usize,
         q_m: &[f64],
         q: &[f64],
         out: &mut DVector<f64>,
     ) {
-        if let (Some(fl), Some(state)) = (link, &mut self.link) {
+        let n = self.n;
+        let mut state = self.coupled.take().expect("a coupled controller");
+        cl.motor.reference.eval(j, 0.0, &mut self.point);
+        for i in 0..n {
+            let y = self.read_motor(q_m[i]);
+            state.errors[i] = self.point.value[i] - y;
+        }
+        cl.link_reference.eval(j, 0.0, &mut self.point);
+        let s = &cl.link_sensor;
+        for i in 0..n {
+            let mut y = q[i];
+            if s.noise > 0.0 {
+                y += s.noise * gaussian(&mut state.rng);
+            }
+            if s.resolution > 0.0 {
+                y = (y / s.resolution).round() * s.resolution;
+            }
+            state.errors[2 * n + i] = self.point.value[i] - y;
+        }
+        for (block, prev) in [(0, 0), (2 * n, n)] {
+            for i in 0..n {
+                let e = state.errors[block + i];
+                state.errors[block + n + i] = if j == 0 {
+                    0.0
+                } else {
+                    (e - state.prev_error[prev + i]) / self.period
+                };
+                state.prev_error[prev + i] = e;
+            }
+        }
+        let lambda = cl.lambda[j.min(cl.lambda.len() - 1)];
+        cl.design.gain_at(lambda, &mut state.gain);
+        out.gemv(1.0, &state.gain.columns(0, 4 * n), &state.errors, 0.0);
+        if cl.design.delay == 1 {
+            for (i, o) in out.iter_mut().enumerate() {
+                for (c, p) in self.pending.iter().enumerate() {
+                    *o -= state.gain[(i, 4 * n + c)] * p;
+                }
+            }
+        }
+        self.coupled = Some(state);
+    }
+
+    /// The torque to hold over interval `j` from the motor angles `q_m` (and, with a link
+    /// channel or the centralised law, the link angles `q`) at t_j, into `out`.
+    pub fn command(
+        &mut self,
+        lp: &MotorLoop<'_>,
+        channel: Channel<'_>,
+        j: usize,
+        q_m: &[f64],
+        q: &[f64],
+        out: &mut DVector<f64>,
+    ) {
+        if let Channel::Coupled(cl) = channel {
+            self.coupled_feedback(cl, j, q_m, q, out);
+        }
+        if let (Channel::Link(fl), Some(state)) = (channel, &mut self.link) {
             // the link channel's feedback, kept in `out` until the motor channel adds to it
             fl.reference.eval(j, 0.0, &mut self.point);
             let s = &fl.sensor;
@@ -319,28 +442,14 @@ impl Controller {
                 out[i] = g.kp * e + g.kd * de - g.k_pending * self.pending[i];
             }
         }
+        let coupled = matches!(channel, Channel::Coupled(_));
         lp.reference.eval(j, 0.0, &mut self.point);
         for i in 0..self.n {
-            let mut y = q_m[i];
-            if self.noise > 0.0 {
-                y += self.noise * self.gaussian();
-            }
-            if self.resolution > 0.0 {
-                y = (y / self.resolution).round() * self.resolution;
-            }
-            let e = self.point.value[i] - y;
-            let de = if j == 0 {
-                0.0
+            let fb = if coupled {
+                out[i]
             } else {
-                (e - self.prev_error[i]) / self.period
+                self.pid(lp, j, i, q_m[i], out[i])
             };
-            self.prev_error[i] = e;
-            self.integral[i] += e * self.period;
-            let g = lp.gains[i];
-            let mut fb = g.kp * e + g.kd * de + g.ki * self.integral[i];
-            if self.link.is_some() {
-                fb += out[i];
-            }
             let s = &mut self.summary;
             s.peak_feedback[i] = s.peak_feedback[i].max(fb.abs());
             let applied_fb = if lp.delay == 0 {

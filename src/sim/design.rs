@@ -124,7 +124,7 @@ impl LoopCheck {
                 .all(|&r| r <= UNSTABLE)
     }
 
-    fn worst(self, other: LoopCheck) -> LoopCheck {
+    pub(crate) fn worst(self, other: LoopCheck) -> LoopCheck {
         LoopCheck {
             spectral_radius: self.spectral_radius.max(other.spectral_radius),
             spectral_radius_at_margin: [
@@ -299,7 +299,7 @@ pub struct Design {
 }
 
 /// The drives of `model` as single-joint plants with link-side inertias `inertia`.
-fn plants(model: &Model, inertia: &[f64]) -> Result<Vec<JointPlant>, SimError> {
+pub(crate) fn plants(model: &Model, inertia: &[f64]) -> Result<Vec<JointPlant>, SimError> {
     model
         .drives()
         .iter()

@@ -34,7 +34,10 @@
 //! - **feedback** ([`Command::Feedback`]): the motor loop with a link channel added, a link
 //!   encoder or a joint-torque sensor with its own resolution and noise ([`FeedbackLoop`]);
 //!   gains from the model by LQR on the sampled single joint, and the stability check of any
-//!   sampled loop on the linearised coupled plant, in [`design`].
+//!   sampled loop on the linearised coupled plant, in [`design`];
+//! - **coupled feedback** ([`Command::Coupled`]): one centralised law on the motor and link
+//!   encoders of all joints, its gains by LQR on the coupled sampled plant, scheduled in λ
+//!   ([`coupled`], [`CoupledLoop`]).
 //!
 //! # Integrator, and why
 //!
@@ -179,6 +182,7 @@
 //! [`locked_motor_frequencies`] gives the "brakes-on" modes.
 
 pub mod control;
+pub mod coupled;
 pub mod design;
 mod error;
 pub mod etd;
@@ -197,6 +201,7 @@ pub use control::{
     Encoder, FeedbackLoop, FeedbackSettings, Gains, LinkFeedback, LinkGains, LinkSensor,
     LoopSettings, LoopSummary, MotorLoop, Sensor, DEFAULT_BANDWIDTH,
 };
+pub use coupled::{CoupledDesign, CoupledLoop};
 pub use design::{Design, LoopCheck};
 pub use error::SimError;
 pub use kinematics::{end_point_in_base, end_point_inertial};

@@ -1,7 +1,8 @@
 //! The simulation loop: settings, initial state, the fixed-step ETDRK4/RK4 + CF4 step, the
 //! record at the control instants, health checks.
 
-use super::control::{Controller, FeedbackLoop, LoopSummary, MotorLoop};
+use super::control::{Channel, Controller, FeedbackLoop, LoopSummary, MotorLoop};
+use super::coupled::CoupledLoop;
 use super::etd::EtdCoefficients;
 use super::modal::ModalLinks;
 use super::modes::locked_motor_frequencies;
@@ -29,6 +30,9 @@ pub enum Command<'a> {
     /// A loop per joint on the motor angle and a link-side measurement ([`FeedbackLoop`]): as
     /// [`MotorLoop`](Self::MotorLoop), with the link channel's feedback added.
     Feedback(&'a FeedbackLoop<'a>),
+    /// One centralised law on the motor and link angles of all joints ([`CoupledLoop`]), its
+    /// torque held and acting as in [`MotorLoop`](Self::MotorLoop).
+    Coupled(&'a CoupledLoop<'a>),
 }
 
 impl<'a> Command<'a> {
@@ -37,15 +41,17 @@ impl<'a> Command<'a> {
             Command::MotorPosition(s) | Command::MotorTorque(s) => s,
             Command::MotorLoop(l) => l.feedforward,
             Command::Feedback(l) => l.motor.feedforward,
+            Command::Coupled(l) => l.motor.feedforward,
         }
     }
 
     fn kind(&self) -> DriveKind {
         match self {
             Command::MotorPosition(_) => DriveKind::Position,
-            Command::MotorTorque(_) | Command::MotorLoop(_) | Command::Feedback(_) => {
-                DriveKind::Torque
-            }
+            Command::MotorTorque(_)
+            | Command::MotorLoop(_)
+            | Command::Feedback(_)
+            | Command::Coupled(_) => DriveKind::Torque,
         }
     }
 }
@@ -677,6 +683,7 @@ impl<'m> Simulator<'m> {
         match command {
             Command::MotorLoop(lp) => lp.validate(n)?,
             Command::Feedback(fl) => fl.validate(n)?,
+            Command::Coupled(cl) => cl.validate(n)?,
             _ => {}
         }
         if command.kind() == DriveKind::Torque {
@@ -747,11 +754,19 @@ impl<'m> Simulator<'m> {
         let mut controller = match command {
             Command::MotorLoop(lp) => {
                 system.held_torque = Some(DVector::zeros(n));
-                Some((lp, None, Controller::new(model, lp)))
+                Some((lp, Channel::Motor, Controller::new(model, lp)))
             }
             Command::Feedback(fl) => {
                 system.held_torque = Some(DVector::zeros(n));
-                Some((&fl.motor, Some(&fl.link), Controller::with_link(model, fl)))
+                Some((
+                    &fl.motor,
+                    Channel::Link(&fl.link),
+                    Controller::with_link(model, fl),
+                ))
+            }
+            Command::Coupled(cl) => {
+                system.held_torque = Some(DVector::zeros(n));
+                Some((&cl.motor, Channel::Coupled(cl), Controller::with_coupled(model, cl)))
             }
             _ => None,
         };
