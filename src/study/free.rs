@@ -1,7 +1,7 @@
 //! `optimize --time-law free`: the shortest free-form time law of a scenario
 //! ([`crate::optimize::free`]), warm-started from its bounded-snap optimum ([`optimize()`]).
 
-use super::optimize::{optimize, OptimizeOptions, OptimizeSummary, SampledSummary};
+use super::optimize::{OptimizeOptions, OptimizeSummary, SampledSummary};
 use super::plan::{binding, peak_tables, PeakEntry, PeakTables};
 use crate::optimize::constraints::Constraints;
 use crate::optimize::free::{optimize_free, FreeEvaluations, FreeSettings, FreeSolution};
@@ -116,6 +116,10 @@ pub struct FreeSummary {
     pub bounded_snap: OptimizeSummary,
     /// The limits (margin applied).
     pub limits: PlanLimits,
+    /// Every measured pair's smallest distance along the free-form optimum's motion (as in
+    /// `plan`); `None` when the scenario has no pair to measure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clearance: Option<crate::geometry::Clearance>,
     /// Wall time, both stages, s.
     pub wall_time_s: f64,
 }
@@ -144,6 +148,18 @@ pub fn optimize_free_law(
     intervals: usize,
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<FreeOutcome, Error> {
+    free_law_checked(scenario, options, intervals, true, on_progress)
+}
+
+/// [`optimize_free_law`], refusing a colliding path only when `check` (see
+/// [`super::optimize::optimize_checked`]).
+pub(crate) fn free_law_checked(
+    scenario: &Scenario,
+    options: &OptimizeOptions,
+    intervals: usize,
+    check: bool,
+    on_progress: &mut dyn FnMut(&Progress),
+) -> Result<FreeOutcome, Error> {
     let started = std::time::Instant::now();
     // M is checked before the bounded-snap search, not after it (whether an interval is
     // shorter than a control period depends on the warm start's duration: checked later).
@@ -152,7 +168,7 @@ pub fn optimize_free_law(
         ..FreeSettings::default()
     }
     .validate()?;
-    let bounded = optimize(scenario, options, on_progress)?;
+    let bounded = super::optimize::optimize_checked(scenario, options, check, on_progress)?;
     let free_started = std::time::Instant::now();
     let scenario = bounded.scenario;
     let base = bounded.summary.base_mode;
@@ -206,6 +222,11 @@ pub fn optimize_free_law(
         constraint_evaluations: s.evaluations,
         lp_time_s: s.lp_seconds,
         free_time_s,
+        clearance: bounded
+            .summary
+            .clearance
+            .clone()
+            .map(|c| c.with_times(&s.profile)),
         bounded_snap: bounded.summary,
         limits: scenario.limits.clone(),
         wall_time_s: started.elapsed().as_secs_f64(),

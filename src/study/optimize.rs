@@ -31,10 +31,10 @@ pub struct OptimizeOptions {
 }
 
 /// The scenario with another safety margin (the limits rebuilt from its file).
-pub fn with_margin(scenario: &Scenario, margin: f64) -> Result<Scenario, Error> {
+pub(crate) fn with_margin(scenario: &Scenario, margin: f64) -> Result<Scenario, Error> {
     if !(margin.is_finite() && (0.0..100.0).contains(&margin)) {
         return Err(Error::Invalid {
-            item: "--margin".into(),
+            item: "margin".into(),
             value: margin.to_string(),
             expected: "a percentage in [0, 100)".into(),
         });
@@ -171,6 +171,10 @@ pub struct OptimizeSummary {
     pub runs: Vec<RunSummary>,
     /// The limits (margin applied).
     pub limits: PlanLimits,
+    /// Every measured pair's smallest distance along the optimum's motion (as in `plan`);
+    /// `None` when the scenario has no pair to measure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clearance: Option<crate::geometry::Clearance>,
     /// Wall time, s.
     pub wall_time_s: f64,
 }
@@ -202,6 +206,18 @@ const SAMPLED_DESCRIPTION: &str =
 pub fn optimize(
     scenario: &Scenario,
     options: &OptimizeOptions,
+    on_progress: &mut dyn FnMut(&Progress),
+) -> Result<OptimizeOutcome, Error> {
+    optimize_checked(scenario, options, true, on_progress)
+}
+
+/// [`optimize`], with the clearance of its path measured and, when `check`, a colliding path
+/// refused; without, a colliding path gives its optimum too (the start of the path optimiser's
+/// phase 1, which moves the path out of collision).
+pub(crate) fn optimize_checked(
+    scenario: &Scenario,
+    options: &OptimizeOptions,
+    check: bool,
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<OptimizeOutcome, Error> {
     let started = std::time::Instant::now();
@@ -254,7 +270,16 @@ pub fn optimize(
         initial: scenario.eta,
     };
     let solution = crate::optimize::optimize(&problem, &settings, on_progress)?;
-    let summary = summary(&scenario, base, &constraints, &settings, &solution, started);
+    // The path decides the clearance, the optimum's time law when it is reached: a colliding
+    // path is refused as by `plan`.
+    let clearance = super::clearance::measure(&scenario, &solution.profile)?;
+    if check {
+        if let Some(c) = &clearance {
+            c.check()?;
+        }
+    }
+    let mut summary = summary(&scenario, base, &constraints, &settings, &solution, started);
+    summary.clearance = clearance;
     Ok(OptimizeOutcome {
         scenario,
         constraints,
@@ -317,6 +342,7 @@ fn summary(
             })
             .collect(),
         limits: scenario.limits.clone(),
+        clearance: None,
         wall_time_s: started.elapsed().as_secs_f64(),
     }
 }
