@@ -75,7 +75,8 @@ mod tests {
         let e = parse::<Drive>("fast").unwrap_err().to_string();
         assert_eq!(
             e,
-            "drive 'fast': expected position, torque, loop, state-feedback or torque-feedback"
+            "drive 'fast': expected position, torque, loop, state-feedback, torque-feedback or \
+             coupled-feedback"
         );
         assert_eq!(names::<TimeLawFamily>(), "bounded-snap or free");
     }

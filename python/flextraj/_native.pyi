@@ -206,7 +206,8 @@ def simulate(
     integrator: str = "rk6",
 ) -> Simulation:
     """Simulates a plan's command (a Plan or a plan folder), as `flextraj simulate`;
-    `drive` "position", "torque", "loop", "state-feedback" or "torque-feedback";
+    `drive` "position", "torque", "loop", "state-feedback", "torque-feedback" or
+    "coupled-feedback";
     `integrator` "rk6" (sixth order while the command moves, the default), "rk4" or "modal"."""
 
 def _inspect(

@@ -71,9 +71,10 @@ fn plan_of(py: Python<'_>, plan: &Bound<'_, PyAny>) -> PyResult<(Plan, PathBuf, 
 /// Simulates the command of `plan` (a `Plan` or a plan folder) on the elastic system of
 /// `scenario`, as `flextraj simulate`: `command` "feedforward" (the plan's q_m), "naive"
 /// (q_m = N q_d) or "fixed-base" (a fixed-base plan flown on a free base); `drive` "position",
-/// "torque", "loop", "state-feedback" or "torque-feedback" (the last two: LQR on the motor and
-/// link encoders or the joint-torque sensor, the plan's τ_m as feedforward; with "naive" the
-/// feedback alone); `hold` "zoh", "linear" or "cubic"; `settle` seconds simulated after T_f;
+/// "torque", "loop", "state-feedback", "torque-feedback" or "coupled-feedback" (the last three:
+/// LQR on the motor and link encoders or the joint-torque sensor per joint, or one centralised
+/// law on the motor and link encoders of all joints; the plan's τ_m as feedforward; with "naive"
+/// the feedback alone); `hold` "zoh", "linear" or "cubic"; `settle` seconds simulated after T_f;
 /// `integrator` "rk6" (sixth order while the command moves, the default), "rk4" or "modal".
 #[pyfunction]
 #[pyo3(signature = (scenario, plan, command="feedforward", drive="position", hold="zoh", settle=30.0, base=None, substeps=None, integrator="rk6"))]

@@ -32,10 +32,10 @@
 //! for k_p T_c / b < 1 (the motor is a first-order lag much faster than T_c), about 50 Hz there;
 //! [`DEFAULT_BANDWIDTH`] keeps a wide margin.
 
+use super::coupled::CoupledLoop;
 use super::Signal;
 use super::SimError;
 use flextraj_dynamics::Model;
-use super::coupled::CoupledLoop;
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -244,10 +244,13 @@ pub(crate) enum Channel<'a> {
     Coupled(&'a CoupledLoop<'a>),
 }
 
-/// The centralised law's memory: previous errors [e_θ; e_q], the link encoder's noise, the
-/// gain at the current λ and the error vector [e_θ; ė_θ; e_q; ė_q].
+/// The centralised law's memory: previous errors [e_θ; e_q], the integral of e_q (with
+/// integral action), the feedback torque applied over the current interval, the link
+/// encoder's noise, the gain at the current λ and the error vector [e_θ; ė_θ; e_q; ė_q].
 struct CoupledState {
     prev_error: Vec<f64>,
+    integral: Vec<f64>,
+    applied: Vec<f64>,
     rng: StdRng,
     gain: DMatrix<f64>,
     errors: DVector<f64>,
@@ -302,9 +305,11 @@ impl Controller {
     pub fn with_coupled(model: &Model, cl: &CoupledLoop<'_>) -> Self {
         let mut c = Self::new(model, &cl.motor);
         let n = c.n;
-        let cols = cl.design.schedule[0].gain.ncols();
+        let cols = cl.design.columns(n);
         c.coupled = Some(CoupledState {
             prev_error: vec![0.0; 2 * n],
+            integral: vec![0.0; n],
+            applied: vec![0.0; n],
             rng: StdRng::seed_from_u64(cl.link_sensor.seed),
             gain: DMatrix::zeros(n, cols),
             errors: DVector::zeros(4 * n),
@@ -362,14 +367,14 @@ impl Controller {
         let n = self.n;
         let mut state = self.coupled.take().expect("a coupled controller");
         cl.motor.reference.eval(j, 0.0, &mut self.point);
-        for i in 0..n {
-            let y = self.read_motor(q_m[i]);
+        for (i, &angle) in q_m.iter().enumerate().take(n) {
+            let y = self.read_motor(angle);
             state.errors[i] = self.point.value[i] - y;
         }
         cl.link_reference.eval(j, 0.0, &mut self.point);
         let s = &cl.link_sensor;
-        for i in 0..n {
-            let mut y = q[i];
+        for (i, &angle) in q.iter().enumerate().take(n) {
+            let mut y = angle;
             if s.noise > 0.0 {
                 y += s.noise * gaussian(&mut state.rng);
             }
@@ -392,11 +397,38 @@ impl Controller {
         let lambda = cl.lambda[j.min(cl.lambda.len() - 1)];
         cl.design.gain_at(lambda, &mut state.gain);
         out.gemv(1.0, &state.gain.columns(0, 4 * n), &state.errors, 0.0);
-        if cl.design.delay == 1 {
-            for (i, o) in out.iter_mut().enumerate() {
-                for (c, p) in self.pending.iter().enumerate() {
+        let delay = cl.design.delay;
+        // the feedback torque applied over this interval (with a delay, the pending one as the
+        // saturation lets it through: the state of the design is the torque that acts)
+        cl.motor.feedforward.eval(j, 0.0, &mut self.point);
+        let mut saturated = false;
+        for i in 0..n {
+            let (ff, lim) = (self.point.value[i], self.limit[i]);
+            let wanted = ff + self.pending[i];
+            saturated |= delay == 1 && wanted.abs() > lim;
+            state.applied[i] = wanted.clamp(-lim, lim) - ff;
+        }
+        for (i, o) in out.iter_mut().enumerate() {
+            if delay == 1 {
+                for (c, p) in state.applied.iter().enumerate() {
                     *o -= state.gain[(i, 4 * n + c)] * p;
                 }
+            }
+            if cl.design.integral_time.is_some() {
+                // the integral up to the previous instant: I_k = T Σ_{i<k} e_q,i
+                for (c, z) in state.integral.iter().enumerate() {
+                    *o += state.gain[(i, 4 * n + delay * n + c)] * z;
+                }
+            }
+        }
+        if delay == 0 {
+            saturated = (0..n).any(|i| (self.point.value[i] + out[i]).abs() > self.limit[i]);
+        }
+        // conditional integration: the integral holds while the torque is saturated (no
+        // wind-up of a loop that is not the one designed)
+        if cl.design.integral_time.is_some() && !saturated {
+            for i in 0..n {
+                state.integral[i] += self.period * state.errors[2 * n + i];
             }
         }
         self.coupled = Some(state);
@@ -608,12 +640,21 @@ pub struct FeedbackSettings {
     pub tolerance: Option<f64>,
     /// The link sensor: resolution and noise in rad (link encoder) or N·m (torque sensor).
     pub link_sensor: Sensor,
+    /// The time scale of the integral of the link error of the centralised design, s
+    /// ([`super::coupled::DEFAULT_INTEGRAL_TIME`] when None).
+    pub integral_time: Option<f64>,
 }
 
 impl FeedbackSettings {
     /// The tolerance ε, rad.
     pub fn tolerance(&self) -> f64 {
         self.tolerance.unwrap_or(DEFAULT_TOLERANCE)
+    }
+
+    /// The integral time T_i of the centralised design, s.
+    pub fn integral_time(&self) -> f64 {
+        self.integral_time
+            .unwrap_or(super::coupled::DEFAULT_INTEGRAL_TIME)
     }
 }
 

@@ -51,7 +51,8 @@
 //! link-rate gain alone). Designing each joint for 1/(M⁻¹)_ii instead passes the check at
 //! ε = 0.064 rad, where the feedback no longer lowers the error of a 10 % stiffness error.
 //! A decentralised design for this arm needs a passive structure (the motor made a series
-//! damper through torque feedback, or modal coordinates), not static per-joint LQR gains.
+//! damper through torque feedback, or modal coordinates), not static per-joint LQR gains; the
+//! centralised design of [`super::coupled`], one LQR on the coupled plant, passes the check.
 //! On a single joint the design does what it should; the torque-sensor form, however, does
 //! not hold a plant 10 % stiffer than its model (its gains on τ assume the model's K).
 //!

@@ -36,8 +36,9 @@
 //!   gains from the model by LQR on the sampled single joint, and the stability check of any
 //!   sampled loop on the linearised coupled plant, in [`design`];
 //! - **coupled feedback** ([`Command::Coupled`]): one centralised law on the motor and link
-//!   encoders of all joints, its gains by LQR on the coupled sampled plant, scheduled in λ
-//!   ([`coupled`], [`CoupledLoop`]).
+//!   encoders of all joints with integral action on the link error, its gains by LQR on the
+//!   coupled sampled plant, scheduled in λ and checked along the path ([`coupled`],
+//!   [`CoupledLoop`]).
 //!
 //! # Integrator, and why
 //!
@@ -201,7 +202,7 @@ pub use control::{
     Encoder, FeedbackLoop, FeedbackSettings, Gains, LinkFeedback, LinkGains, LinkSensor,
     LoopSettings, LoopSummary, MotorLoop, Sensor, DEFAULT_BANDWIDTH,
 };
-pub use coupled::{CoupledDesign, CoupledLoop};
+pub use coupled::{CoupledDesign, CoupledLoop, CoupledSettings};
 pub use design::{Design, LoopCheck};
 pub use error::SimError;
 pub use kinematics::{end_point_in_base, end_point_inertial};

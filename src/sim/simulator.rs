@@ -394,7 +394,8 @@ pub struct Run {
     pub peak_motor_torque: DVector<f64>,
     /// Health checks.
     pub health: Health,
-    /// What the control loop did ([`Command::MotorLoop`] and [`Command::Feedback`] only).
+    /// What the control loop did ([`Command::MotorLoop`], [`Command::Feedback`] and
+    /// [`Command::Coupled`] only).
     pub control: Option<LoopSummary>,
 }
 
@@ -766,7 +767,11 @@ impl<'m> Simulator<'m> {
             }
             Command::Coupled(cl) => {
                 system.held_torque = Some(DVector::zeros(n));
-                Some((&cl.motor, Channel::Coupled(cl), Controller::with_coupled(model, cl)))
+                Some((
+                    &cl.motor,
+                    Channel::Coupled(cl),
+                    Controller::with_coupled(model, cl),
+                ))
             }
             _ => None,
         };

@@ -54,6 +54,6 @@ pub use plan::{
     PeakTables, PlanOptions, PlanOutcome, PlanRecord, PlanStatus, PlanSummary,
 };
 pub use simulate::{
-    simulate, CommandKind, ControlSummary, Drive, FeedbackSummary, RunStatus, SimOutcome,
-    SimProgress, SimSummary, SimulateOptions,
+    simulate, CommandKind, ControlSummary, CoupledSummary, Drive, FeedbackSummary, RunStatus,
+    SimOutcome, SimProgress, SimSummary, SimulateOptions,
 };

@@ -2,12 +2,13 @@
 
 use crate::plan::Plan;
 use crate::scenario::{BaseMode, Scenario};
+use crate::sim::coupled::{self, CoupledDesign};
 use crate::sim::design::{self, Design, Law, LoopCheck};
 use crate::sim::{
-    evaluate, frequencies_along, locked_motor_frequencies, Command, Evaluation, FeedbackLoop,
-    FeedbackSettings, Gains, Hold, Integrator, LinkFeedback, LinkSensor, LoopSettings, Metrics,
-    MotorLoop, Progress, Run, Sampled, Settings, Signal, SignalPoint, SimError, Simulator, State,
-    Status, Substeps,
+    evaluate, frequencies_along, locked_motor_frequencies, Command, CoupledLoop, Evaluation,
+    FeedbackLoop, FeedbackSettings, Gains, Hold, Integrator, LinkFeedback, LinkSensor,
+    LoopSettings, Metrics, MotorLoop, Progress, Run, Sampled, Settings, Signal, SignalPoint,
+    SimError, Simulator, State, Status, Substeps,
 };
 use crate::Error;
 use serde::Serialize;
@@ -66,16 +67,21 @@ pub enum Drive {
     StateFeedback,
     /// The same design on the motor encoder and a joint-torque sensor (q_m, q̇_m, τ, τ̇).
     TorqueFeedback,
+    /// One centralised law on the motor and link encoders of all joints, gains by LQR on the
+    /// coupled sampled plant scheduled along the path, the plan's τ_m as feedforward
+    /// ([`crate::sim::coupled`]).
+    CoupledFeedback,
 }
 
 impl Drive {
     /// Every drive, in the order of the command line's help.
-    pub const ALL: [Drive; 5] = [
+    pub const ALL: [Drive; 6] = [
         Drive::Position,
         Drive::Torque,
         Drive::Loop,
         Drive::StateFeedback,
         Drive::TorqueFeedback,
+        Drive::CoupledFeedback,
     ];
 
     /// The name used on the command line and in files.
@@ -86,6 +92,7 @@ impl Drive {
             Drive::Loop => "loop",
             Drive::StateFeedback => "state-feedback",
             Drive::TorqueFeedback => "torque-feedback",
+            Drive::CoupledFeedback => "coupled-feedback",
         }
     }
 
@@ -129,7 +136,8 @@ pub struct SimulateOptions {
     /// The motor loop of [`Drive::Loop`] (its encoder and delay also those of the feedback
     /// drives).
     pub control: LoopSettings,
-    /// The link channel of [`Drive::StateFeedback`] and [`Drive::TorqueFeedback`].
+    /// The link channel of [`Drive::StateFeedback`], [`Drive::TorqueFeedback`] and
+    /// [`Drive::CoupledFeedback`] (a link encoder).
     pub feedback: FeedbackSettings,
 }
 
@@ -204,6 +212,18 @@ pub struct ControlSummary {
     pub stability: LoopCheck,
     /// The link channel's design (feedback drives).
     pub feedback: Option<FeedbackSummary>,
+    /// The centralised design ([`Drive::CoupledFeedback`]; its motor-channel `gains` are
+    /// zero, the law is this one).
+    pub coupled: Option<CoupledSummary>,
+}
+
+/// The centralised feedback of a run, in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CoupledSummary {
+    /// As set up.
+    pub settings: FeedbackSettings,
+    /// The design: tolerance, delay, gain schedule, check.
+    pub design: CoupledDesign,
 }
 
 /// The link-aware feedback of a run, in `summary.json`.
@@ -403,7 +423,10 @@ pub fn simulate(
     let feedback = options.drive.link_sensor();
     let signal: Sampled = match (options.command, options.drive) {
         // feedback alone: the naive reference, no feedforward torque
-        (CommandKind::Naive, Drive::StateFeedback | Drive::TorqueFeedback) => Sampled::new(
+        (
+            CommandKind::Naive,
+            Drive::StateFeedback | Drive::TorqueFeedback | Drive::CoupledFeedback,
+        ) => Sampled::new(
             "no feedforward",
             plan.period(),
             nalgebra::DMatrix::zeros(n, plan.t.len()),
@@ -420,9 +443,10 @@ pub fn simulate(
         (_, Drive::Position) => plan.motor_position_command(hold)?,
         (_, Drive::Torque) => plan.motor_torque_command(hold)?,
         // the loop holds its feedforward per interval: the interval means of the plan's τ_m
-        (_, Drive::Loop | Drive::StateFeedback | Drive::TorqueFeedback) => {
-            plan.motor_torque_command(Hold::Zoh)?
-        }
+        (
+            _,
+            Drive::Loop | Drive::StateFeedback | Drive::TorqueFeedback | Drive::CoupledFeedback,
+        ) => plan.motor_torque_command(Hold::Zoh)?,
     };
     let rows = plan.t.len();
     let mut ws = flextraj_dynamics::Workspace::new(model);
@@ -439,7 +463,55 @@ pub fn simulate(
         }
         Sampled::new("naive reference N q_d(t_k)", plan.period(), m, Hold::Zoh)
     };
+    let loop_reference = || -> Result<Sampled, SimError> {
+        match options.command {
+            CommandKind::Naive => naive_reference(),
+            _ => plan.motor_angle_reference(),
+        }
+    };
+    // the centralised design, refused (naming the drive) when no stable one is found
+    let coupled_design = match options.drive {
+        Drive::CoupledFeedback => Some(
+            coupled::design_for_plan(
+                model,
+                &mut ws,
+                base,
+                plan,
+                &coupled::CoupledSettings {
+                    tolerance: options.feedback.tolerance(),
+                    integral_time: Some(options.feedback.integral_time()),
+                    points: coupled::SCHEDULE_POINTS,
+                    delay: options.control.delay(),
+                },
+            )
+            .map_err(|e| match e {
+                SimError::Invalid {
+                    item,
+                    value,
+                    expected,
+                } if item.starts_with("spectral radius") => SimError::Invalid {
+                    item: format!("drive {}: {item}", Drive::CoupledFeedback),
+                    value,
+                    expected,
+                },
+                e => e,
+            })?,
+        ),
+        _ => None,
+    };
     let (reference, gains, design) = match (options.drive, feedback) {
+        (Drive::CoupledFeedback, _) => (
+            Some(loop_reference()?),
+            vec![
+                Gains {
+                    kp: 0.0,
+                    kd: 0.0,
+                    ki: 0.0
+                };
+                n
+            ],
+            None,
+        ),
         (Drive::Loop, _) => (
             Some(plan.motor_angle_reference()?),
             options.control.gains(model)?,
@@ -456,17 +528,14 @@ pub fn simulate(
                 sensor,
                 options.feedback.tolerance(),
             )?;
-            let reference = match options.command {
-                CommandKind::Naive => naive_reference()?,
-                _ => plan.motor_angle_reference()?,
-            };
-            (Some(reference), d.motor.clone(), Some(d))
+            (Some(loop_reference()?), d.motor.clone(), Some(d))
         }
         _ => (None, Vec::new(), None),
     };
     // the sampled loop's stability on the linearised plant, before running
     let stability = match (&design, options.drive) {
         (Some(d), _) => Some(d.check),
+        (None, Drive::CoupledFeedback) => coupled_design.as_ref().map(|d| d.check),
         (None, Drive::Loop) => {
             let law = Law {
                 motor: &gains,
@@ -496,14 +565,14 @@ pub fn simulate(
         _ => None,
     };
     // the link channel's reference: q_d(t_k), or the plan's spring torque K (q_m(t_k)/N − q_d(t_k))
-    let link_reference = match (feedback, &reference) {
-        (Some(LinkSensor::Encoder), _) => Some(Sampled::new(
+    let link_reference = match (options.drive, feedback, &reference) {
+        (Drive::CoupledFeedback, _, _) | (_, Some(LinkSensor::Encoder), _) => Some(Sampled::new(
             "link reference q_d(t_k)",
             plan.period(),
             plan.matrix(&plan.q),
             Hold::Zoh,
         )?),
-        (Some(LinkSensor::Torque), Some(r)) => {
+        (_, Some(LinkSensor::Torque), Some(r)) => {
             let q = plan.matrix(&plan.q);
             let mut tau = r.samples().clone();
             for (i, d) in model.drives().iter().enumerate() {
@@ -565,8 +634,21 @@ pub fn simulate(
         }),
         _ => None,
     };
+    let coupled_loop = match (&motor_loop, &link_reference, &coupled_design) {
+        (Some(lp), Some(link_reference), Some(design)) => Some(CoupledLoop {
+            motor: *lp,
+            link_reference,
+            link_sensor: options.feedback.link_sensor,
+            design,
+            lambda: &plan.lambda,
+        }),
+        _ => None,
+    };
     let command = match (&feedback_loop, &motor_loop, options.drive) {
         (Some(fl), _, _) => Command::Feedback(fl),
+        (None, _, _) if coupled_loop.is_some() => {
+            Command::Coupled(coupled_loop.as_ref().expect("just matched"))
+        }
         (None, Some(lp), _) => Command::MotorLoop(lp),
         (None, None, Drive::Torque) => Command::MotorTorque(&signal),
         (None, None, _) => Command::MotorPosition(&signal),
@@ -649,6 +731,10 @@ pub fn simulate(
             peak_feedback_n_m: c.peak_feedback.clone(),
             stability: stability.expect("checked for every loop drive"),
             feedback: design.clone().map(|design| FeedbackSummary {
+                settings: options.feedback,
+                design,
+            }),
+            coupled: coupled_design.clone().map(|design| CoupledSummary {
                 settings: options.feedback,
                 design,
             }),

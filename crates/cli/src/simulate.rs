@@ -90,12 +90,13 @@ impl LoopArgs {
     }
 }
 
-/// The link channel of `--drive state-feedback` and `--drive torque-feedback`.
+/// The link channel of `--drive state-feedback`, `--drive torque-feedback` and `--drive
+/// coupled-feedback`.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct FeedbackArgs {
     /// Link-angle tolerance of the feedback design's weights, rad (gains by LQR on the sampled
-    /// single-joint model, raised until the sampled loop is stable with margin); 1e-3 by
-    /// default.
+    /// single-joint model, or on the coupled arm for coupled-feedback, raised fourfold until
+    /// the sampled loop is stable with margin); 1e-3 by default.
     #[arg(long, value_name = "RAD", allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
     /// Resolution of the link sensor: rad (link encoder) or N m (torque sensor); exact by
@@ -108,6 +109,10 @@ pub struct FeedbackArgs {
     /// Seed of the link sensor's noise; 1 by default.
     #[arg(long, value_name = "S")]
     pub link_seed: Option<u64>,
+    /// Time scale of the integral of the link error in the weights of --drive
+    /// coupled-feedback, s; 0.05 by default.
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub integral_time: Option<f64>,
 }
 
 impl FeedbackArgs {
@@ -120,6 +125,7 @@ impl FeedbackArgs {
                 noise: self.link_noise.unwrap_or(0.0),
                 seed: self.link_seed.unwrap_or(1),
             },
+            integral_time: self.integral_time,
         }
     }
 }
@@ -154,7 +160,8 @@ pub struct Args {
     pub command: CommandKind,
     /// Prescribed quantity: motor position q_m or motor torque τ_m, or a loop: on q_m (loop),
     /// on q_m and the link angle (state-feedback), on q_m and the joint torque
-    /// (torque-feedback).
+    /// (torque-feedback), one centralised law on q_m and the link angles of all joints
+    /// (coupled-feedback).
     #[arg(long, value_parser = crate::values::named::<flextraj::study::Drive>(), default_value_t = Drive::Position)]
     pub drive: Drive,
     /// Reconstruction of the command between control samples. The plan's q_m is the command
