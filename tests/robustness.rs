@@ -6,7 +6,7 @@ mod common;
 use flextraj::dynamics::Model;
 use flextraj::robustness::*;
 use flextraj::scenario::BaseMode;
-use flextraj::sim::{Hold, LoopSettings, Sampled};
+use flextraj::sim::{FeedbackSettings, Hold, LoopSettings, Sampled};
 use nalgebra::{DMatrix, DVector};
 
 /// One link of inertia J = 0.5 kg·m² about its joint axis (COM on the axis: no velocity
@@ -40,6 +40,7 @@ fn step_case(model: Model, motion_end: f64, settle: f64) -> Case {
             q_m0: DVector::from_element(1, 10.0 * C),
         }],
         desired: DMatrix::zeros(1, 1),
+        lambda: vec![0.0],
         q0: DVector::zeros(1),
         motion_end,
         settle,
@@ -307,4 +308,54 @@ fn a_case_is_built_from_plan_folders_and_refuses_mismatched_plans() {
         err.contains("not-fixed") && err.contains("made for a fixed base"),
         "{err}"
     );
+}
+
+#[test]
+fn the_coupled_feedback_tracks_ten_times_closer_on_the_same_draws() {
+    use flextraj::scenario::Scenario;
+    use flextraj::study::{self, PlanOptions};
+    use std::path::Path;
+    let scenario = Scenario::load(None).unwrap();
+    let plan = study::plan(&scenario, &PlanOptions::default())
+        .unwrap()
+        .plan;
+    let u = Uncertainty::read(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/uncertainty/case_study.toml"
+    )))
+    .unwrap();
+    let run = |execution: Execution| {
+        let options = CaseOptions {
+            settle: 2.0,
+            execution,
+            ..CaseOptions::default()
+        };
+        let case =
+            Case::from_plans(scenario.model.clone(), &plan, Path::new("p"), None, options).unwrap();
+        monte_carlo(&case, &u, 4, 1, &|| {}).unwrap()
+    };
+    let position = run(Execution::Position);
+    let torque = run(Execution::Torque);
+    let coupled = run(Execution::CoupledFeedback(FeedbackSettings::default()));
+    let worst = |o: &RobustnessOutcome| o.commands[0].tracking.max;
+    println!(
+        "largest tracking error of the feedforward over 4 draws: position drive {:e}, torque \
+         drive {:e}, coupled feedback {:e} rad",
+        worst(&position),
+        worst(&torque),
+        worst(&coupled)
+    );
+    assert!(worst(&coupled) < 0.1 * worst(&position));
+    assert!(worst(&coupled) < 0.1 * worst(&torque));
+    // the design's loop, linearised on each trial's plant, is stable; the feedforward's loop
+    // never saturated; nothing diverged
+    let l = coupled.loop_check.expect("checked on the trials' plants");
+    assert!(l.nominal.with_margin(), "{l:?}");
+    assert_eq!(l.unstable, 0, "{l:?}");
+    assert!(l.worst.stable(), "{l:?}");
+    let ff = &coupled.commands[0];
+    assert_eq!((ff.diverged, ff.saturated), (0, 0));
+    assert!(ff.peak_torque_ratio.max < 1.0, "{:?}", ff.peak_torque_ratio);
+    assert!(position.loop_check.is_none() && torque.loop_check.is_none());
+    assert_eq!(torque.commands[0].saturated, 0);
 }

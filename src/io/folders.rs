@@ -185,9 +185,15 @@ pub fn write_robustness_folder(
     let status = |path: &str| {
         path.starts_with("sensitivity[")
             || all_diverged.iter().any(|i| {
-                ["tracking.", "residual.", "peak_torque.", "base_drift."]
-                    .iter()
-                    .any(|f| path.starts_with(&format!("commands[{i}].{f}")))
+                [
+                    "tracking.",
+                    "residual.",
+                    "peak_torque.",
+                    "peak_torque_ratio.",
+                    "base_drift.",
+                ]
+                .iter()
+                .any(|f| path.starts_with(&format!("commands[{i}].{f}")))
             })
     };
     let record = finite_json_text(outcome, &target.join("robustness.json"), &status)?;

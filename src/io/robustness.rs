@@ -3,7 +3,8 @@
 use crate::robustness::RobustnessOutcome;
 
 /// `trials.csv`: one row per trial and command (trial, command index, tracking, residual,
-/// peak torque, base drift), the command indices named in a comment line.
+/// peak torque, base drift, peak torque over the motor's limit), the command indices named in
+/// a comment line.
 pub fn trials_csv(outcome: &RobustnessOutcome) -> String {
     let header: Vec<String> = [
         "trial",
@@ -12,6 +13,7 @@ pub fn trials_csv(outcome: &RobustnessOutcome) -> String {
         "residual",
         "peak_torque",
         "base_drift",
+        "peak_torque_ratio",
     ]
     .map(String::from)
     .to_vec();
@@ -24,6 +26,7 @@ pub fn trials_csv(outcome: &RobustnessOutcome) -> String {
                 m.residual,
                 m.peak_torque,
                 m.base_drift,
+                m.peak_torque_ratio,
             ]
         })
     });

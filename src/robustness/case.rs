@@ -2,7 +2,7 @@
 
 use crate::plan::Plan;
 use crate::scenario::BaseMode;
-use crate::sim::{Hold, LoopSettings, Sampled, SimError};
+use crate::sim::{FeedbackSettings, Hold, LoopSettings, Sampled, SimError};
 use flextraj_dynamics::Model;
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
@@ -13,8 +13,15 @@ use std::path::Path;
 pub enum Execution {
     /// The motor angles follow the command exactly (position drive).
     Position,
+    /// The command's feedforward torque drives the motors, open loop (torque drive).
+    Torque,
     /// Through the motor loop, with these settings; gains from the planning model.
     Loop(LoopSettings),
+    /// Through the centralised feedback of [`crate::sim::coupled`] on the motor and link
+    /// encoders, with the command's torque as feedforward: designed once on the planning model
+    /// along the plan's path (link sensor, tolerance and integral time of these settings; exact
+    /// motor encoder, one sample of delay) and run on every plant.
+    CoupledFeedback(FeedbackSettings),
 }
 
 /// One command of the comparison.
@@ -41,6 +48,8 @@ pub struct Case {
     pub commands: Vec<CaseCommand>,
     /// Desired link angles at the control instants (joints × samples), rad; held after the last.
     pub desired: DMatrix<f64>,
+    /// The path parameter λ at the control instants (one per column of `desired`).
+    pub lambda: Vec<f64>,
     /// Initial link angles, rad.
     pub q0: DVector<f64>,
     /// T_f, s.
@@ -152,6 +161,7 @@ impl Case {
             base: options.base.unwrap_or(plan.base_mode),
             commands,
             desired: plan.matrix(&plan.q),
+            lambda: plan.lambda.clone(),
             q0: DVector::from_column_slice(&plan.q[..n]),
             motion_end: plan.duration,
             settle: options.settle,

@@ -33,14 +33,20 @@
 //! draw does not depend on which thread runs it or in which order: the outcome is a function of
 //! the seed. Each trial builds the perturbed `Model` and simulates every command of the case
 //! (the same draw for all), by default in the position drive (perfect motor control of the
-//! command's q_m) or through the motor loop ([`crate::sim::MotorLoop`], gains from the planning
-//! model, the encoder noise of trial k seeded from (seed, k) as well). Per command it keeps:
-//! the tracking error, max |q − q_d| over the joints and the control instants of the motion;
-//! the residual vibration, the largest half swing of a joint after T_f; the peak motor torque over
-//! the joints; for a free base the base attitude drift, the rotation between the base attitude
-//! at the end of the run and that of the unperturbed plant under the same command. (In the
-//! position drive the peak torque is the one eq. 6 needs for the held command, whose jumps carry
-//! no rate: essentially τ/N; through the loop it is the torque applied.)
+//! command's q_m), in the torque drive (the command's motor torque, open loop), through the
+//! motor loop ([`crate::sim::MotorLoop`], gains from the planning model, the encoder noise of
+//! trial k seeded from (seed, k) as well) or through the centralised feedback
+//! ([`crate::sim::coupled`]: designed once on the planning model along the plan's path, the
+//! link encoder's noise of trial k seeded from (seed, k); the design's sampled loop is also
+//! checked, linearised, on every trial's plant). The draws depend on the seed and the trial
+//! alone, so runs with different drives and the same seed see the same plants. Per command it
+//! keeps: the tracking error, max |q − q_d| over the joints and the control instants of the
+//! motion; the residual vibration, the largest half swing of a joint after T_f; the peak motor
+//! torque over the joints, and against each motor's limit; for a free base the base attitude
+//! drift, the rotation between the base attitude at the end of the run and that of the
+//! unperturbed plant under the same command; whether the loop saturated. (In the position
+//! drive the peak torque is the one eq. 6 needs for the held command, whose jumps carry no
+//! rate: essentially τ/N; in the torque drive and through a loop it is the torque applied.)
 //!
 //! The sensitivity table perturbs one parameter at a time to bias ± spread (every joint or axis
 //! alike), all others exact, and sorts the parameters by the first command's worst tracking.
@@ -56,7 +62,8 @@ mod uncertainty;
 
 pub use case::{Case, CaseCommand, CaseOptions, Execution};
 pub use outcome::{
-    CommandOutcome, Envelope, Percentiles, RobustnessOutcome, SensitivityRow, TrialMetrics,
+    CommandOutcome, Envelope, LoopChecks, Percentiles, RobustnessOutcome, SensitivityRow,
+    TrialMetrics,
 };
 pub use perturb::perturb;
 pub use run::{monte_carlo, robustness};

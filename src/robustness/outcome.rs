@@ -2,6 +2,7 @@
 
 use super::{Execution, Parameter, Uncertainty};
 use crate::scenario::BaseMode;
+use crate::sim::LoopCheck;
 
 /// The figures of one run of one command.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -12,6 +13,8 @@ pub struct TrialMetrics {
     pub residual: f64,
     /// Peak |τ_m| over the joints, N·m.
     pub peak_torque: f64,
+    /// Peak |τ_m,i| / τ_max,i over the joints: the motor torque against its limit.
+    pub peak_torque_ratio: f64,
     /// Base attitude at the end relative to the unperturbed run's, rad (free base; else 0).
     pub base_drift: f64,
 }
@@ -67,10 +70,33 @@ pub struct CommandOutcome {
     pub residual: Percentiles,
     /// Peak motor torque, N·m.
     pub peak_torque: Percentiles,
+    /// Peak motor torque against the motor's limit (the worst joint).
+    pub peak_torque_ratio: Percentiles,
     /// Base attitude drift, rad.
     pub base_drift: Percentiles,
     /// Trials whose run diverged (their figures are left out).
     pub diverged: usize,
+    /// Trials whose loop saturated the motor torque at some instant (loop and coupled
+    /// feedback; their figures are kept).
+    pub saturated: usize,
+}
+
+/// The centralised feedback's sampled loop ([`Execution::CoupledFeedback`]), designed on the
+/// planning model, linearised on the plant of every trial.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct LoopChecks {
+    /// The link tolerance ε the design was found at, rad.
+    pub tolerance: f64,
+    /// The integral time T_i of the design, s.
+    pub integral_time: Option<f64>,
+    /// The check on the planning model.
+    pub nominal: LoopCheck,
+    /// The worst over the trials' plants.
+    pub worst: LoopCheck,
+    /// Trials whose linearised loop is unstable at the gain.
+    pub unstable: usize,
+    /// Trials whose linearised loop is stable at the gain but not with the margin.
+    pub without_margin: usize,
 }
 
 /// One row of the one-at-a-time sensitivity table: a parameter at bias ± spread (every joint
@@ -110,6 +136,8 @@ pub struct RobustnessOutcome {
     /// of max_i |q_i − q_d,i| at those times.
     #[serde(skip)]
     pub envelope: Envelope,
+    /// The centralised feedback's loop on the trials' plants ([`Execution::CoupledFeedback`]).
+    pub loop_check: Option<LoopChecks>,
     /// Wall time, s.
     pub wall_time_s: f64,
 }

@@ -3,15 +3,17 @@
 
 use super::uncertainty::noise_seed;
 use super::{
-    perturb, trial_rng, Case, CaseCommand, CommandOutcome, Draw, Envelope, Execution, Percentiles,
-    RobustnessError, RobustnessOutcome, SensitivityRow, Spread, TrialMetrics, Uncertainty,
+    perturb, trial_rng, Case, CaseCommand, CommandOutcome, Draw, Envelope, Execution, LoopChecks,
+    Percentiles, RobustnessError, RobustnessOutcome, SensitivityRow, Spread, TrialMetrics,
+    Uncertainty,
 };
+use crate::sim::coupled::{self, CoupledDesign, CoupledLoop, CoupledSettings, PathSamples};
 use crate::sim::{
-    Command, Encoder, Gains, MotorLoop, Run, Settings, Signal, SimError, Simulator, State, Status,
-    Substeps,
+    Command, Encoder, Gains, Hold, LoopCheck, MotorLoop, Run, Sampled, Sensor, Settings, Signal,
+    SimError, Simulator, State, Status, Substeps,
 };
 use crate::Error;
-use flextraj_dynamics::Model;
+use flextraj_dynamics::{Model, Workspace};
 use rayon::prelude::*;
 
 /// Control instants per point of the error envelope.
@@ -20,6 +22,17 @@ const ENVELOPE_STRIDE: usize = 40;
 struct TrialResult {
     metrics: Vec<Option<TrialMetrics>>,
     envelope: Vec<Vec<f64>>,
+    /// Per command: the loop's torque was saturated at some instant.
+    saturated: Vec<bool>,
+    /// The centralised design's loop linearised on the trial's plant.
+    check: Option<LoopCheck>,
+}
+
+/// What runs the commands besides the plant: the motor loop's gains (loop and coupled
+/// feedback, zero for the latter), the centralised design and its link reference.
+struct Law {
+    gains: Vec<Gains>,
+    coupled: Option<(CoupledDesign, Sampled)>,
 }
 
 impl Case {
@@ -32,20 +45,36 @@ impl Case {
         }
     }
 
-    /// Runs command `c` on `plant`, the encoder noise (loop) seeded with `noise_seed`.
+    /// The path the centralised design follows: the desired link angles and λ.
+    fn path(&self) -> PathSamples<'_> {
+        PathSamples {
+            q: &self.desired,
+            lambda: &self.lambda,
+        }
+    }
+
+    /// Runs command `c` on `plant` under `law`, the sensor noise (loop, coupled feedback)
+    /// seeded with `noise_seed`.
     fn simulate(
         &self,
         plant: &Model,
-        gains: &[Gains],
+        law: &Law,
         c: &CaseCommand,
         noise_seed: u64,
     ) -> Result<Run, SimError> {
+        let gains = &law.gains;
         let mut sim = Simulator::new(plant);
         let initial = State::at_rest(self.q0.clone(), c.q_m0.clone());
         let settings = self.settings();
         match self.execution {
             Execution::Position => sim.run(
                 Command::MotorPosition(&c.q_m),
+                &initial,
+                &settings,
+                &mut |_| {},
+            ),
+            Execution::Torque => sim.run(
+                Command::MotorTorque(&c.feedforward),
                 &initial,
                 &settings,
                 &mut |_| {},
@@ -62,6 +91,27 @@ impl Case {
                     delay: ls.delay(),
                 };
                 sim.run(Command::MotorLoop(&lp), &initial, &settings, &mut |_| {})
+            }
+            Execution::CoupledFeedback(fs) => {
+                let (design, link_reference) =
+                    law.coupled.as_ref().expect("designed for this execution");
+                let cl = CoupledLoop {
+                    motor: MotorLoop {
+                        reference: &c.reference,
+                        feedforward: &c.feedforward,
+                        gains,
+                        encoder: Encoder::default(),
+                        delay: design.delay,
+                    },
+                    link_reference,
+                    link_sensor: Sensor {
+                        seed: noise_seed,
+                        ..fs.link_sensor
+                    },
+                    design,
+                    lambda: &self.lambda,
+                };
+                sim.run(Command::Coupled(&cl), &initial, &settings, &mut |_| {})
             }
         }
     }
@@ -100,6 +150,12 @@ impl Case {
             .map(|i| 0.5 * (hi[i] - lo[i]))
             .fold(0.0, f64::max);
         m.peak_torque = run.peak_motor_torque.iter().cloned().fold(0.0, f64::max);
+        m.peak_torque_ratio = run
+            .peak_motor_torque
+            .iter()
+            .zip(self.model.motor_torque_limit())
+            .map(|(t, l)| t / l)
+            .fold(0.0, f64::max);
         if let (Some(g), Some(nominal)) = (rec.base_pose.last(), nominal_attitude) {
             m.base_drift = nominal.rotation_to(&g.attitude).angle();
         }
@@ -159,15 +215,71 @@ fn analyse(
         });
     }
     let n = case.model.dof();
-    let gains = match case.execution {
-        Execution::Loop(ls) => ls.gains(&case.model)?,
-        Execution::Position => Vec::new(),
+    let period = case.commands[0].q_m.period();
+    let law = Law {
+        gains: match case.execution {
+            Execution::Loop(ls) => ls.gains(&case.model)?,
+            Execution::CoupledFeedback(_) => vec![
+                Gains {
+                    kp: 0.0,
+                    kd: 0.0,
+                    ki: 0.0
+                };
+                n
+            ],
+            Execution::Position | Execution::Torque => Vec::new(),
+        },
+        coupled: match case.execution {
+            // designed once, on the planning model
+            Execution::CoupledFeedback(fs) => {
+                let settings = CoupledSettings {
+                    tolerance: fs.tolerance(),
+                    integral_time: Some(fs.integral_time()),
+                    ..CoupledSettings::default()
+                };
+                let mut ws = Workspace::new(&case.model);
+                let design = coupled::design(
+                    &case.model,
+                    &mut ws,
+                    case.base,
+                    &case.path(),
+                    period,
+                    &settings,
+                )
+                .map_err(|e| coupled::for_drive(e, "coupled-feedback"))?;
+                let link = Sampled::new(
+                    "link reference q_d(t_k)",
+                    period,
+                    case.desired.clone(),
+                    Hold::Zoh,
+                )?;
+                Some((design, link))
+            }
+            _ => None,
+        },
+    };
+    // the design's loop linearised on a plant
+    let check = |plant: &Model| -> Result<Option<LoopCheck>, RobustnessError> {
+        match &law.coupled {
+            Some((design, _)) => {
+                let mut ws = Workspace::new(plant);
+                Ok(Some(coupled::check(
+                    plant,
+                    &mut ws,
+                    case.base,
+                    &case.path(),
+                    period,
+                    design,
+                )?))
+            }
+            None => Ok(None),
+        }
     };
     // the unperturbed plant: nominal figures and reference attitudes
     let mut nominal = Vec::new();
     let mut attitudes = Vec::new();
     for c in &case.commands {
-        let run = case.simulate(&case.model, &gains, c, noise_seed(seed, usize::MAX))?;
+        let run = case.simulate(&case.model, &law, c, noise_seed(seed, usize::MAX))?;
         let attitude = run.record.base_pose.last().map(|g| g.attitude);
         let (m, _) = case.figures(&run, attitude.as_ref());
         nominal.push(m);
@@ -176,8 +288,14 @@ fn analyse(
     let one = |plant: &Model, noise: u64| -> Result<TrialResult, RobustnessError> {
         let mut metrics = Vec::new();
         let mut envelope = Vec::new();
+        let mut saturated = Vec::new();
         for (c, attitude) in case.commands.iter().zip(&attitudes) {
-            let run = case.simulate(plant, &gains, c, noise)?;
+            let run = case.simulate(plant, &law, c, noise)?;
+            saturated.push(
+                run.control
+                    .as_ref()
+                    .is_some_and(|l| l.saturated_time.iter().any(|&t| t > 0.0)),
+            );
             if run.status == Status::Completed {
                 let (m, e) = case.figures(&run, attitude.as_ref());
                 metrics.push(Some(m));
@@ -187,7 +305,12 @@ fn analyse(
                 envelope.push(Vec::new());
             }
         }
-        Ok(TrialResult { metrics, envelope })
+        Ok(TrialResult {
+            metrics,
+            envelope,
+            saturated,
+            check: None,
+        })
     };
     let results: Vec<TrialResult> = (0..trials)
         .into_par_iter()
@@ -197,11 +320,35 @@ fn analyse(
                 trial: k.to_string(),
                 message: e.to_string(),
             })?;
-            let r = one(&plant, noise_seed(seed, k));
+            let r = one(&plant, noise_seed(seed, k)).and_then(|mut r| {
+                r.check = check(&plant)?;
+                Ok(r)
+            });
             progress();
             r
         })
         .collect::<Result<_, _>>()?;
+    let loop_check = match &law.coupled {
+        Some((design, _)) => {
+            let checks: Vec<LoopCheck> = results.iter().filter_map(|r| r.check).collect();
+            Some(LoopChecks {
+                tolerance: design.tolerance,
+                integral_time: design.integral_time,
+                nominal: design.check,
+                worst: checks
+                    .iter()
+                    .copied()
+                    .reduce(|a, b| a.worst(b))
+                    .unwrap_or(design.check),
+                unstable: checks.iter().filter(|c| !c.stable()).count(),
+                without_margin: checks
+                    .iter()
+                    .filter(|c| c.stable() && !c.with_margin())
+                    .count(),
+            })
+        }
+        None => None,
+    };
 
     let commands = case
         .commands
@@ -218,8 +365,10 @@ fn analyse(
                 tracking: pick(|m| m.tracking),
                 residual: pick(|m| m.residual),
                 peak_torque: pick(|m| m.peak_torque),
+                peak_torque_ratio: pick(|m| m.peak_torque_ratio),
                 base_drift: pick(|m| m.base_drift),
                 diverged: trials - got.len(),
+                saturated: results.iter().filter(|r| r.saturated[ci]).count(),
             }
         })
         .collect();
@@ -310,6 +459,7 @@ fn analyse(
             })
             .collect(),
         envelope,
+        loop_check,
         wall_time_s: started.elapsed().as_secs_f64(),
     })
 }
@@ -320,5 +470,6 @@ const DIVERGED: TrialMetrics = TrialMetrics {
     tracking: f64::NAN,
     residual: f64::NAN,
     peak_torque: f64::NAN,
+    peak_torque_ratio: f64::NAN,
     base_drift: f64::NAN,
 };

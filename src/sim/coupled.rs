@@ -648,6 +648,23 @@ pub fn design(
     })
 }
 
+/// The error of a design that found no stable loop, naming `drive` (as a user picks it);
+/// other errors as they are.
+pub(crate) fn for_drive(e: SimError, drive: &str) -> SimError {
+    match e {
+        SimError::Invalid {
+            item,
+            value,
+            expected,
+        } if item.starts_with("spectral radius") => SimError::Invalid {
+            item: format!("drive {drive}: {item}"),
+            value,
+            expected,
+        },
+        e => e,
+    }
+}
+
 /// [`design`] along `plan` (its rows' q and λ) at its control period.
 pub fn design_for_plan(
     model: &Model,

@@ -484,18 +484,7 @@ pub fn simulate(
                     delay: options.control.delay(),
                 },
             )
-            .map_err(|e| match e {
-                SimError::Invalid {
-                    item,
-                    value,
-                    expected,
-                } if item.starts_with("spectral radius") => SimError::Invalid {
-                    item: format!("drive {}: {item}", Drive::CoupledFeedback),
-                    value,
-                    expected,
-                },
-                e => e,
-            })?,
+            .map_err(|e| coupled::for_drive(e, Drive::CoupledFeedback.as_str()))?,
         ),
         _ => None,
     };

@@ -1,7 +1,7 @@
 //! `flextraj robustness`: seeded Monte Carlo of a plan's commands on plants that differ from
 //! the planning model, written as `robustness.json`, `trials.csv` and figures.
 
-use crate::simulate::{plan_scenario, LoopArgs};
+use crate::simulate::{plan_scenario, FeedbackArgs, LoopArgs};
 use anyhow::bail;
 use flextraj::io::{provenance, trajectory, write_robustness_folder};
 use flextraj::robustness::{robustness, Case, CaseOptions, Execution, Uncertainty};
@@ -14,8 +14,25 @@ use std::path::PathBuf;
 pub enum RobustDrive {
     /// Motor angles follow the command exactly.
     Position,
+    /// The command's motor torque, open loop (see `flextraj simulate --drive torque`).
+    Torque,
     /// Through the motor loop (see `flextraj simulate --drive loop`).
     Loop,
+    /// Through the centralised feedback on the motor and link encoders, designed once on the
+    /// planning model (see `flextraj simulate --drive coupled-feedback`).
+    CoupledFeedback,
+}
+
+impl RobustDrive {
+    /// The name on the command line.
+    fn as_str(self) -> &'static str {
+        match self {
+            RobustDrive::Position => "position",
+            RobustDrive::Torque => "torque",
+            RobustDrive::Loop => "loop",
+            RobustDrive::CoupledFeedback => "coupled-feedback",
+        }
+    }
 }
 
 /// Arguments of `flextraj robustness`.
@@ -63,6 +80,9 @@ pub struct Args {
     /// The motor loop of --drive loop.
     #[command(flatten)]
     pub control: LoopArgs,
+    /// The design of --drive coupled-feedback.
+    #[command(flatten)]
+    pub feedback: FeedbackArgs,
     /// Run plans made from another scenario than the one given on it (e.g. to see how a plan
     /// fares on a different robot).
     #[arg(long, requires = "scenario")]
@@ -75,7 +95,11 @@ pub struct Args {
 /// Runs `flextraj robustness`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     if args.drive != RobustDrive::Loop {
-        args.control.refuse_without_loop("position")?;
+        args.control.refuse_without_loop(args.drive.as_str())?;
+    }
+    if args.drive != RobustDrive::CoupledFeedback {
+        args.feedback
+            .refuse_without_feedback(args.drive.as_str(), "coupled-feedback")?;
     }
     if args.trials > 0 {
         // (0 is the library's error: "trials = 0, expected ≥ 1")
@@ -127,7 +151,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         settle: args.settle,
         execution: match args.drive {
             RobustDrive::Position => Execution::Position,
+            RobustDrive::Torque => Execution::Torque,
             RobustDrive::Loop => Execution::Loop(args.control.settings()),
+            RobustDrive::CoupledFeedback => Execution::CoupledFeedback(args.feedback.settings()),
         },
     };
     let case = Case::from_plans(
@@ -150,27 +176,71 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     inputs.extend(args.scenario.as_deref());
     write_robustness_folder(&args.out, &outcome, &scenario, &inputs)?;
     eprintln!(
-        "robustness: {} trials in {:.1} s ({} base, seed {})",
-        outcome.trials, outcome.wall_time_s, outcome.base, outcome.seed
+        "robustness: {} trials in {:.1} s ({} base, seed {}, drive {})",
+        outcome.trials,
+        outcome.wall_time_s,
+        outcome.base,
+        outcome.seed,
+        args.drive.as_str()
     );
     eprintln!(
-        "{:<12} {:>24} {:>24} {:>20} {:>22}",
+        "{:<12} {:>24} {:>24} {:>20} {:>16} {:>22}",
         "command",
         "tracking p50/p95 (rad)",
         "residual p50/p95 (rad)",
         "peak τ_m p95 (N m)",
+        "of limit p95/max",
         "base drift p95 (rad)"
     );
     for c in &outcome.commands {
         eprintln!(
-            "{:<12} {:>11.3e}/{:<12.3e} {:>11.3e}/{:<12.3e} {:>20.3} {:>22.3e}",
+            "{:<12} {:>11.3e}/{:<12.3e} {:>11.3e}/{:<12.3e} {:>20.3} {:>7.1}%/{:<7.1}% {:>22.3e}",
             c.name,
             c.tracking.p50,
             c.tracking.p95,
             c.residual.p50,
             c.residual.p95,
             c.peak_torque.p95,
+            100.0 * c.peak_torque_ratio.p95,
+            100.0 * c.peak_torque_ratio.max,
             c.base_drift.p95
+        );
+    }
+    if let Some(l) = &outcome.loop_check {
+        let at = |c: &flextraj::sim::LoopCheck| {
+            format!(
+                "{:.6} ({:.6} / {:.6} at {} / {} of the gain)",
+                c.spectral_radius,
+                c.spectral_radius_at_margin[0],
+                c.spectral_radius_at_margin[1],
+                c.gain_margin[0],
+                c.gain_margin[1]
+            )
+        };
+        eprintln!(
+            "coupled feedback designed at ε = {} rad{}: spectral radius {} on the planning model, \
+             worst over the trials' plants {}; unstable on {} plants, without the margin on {}",
+            l.tolerance,
+            l.integral_time
+                .map_or(String::new(), |t| format!(", T_i = {t} s")),
+            at(&l.nominal),
+            at(&l.worst),
+            l.unstable,
+            l.without_margin
+        );
+        if l.unstable > 0 {
+            eprintln!(
+                "warning: the coupled feedback designed on the planning model is unstable on {} \
+                 of the {} trials' plants (linearised)",
+                l.unstable, outcome.trials
+            );
+        }
+    }
+    for c in outcome.commands.iter().filter(|c| c.saturated > 0) {
+        eprintln!(
+            "warning: {} saturated the motor torque in {} of {} trials (the loop was then not the \
+             one designed)",
+            c.name, c.saturated, outcome.trials
         );
     }
     // Diverged trials are a status the exit code carries: the table is written, with NaN

@@ -116,6 +116,36 @@ pub struct FeedbackArgs {
 }
 
 impl FeedbackArgs {
+    /// The flags of the feedback design that were given, as typed.
+    pub fn given(&self) -> Vec<&'static str> {
+        [
+            (self.tolerance.is_some(), "--tolerance"),
+            (self.link_resolution.is_some(), "--link-resolution"),
+            (self.link_noise.is_some(), "--link-noise"),
+            (self.link_seed.is_some(), "--link-seed"),
+            (self.integral_time.is_some(), "--integral-time"),
+        ]
+        .into_iter()
+        .filter_map(|(given, flag)| given.then_some(flag))
+        .collect()
+    }
+
+    /// Refuses feedback flags given for a drive without the link feedback (`drive` as typed,
+    /// `with` the drives that use them): they would have no effect.
+    pub fn refuse_without_feedback(&self, drive: &str, with: &str) -> anyhow::Result<()> {
+        let given = self.given();
+        if given.is_empty() {
+            return Ok(());
+        }
+        bail!(
+            "{} set{} the link feedback, which --drive {drive} does not use: pass --drive {with}, \
+             or leave {} out",
+            given.join(", "),
+            if given.len() == 1 { "s" } else { "" },
+            if given.len() == 1 { "it" } else { "them" }
+        )
+    }
+
     /// The library's feedback settings.
     pub fn settings(&self) -> FeedbackSettings {
         FeedbackSettings {
@@ -261,6 +291,22 @@ pub fn plan_scenario(
 pub fn run(args: Args) -> anyhow::Result<()> {
     if args.drive != Drive::Loop {
         args.control.refuse_without_loop(args.drive.as_str())?;
+    }
+    match args.drive {
+        Drive::CoupledFeedback => {}
+        Drive::StateFeedback | Drive::TorqueFeedback => {
+            if args.feedback.integral_time.is_some() {
+                bail!(
+                    "--integral-time sets the integral of the coupled feedback, which --drive {} \
+                     does not use: pass --drive coupled-feedback, or leave it out",
+                    args.drive
+                );
+            }
+        }
+        other => args.feedback.refuse_without_feedback(
+            other.as_str(),
+            "state-feedback, torque-feedback or coupled-feedback",
+        )?,
     }
     let (header, plan) = trajectory::read(&args.plan)?;
     let scenario = plan_scenario(
