@@ -227,6 +227,25 @@ fn the_design_is_stable_with_margin_on_the_case_study() {
         let here = coupled::check_at(&plant, &m, plan.period(), &k, 1, true).unwrap();
         assert!(here.with_margin(), "row {r}: {here:?}");
     }
+    // the schedule needs its 17 points: with 9 the loop between them fails the check
+    let mut ws = Workspace::new(model);
+    let sparse = CoupledSettings {
+        points: 9,
+        ..CoupledSettings::default()
+    };
+    assert!(coupled::design_for_plan(model, &mut ws, BaseMode::Free, &plan, &sparse).is_err());
+    // and the plan of the same motion for a fixed base has its design too
+    let fixed = study::plan(
+        &scenario,
+        &PlanOptions {
+            base: Some(BaseMode::Fixed),
+            ..PlanOptions::default()
+        },
+    )
+    .unwrap()
+    .plan;
+    let d = design_along(model, &fixed, BaseMode::Fixed);
+    assert!(d.check.with_margin(), "{:?}", d.check);
 }
 
 #[test]

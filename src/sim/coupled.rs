@@ -72,22 +72,54 @@
 //! feedback halved and doubled ([`GAIN_MARGIN`]). [`design`] raises ε fourfold (at most
 //! [`BACKOFF_STEPS`] times) until the check passes with its margin, and refuses otherwise with
 //! the radius found. (Linearly interpolated gains between design points are not LQR gains of
-//! the configuration between them; with 5 design points the case study fails between them,
-//! with 17 it passes everywhere, every 100th control instant included: `tests/sim_coupled.rs`.)
+//! the configuration between them: with 5 or 9 design points the check fails between them on
+//! the case study, free or fixed base, at every ε; with 17 it passes, every 100th control
+//! instant included: `tests/sim_coupled.rs`.)
 //!
 //! # What it does on the case study
 //!
 //! On the built-in scenario (free base, 400 Hz, one sample of delay) the design stops at
 //! ε = 4·10⁻³ rad with T_i = 0.05 s; the check's worst radius is 0.99695 at the gain and
 //! 0.99944 / 0.99707 with the feedback halved / doubled (the slowest closed-loop mode decays
-//! with a time constant of 0.8 s). The simulated loop follows the
-//! linear recursion of [`closed_loop`] to 3·10⁻⁶ of a 7·10⁻⁸ rad release (the terms of second
-//! order grow to 7·10⁻⁵ of it at 7·10⁻⁶ rad). Without model error it leaves the feedforward's
-//! tracking as it is (1.1·10⁻⁸ rad during the motion against 1.1·10⁻⁶ rad for the torque
-//! feedforward alone). The gains are large for small errors: a 7·10⁻⁴ rad release asks for
-//! 345 N·m of a 50 N·m motor; the loop saturates for 0.37 s and recovers, but a release ten
-//! times larger does not — the design is for the small errors of a feedforward that is nearly
-//! right, not for large deviations.
+//! with a time constant of 0.8 s). The simulated loop follows the linear recursion of
+//! [`closed_loop`] to 3·10⁻⁶ of a 7·10⁻⁸ rad release (the terms of second order grow to
+//! 7·10⁻⁵ of it at 7·10⁻⁶ rad). Without model error it leaves the feedforward's tracking as it
+//! is (1.1·10⁻⁸ rad during the motion against 1.1·10⁻⁶ rad for the torque feedforward alone).
+//!
+//! Under the case-study uncertainty (`scenarios/uncertainty/case_study.toml`: K and b_m ±10 %
+//! normal, payload mass ±10 % uniform, payload COM 1 cm, base inertia 5 %, mount 5 mrad),
+//! 1,000 trials, seed 1, free base, the same draws for every drive:
+//!
+//! ```text
+//! flextraj plan --out plan
+//! flextraj robustness --plan plan --uncertainty scenarios/uncertainty/case_study.toml \
+//!     --trials 1000 --seed 1 --drive coupled-feedback --out robust-cf  # --drive position, torque
+//! ```
+//!
+//! | feedforward run by | tracking p50 / p95 (rad) | residual p50 / p95 (rad) | peak τ_m / limit p95, max |
+//! |---|---|---|---|
+//! | position drive (motor angles exact) | 1.5·10⁻² / 3.0·10⁻² | 1.05·10⁻² / 2.07·10⁻² | (τ/N only) |
+//! | torque drive (open loop) | 8.8·10⁻² / 1.7·10⁻¹ | 7.8·10⁻³ / 1.4·10⁻² | 76 %, 76 % |
+//! | coupled feedback | 6.2·10⁻⁴ / 1.6·10⁻³ | 2.0·10⁻⁴ / 4.6·10⁻⁴ | 95 %, 100 % |
+//!
+//! (At the 95th percentile 19 times lower than with exact motor angles and 109 times lower than
+//! the torque alone, whose error is mostly b_m's; the torque of the feedforward is 76 % of the
+//! wrist joint left_w1's 50 N·m.) The loop designed on the
+//! planning model, linearised on each trial's plant, is stable on all 1,000, on 75 of them
+//! without the ±6 dB margin (worst radius 0.99897 at the gain, 1.0509 at double gain).
+//!
+//! **Where it fails.** In 29 of the 1,000 trials the loop saturates left_w1: planned exactly
+//! for the trial's own plant, the motion needs more than the motor's 50 N·m in 16 of them (up
+//! to 117 %) and 95–100 % in the other 13. 21 of the 29 track within 1.8·10⁻² rad during the
+//! motion and settle (residual below 10⁻² rad); in 7, all needing more than 105 %, the
+//! saturated loop does not recover and keeps swinging after the motion (residual 0.1–0.47
+//! rad), and one more, at 103.5 %, ends with 4.2·10⁻² rad. The gains are high for large
+//! errors — a 7·10⁻⁴ rad release asks for 345 N·m of a 50 N·m motor, saturates for 0.37 s and
+//! recovers; ten times that does not — so the design is for a feedforward that is nearly right
+//! and a motion the plant can make within its limits. (Tried on a few of those plants: a design
+//! 16 times softer, ε = 6.4·10⁻², recovered, but tracked 2.5–4 times worse where nothing
+//! saturates; scaling the feedback as a whole at the limit, to keep its direction, made the
+//! swinging worse.)
 
 use super::control::{MotorLoop, Sensor, DEFAULT_TOLERANCE};
 use super::design::{
