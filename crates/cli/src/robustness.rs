@@ -45,8 +45,10 @@ The uncertainty file has one table per uncertain parameter, e.g.
   bias = 0.0                #   payload_mass, payload_inertia, base_mass, base_inertia; absolute
                             #   for link_damping (N m s/rad), payload_com, mount_position (m),
                             #   mount_angle (rad)
-Writes into --out: robustness.json (percentiles per command, sensitivity table), trials.csv (one
-row per trial and command), histograms.svg, envelope.svg.")]
+Writes into --out: robustness.json (percentiles per command, trials that saturated, sensitivity
+table; with --drive coupled-feedback the loop's check on the planning model and on every trial's
+plant), trials.csv (one row per trial and command), histograms.svg, envelope.svg. The draws
+depend on --seed and the trial alone: runs with different --drive see the same plants.")]
 pub struct Args {
     /// Scenario file (TOML); the plan's own (PLAN/scenario.toml) when omitted. A scenario that
     /// differs from the plan's (or the fixed-base plan's) is refused unless --other-scenario is
