@@ -32,10 +32,11 @@
 //! for k_p T_c / b < 1 (the motor is a first-order lag much faster than T_c), about 50 Hz there;
 //! [`DEFAULT_BANDWIDTH`] keeps a wide margin.
 
+use super::coupled::CoupledLoop;
 use super::Signal;
 use super::SimError;
 use flextraj_dynamics::Model;
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
@@ -230,7 +231,29 @@ pub(crate) struct Controller {
     pending: Vec<f64>,
     point: super::SignalPoint,
     link: Option<LinkState>,
+    coupled: Option<CoupledState>,
     pub summary: LoopSummary,
+}
+
+/// What the controller adds to the motor channel: nothing, a link channel per joint, or the
+/// centralised law (which replaces the motor channel's PID).
+#[derive(Clone, Copy)]
+pub(crate) enum Channel<'a> {
+    Motor,
+    Link(&'a LinkFeedback<'a>),
+    Coupled(&'a CoupledLoop<'a>),
+}
+
+/// The centralised law's memory: previous errors [e_θ; e_q], the integral of e_q (with
+/// integral action), the feedback torque applied over the current interval, the link
+/// encoder's noise, the gain at the current λ and the error vector [e_θ; ė_θ; e_q; ė_q].
+struct CoupledState {
+    prev_error: Vec<f64>,
+    integral: Vec<f64>,
+    applied: Vec<f64>,
+    rng: StdRng,
+    gain: DMatrix<f64>,
+    errors: DVector<f64>,
 }
 
 /// The link channel's memory: the previous errors, the sensor's noise and the plant's
@@ -257,6 +280,7 @@ impl Controller {
             pending: vec![0.0; n],
             point: super::SignalPoint::zeros(n),
             link: None,
+            coupled: None,
             summary: LoopSummary {
                 peak_command: vec![0.0; n],
                 saturated_time: vec![0.0; n],
@@ -277,23 +301,154 @@ impl Controller {
         c
     }
 
+    /// The controller of the centralised law ([`CoupledLoop`]).
+    pub fn with_coupled(model: &Model, cl: &CoupledLoop<'_>) -> Self {
+        let mut c = Self::new(model, &cl.motor);
+        let n = c.n;
+        let cols = cl.design.columns(n);
+        c.coupled = Some(CoupledState {
+            prev_error: vec![0.0; 2 * n],
+            integral: vec![0.0; n],
+            applied: vec![0.0; n],
+            rng: StdRng::seed_from_u64(cl.link_sensor.seed),
+            gain: DMatrix::zeros(n, cols),
+            errors: DVector::zeros(4 * n),
+        });
+        c
+    }
+
     /// A standard normal sample (Box–Muller).
     fn gaussian(&mut self) -> f64 {
         gaussian(&mut self.rng)
     }
 
-    /// The torque to hold over interval `j` from the motor angles `q_m` (and, with a link
-    /// channel `link`, the link angles `q`) at t_j, into `out`.
-    pub fn command(
+    /// The motor encoder's reading of `q_m`.
+    fn read_motor(&mut self, q_m: f64) -> f64 {
+        let mut y = q_m;
+        if self.noise > 0.0 {
+            y += self.noise * self.gaussian();
+        }
+        if self.resolution > 0.0 {
+            y = (y / self.resolution).round() * self.resolution;
+        }
+        y
+    }
+
+    /// The motor channel's PID of joint `i` at instant `j` (reference in `self.point`), with
+    /// `link` the link channel's part added when there is one.
+    fn pid(&mut self, lp: &MotorLoop<'_>, j: usize, i: usize, q_m: f64, link: f64) -> f64 {
+        let y = self.read_motor(q_m);
+        let e = self.point.value[i] - y;
+        let de = if j == 0 {
+            0.0
+        } else {
+            (e - self.prev_error[i]) / self.period
+        };
+        self.prev_error[i] = e;
+        self.integral[i] += e * self.period;
+        let g = lp.gains[i];
+        let fb = g.kp * e + g.kd * de + g.ki * self.integral[i];
+        if self.link.is_some() {
+            fb + link
+        } else {
+            fb
+        }
+    }
+
+    /// The centralised law's feedback at instant `j` into `out` (before the delay).
+    fn coupled_feedback(
         &mut self,
-        lp: &MotorLoop<'_>,
-        link: Option<&LinkFeedback<'_>>,
+        cl: &CoupledLoop<'_>,
         j: usize,
         q_m: &[f64],
         q: &[f64],
         out: &mut DVector<f64>,
     ) {
-        if let (Some(fl), Some(state)) = (link, &mut self.link) {
+        let n = self.n;
+        let mut state = self.coupled.take().expect("a coupled controller");
+        cl.motor.reference.eval(j, 0.0, &mut self.point);
+        for (i, &angle) in q_m.iter().enumerate().take(n) {
+            let y = self.read_motor(angle);
+            state.errors[i] = self.point.value[i] - y;
+        }
+        cl.link_reference.eval(j, 0.0, &mut self.point);
+        let s = &cl.link_sensor;
+        for (i, &angle) in q.iter().enumerate().take(n) {
+            let mut y = angle;
+            if s.noise > 0.0 {
+                y += s.noise * gaussian(&mut state.rng);
+            }
+            if s.resolution > 0.0 {
+                y = (y / s.resolution).round() * s.resolution;
+            }
+            state.errors[2 * n + i] = self.point.value[i] - y;
+        }
+        for (block, prev) in [(0, 0), (2 * n, n)] {
+            for i in 0..n {
+                let e = state.errors[block + i];
+                state.errors[block + n + i] = if j == 0 {
+                    0.0
+                } else {
+                    (e - state.prev_error[prev + i]) / self.period
+                };
+                state.prev_error[prev + i] = e;
+            }
+        }
+        let lambda = cl.lambda[j.min(cl.lambda.len() - 1)];
+        cl.design.gain_at(lambda, &mut state.gain);
+        out.gemv(1.0, &state.gain.columns(0, 4 * n), &state.errors, 0.0);
+        let delay = cl.design.delay;
+        // the feedback torque applied over this interval (with a delay, the pending one as the
+        // saturation lets it through: the state of the design is the torque that acts)
+        cl.motor.feedforward.eval(j, 0.0, &mut self.point);
+        let mut saturated = false;
+        for i in 0..n {
+            let (ff, lim) = (self.point.value[i], self.limit[i]);
+            let wanted = ff + self.pending[i];
+            saturated |= delay == 1 && wanted.abs() > lim;
+            state.applied[i] = wanted.clamp(-lim, lim) - ff;
+        }
+        for (i, o) in out.iter_mut().enumerate() {
+            if delay == 1 {
+                for (c, p) in state.applied.iter().enumerate() {
+                    *o -= state.gain[(i, 4 * n + c)] * p;
+                }
+            }
+            if cl.design.integral_time.is_some() {
+                // the integral up to the previous instant: I_k = T Σ_{i<k} e_q,i
+                for (c, z) in state.integral.iter().enumerate() {
+                    *o += state.gain[(i, 4 * n + delay * n + c)] * z;
+                }
+            }
+        }
+        if delay == 0 {
+            saturated = (0..n).any(|i| (self.point.value[i] + out[i]).abs() > self.limit[i]);
+        }
+        // conditional integration: the integral holds while the torque is saturated (no
+        // wind-up of a loop that is not the one designed)
+        if cl.design.integral_time.is_some() && !saturated {
+            for i in 0..n {
+                state.integral[i] += self.period * state.errors[2 * n + i];
+            }
+        }
+        self.coupled = Some(state);
+    }
+
+    /// The torque to hold over interval `j` from the motor angles `q_m` (and, with a link
+    /// channel or the centralised law, the link angles `q`) at t_j, into `out`.
+    pub fn command(
+        &mut self,
+        lp: &MotorLoop<'_>,
+        channel: Channel<'_>,
+        j: usize,
+        q_m: &[f64],
+        q: &[f64],
+        out: &mut DVector<f64>,
+    ) {
+        if let Channel::Coupled(cl) = channel {
+            self.coupled_feedback(cl, j, q_m, q, out);
+        }
+        if let (Channel::Link(fl), Some(state)) = (channel, &mut self.link) {
             // the link channel's feedback, kept in `out` until the motor channel adds to it
             fl.reference.eval(j, 0.0, &mut self.point);
             let s = &fl.sensor;
@@ -319,28 +474,14 @@ impl Controller {
                 out[i] = g.kp * e + g.kd * de - g.k_pending * self.pending[i];
             }
         }
+        let coupled = matches!(channel, Channel::Coupled(_));
         lp.reference.eval(j, 0.0, &mut self.point);
         for i in 0..self.n {
-            let mut y = q_m[i];
-            if self.noise > 0.0 {
-                y += self.noise * self.gaussian();
-            }
-            if self.resolution > 0.0 {
-                y = (y / self.resolution).round() * self.resolution;
-            }
-            let e = self.point.value[i] - y;
-            let de = if j == 0 {
-                0.0
+            let fb = if coupled {
+                out[i]
             } else {
-                (e - self.prev_error[i]) / self.period
+                self.pid(lp, j, i, q_m[i], out[i])
             };
-            self.prev_error[i] = e;
-            self.integral[i] += e * self.period;
-            let g = lp.gains[i];
-            let mut fb = g.kp * e + g.kd * de + g.ki * self.integral[i];
-            if self.link.is_some() {
-                fb += out[i];
-            }
             let s = &mut self.summary;
             s.peak_feedback[i] = s.peak_feedback[i].max(fb.abs());
             let applied_fb = if lp.delay == 0 {
@@ -499,12 +640,21 @@ pub struct FeedbackSettings {
     pub tolerance: Option<f64>,
     /// The link sensor: resolution and noise in rad (link encoder) or N·m (torque sensor).
     pub link_sensor: Sensor,
+    /// The time scale of the integral of the link error of the centralised design, s
+    /// ([`super::coupled::DEFAULT_INTEGRAL_TIME`] when None).
+    pub integral_time: Option<f64>,
 }
 
 impl FeedbackSettings {
     /// The tolerance ε, rad.
     pub fn tolerance(&self) -> f64 {
         self.tolerance.unwrap_or(DEFAULT_TOLERANCE)
+    }
+
+    /// The integral time T_i of the centralised design, s.
+    pub fn integral_time(&self) -> f64 {
+        self.integral_time
+            .unwrap_or(super::coupled::DEFAULT_INTEGRAL_TIME)
     }
 }
 

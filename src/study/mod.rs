@@ -57,8 +57,8 @@ pub use plan::{
     PeakTables, PlanOptions, PlanOutcome, PlanStatus, PlanSummary,
 };
 pub use simulate::{
-    simulate, CommandKind, ControlSummary, Drive, FeedbackSummary, RunStatus, SimOutcome,
-    SimProgress, SimSummary, SimulateOptions,
+    simulate, CommandKind, ControlSummary, CoupledSummary, Drive, FeedbackSummary, RunStatus,
+    SimOutcome, SimProgress, SimSummary, SimulateOptions,
 };
 pub use testbed::{
     identify, multisine, IdentifyOptions, IdentifyOutcome, MultisineOutcome, VirtualMeasurement,

@@ -90,12 +90,13 @@ impl LoopArgs {
     }
 }
 
-/// The link channel of `--drive state-feedback` and `--drive torque-feedback`.
+/// The link channel of `--drive state-feedback`, `--drive torque-feedback` and `--drive
+/// coupled-feedback`.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct FeedbackArgs {
     /// Link-angle tolerance of the feedback design's weights, rad (gains by LQR on the sampled
-    /// single-joint model, raised until the sampled loop is stable with margin); 1e-3 by
-    /// default.
+    /// single-joint model, or on the coupled arm for coupled-feedback, raised fourfold until
+    /// the sampled loop is stable with margin); 1e-3 by default.
     #[arg(long, value_name = "RAD", allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
     /// Resolution of the link sensor: rad (link encoder) or N m (torque sensor); exact by
@@ -108,9 +109,43 @@ pub struct FeedbackArgs {
     /// Seed of the link sensor's noise; 1 by default.
     #[arg(long, value_name = "S")]
     pub link_seed: Option<u64>,
+    /// Time scale of the integral of the link error in the weights of --drive
+    /// coupled-feedback, s; 0.05 by default.
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub integral_time: Option<f64>,
 }
 
 impl FeedbackArgs {
+    /// The flags of the feedback design that were given, as typed.
+    pub fn given(&self) -> Vec<&'static str> {
+        [
+            (self.tolerance.is_some(), "--tolerance"),
+            (self.link_resolution.is_some(), "--link-resolution"),
+            (self.link_noise.is_some(), "--link-noise"),
+            (self.link_seed.is_some(), "--link-seed"),
+            (self.integral_time.is_some(), "--integral-time"),
+        ]
+        .into_iter()
+        .filter_map(|(given, flag)| given.then_some(flag))
+        .collect()
+    }
+
+    /// Refuses feedback flags given for a drive without the link feedback (`drive` as typed,
+    /// `with` the drives that use them): they would have no effect.
+    pub fn refuse_without_feedback(&self, drive: &str, with: &str) -> anyhow::Result<()> {
+        let given = self.given();
+        if given.is_empty() {
+            return Ok(());
+        }
+        bail!(
+            "{} set{} the link feedback, which --drive {drive} does not use: pass --drive {with}, \
+             or leave {} out",
+            given.join(", "),
+            if given.len() == 1 { "s" } else { "" },
+            if given.len() == 1 { "it" } else { "them" }
+        )
+    }
+
     /// The library's feedback settings.
     pub fn settings(&self) -> FeedbackSettings {
         FeedbackSettings {
@@ -120,6 +155,7 @@ impl FeedbackArgs {
                 noise: self.link_noise.unwrap_or(0.0),
                 seed: self.link_seed.unwrap_or(1),
             },
+            integral_time: self.integral_time,
         }
     }
 }
@@ -154,7 +190,8 @@ pub struct Args {
     pub command: CommandKind,
     /// Prescribed quantity: motor position q_m or motor torque τ_m, or a loop: on q_m (loop),
     /// on q_m and the link angle (state-feedback), on q_m and the joint torque
-    /// (torque-feedback).
+    /// (torque-feedback), one centralised law on q_m and the link angles of all joints
+    /// (coupled-feedback).
     #[arg(long, value_parser = crate::values::named::<flextraj::study::Drive>(), default_value_t = Drive::Position)]
     pub drive: Drive,
     /// Reconstruction of the command between control samples. The plan's q_m is the command
@@ -254,6 +291,22 @@ pub fn plan_scenario(
 pub fn run(args: Args) -> anyhow::Result<()> {
     if args.drive != Drive::Loop {
         args.control.refuse_without_loop(args.drive.as_str())?;
+    }
+    match args.drive {
+        Drive::CoupledFeedback => {}
+        Drive::StateFeedback | Drive::TorqueFeedback => {
+            if args.feedback.integral_time.is_some() {
+                bail!(
+                    "--integral-time sets the integral of the coupled feedback, which --drive {} \
+                     does not use: pass --drive coupled-feedback, or leave it out",
+                    args.drive
+                );
+            }
+        }
+        other => args.feedback.refuse_without_feedback(
+            other.as_str(),
+            "state-feedback, torque-feedback or coupled-feedback",
+        )?,
     }
     let (header, plan) = trajectory::read(&args.plan)?;
     let scenario = plan_scenario(
