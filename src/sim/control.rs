@@ -32,7 +32,6 @@
 //! for k_p T_c / b < 1 (the motor is a first-order lag much faster than T_c), about 50 Hz there;
 //! [`DEFAULT_BANDWIDTH`] keeps a wide margin.
 
-use super::coupled::CoupledLoop;
 use super::Signal;
 use super::SimError;
 use flextraj_dynamics::Model;
@@ -397,7 +396,7 @@ impl Controller {
         let lambda = cl.lambda[j.min(cl.lambda.len() - 1)];
         cl.design.gain_at(lambda, &mut state.gain);
         out.gemv(1.0, &state.gain.columns(0, 4 * n), &state.errors, 0.0);
-        let delay = cl.design.delay;
+        let delay = cl.design.delay();
         // the feedback torque applied over this interval (with a delay, the pending one as the
         // saturation lets it through: the state of the design is the torque that acts)
         cl.motor.feedforward.eval(j, 0.0, &mut self.point);
@@ -414,7 +413,7 @@ impl Controller {
                     *o -= state.gain[(i, 4 * n + c)] * p;
                 }
             }
-            if cl.design.integral_time.is_some() {
+            if cl.design.integral() {
                 // the integral up to the previous instant: I_k = T Σ_{i<k} e_q,i
                 for (c, z) in state.integral.iter().enumerate() {
                     *o += state.gain[(i, 4 * n + delay * n + c)] * z;
@@ -426,7 +425,7 @@ impl Controller {
         }
         // conditional integration: the integral holds while the torque is saturated (no
         // wind-up of a loop that is not the one designed)
-        if cl.design.integral_time.is_some() && !saturated {
+        if cl.design.integral() && !saturated {
             for i in 0..n {
                 state.integral[i] += self.period * state.errors[2 * n + i];
             }
@@ -631,6 +630,9 @@ impl FeedbackLoop<'_> {
 /// Default link-angle tolerance ε of the LQR weights of [`super::design`], rad.
 pub const DEFAULT_TOLERANCE: f64 = 1e-3;
 
+/// Default time scale T_i of the integral of the link error, s.
+pub const DEFAULT_INTEGRAL_TIME: f64 = 0.05;
+
 /// How the link-aware feedback is set up, as a user gives it (the motor encoder and the delay
 /// are those of [`LoopSettings`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -641,7 +643,7 @@ pub struct FeedbackSettings {
     /// The link sensor: resolution and noise in rad (link encoder) or N·m (torque sensor).
     pub link_sensor: Sensor,
     /// The time scale of the integral of the link error of the centralised design, s
-    /// ([`super::coupled::DEFAULT_INTEGRAL_TIME`] when None).
+    /// ([`DEFAULT_INTEGRAL_TIME`] when None).
     pub integral_time: Option<f64>,
 }
 
@@ -653,8 +655,7 @@ impl FeedbackSettings {
 
     /// The integral time T_i of the centralised design, s.
     pub fn integral_time(&self) -> f64 {
-        self.integral_time
-            .unwrap_or(super::coupled::DEFAULT_INTEGRAL_TIME)
+        self.integral_time.unwrap_or(DEFAULT_INTEGRAL_TIME)
     }
 }
 
@@ -704,5 +705,87 @@ impl LoopSettings {
     /// The computation delay, samples.
     pub fn delay(&self) -> usize {
         self.delay.unwrap_or(1)
+    }
+}
+
+/// The gains of a centralised law along the path, as the controller reads them
+/// ([`super::coupled::CoupledDesign`] is the one the project designs).
+pub trait GainSchedule: Sync {
+    /// Columns of the gain matrix for n joints.
+    fn columns(&self, n: usize) -> usize;
+    /// The gain at the path parameter λ into `out` (n × columns).
+    fn gain_at(&self, lambda: f64, out: &mut DMatrix<f64>);
+    /// Samples of computation delay the gains were designed for.
+    fn delay(&self) -> usize;
+    /// Whether the law integrates the link error.
+    fn integral(&self) -> bool;
+    /// Errors when the schedule does not fit n joints.
+    fn validate(&self, n: usize) -> Result<(), SimError>;
+}
+
+/// The centralised feedback as the simulator runs it ([`super::Command::Coupled`]): the motor
+/// encoder and the link encoder, the schedule's gains at the plan's λ, the plan's τ_m as
+/// feedforward, delay and saturation as in the motor loop.
+#[derive(Clone, Copy)]
+pub struct CoupledLoop<'a> {
+    /// Motor-angle reference, feedforward torque, motor encoder and delay (its PID gains are
+    /// not used: zero).
+    pub motor: MotorLoop<'a>,
+    /// The link-angle reference q_d(t_k), rad.
+    pub link_reference: &'a dyn Signal,
+    /// The link encoder's resolution and noise, rad.
+    pub link_sensor: Sensor,
+    /// The gains.
+    pub design: &'a dyn GainSchedule,
+    /// λ at the control instants (the last one held after them).
+    pub lambda: &'a [f64],
+}
+
+impl CoupledLoop<'_> {
+    pub(crate) fn validate(&self, n: usize) -> Result<(), SimError> {
+        self.motor.validate(n)?;
+        self.design.validate(n)?;
+        if self.design.delay() != self.motor.delay {
+            return Err(SimError::Invalid {
+                item: "computation delay of the coupled gains (samples)".into(),
+                value: self.design.delay() as f64,
+                expected: format!("the loop's, {}", self.motor.delay),
+            });
+        }
+        if self.link_reference.channels() != n {
+            return Err(SimError::Length {
+                what: "link reference channels".into(),
+                len: self.link_reference.channels(),
+                expected: n,
+            });
+        }
+        let period = self.motor.reference.period();
+        if (self.link_reference.period() - period).abs() > 1e-12 * period {
+            return Err(SimError::Invalid {
+                item: "link reference period (s)".into(),
+                value: self.link_reference.period(),
+                expected: format!("the motor reference's, {period} s"),
+            });
+        }
+        if self.lambda.is_empty() || !self.lambda.iter().all(|l| l.is_finite()) {
+            return Err(SimError::Invalid {
+                item: "path parameter λ of the control instants".into(),
+                value: self.lambda.first().copied().unwrap_or(f64::NAN),
+                expected: "at least one, all finite".into(),
+            });
+        }
+        for (name, v) in [
+            ("link sensor resolution", self.link_sensor.resolution),
+            ("link sensor noise", self.link_sensor.noise),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(SimError::Invalid {
+                    item: name.into(),
+                    value: v,
+                    expected: "finite and ≥ 0".into(),
+                });
+            }
+        }
+        Ok(())
     }
 }

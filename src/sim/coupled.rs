@@ -121,13 +121,14 @@
 //! saturates; scaling the feedback as a whole at the limit, to keep its direction, made the
 //! swinging worse.)
 
-use super::control::{MotorLoop, Sensor, DEFAULT_TOLERANCE};
+pub use super::control::{CoupledLoop, DEFAULT_INTEGRAL_TIME};
+use super::control::{GainSchedule, DEFAULT_TOLERANCE};
 use super::design::{
     continuous, dare, plants, spectral_radius, zoh, JointPlant, LoopCheck, BACKOFF_STEPS,
     GAIN_MARGIN,
 };
 use super::modes::joint_space_inertia;
-use super::{Signal, SimError};
+use super::SimError;
 use crate::plan::Plan;
 use crate::scenario::BaseMode;
 use flextraj_dynamics::{Model, Workspace};
@@ -139,9 +140,6 @@ pub const SCHEDULE_POINTS: usize = 17;
 /// Points of the path checked inside each interval between two design points (equally spaced
 /// in λ), besides the design points themselves.
 pub const CHECK_POINTS: usize = 3;
-
-/// Default time scale T_i of the integral of the link error, s.
-pub const DEFAULT_INTEGRAL_TIME: f64 = 0.05;
 
 /// How the centralised law is designed.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -713,69 +711,20 @@ pub fn design_for_plan(
     design(model, ws, base, &path, plan.period(), settings)
 }
 
-/// The centralised feedback as the simulator runs it ([`super::Command::Coupled`]): the motor
-/// encoder and the link encoder, the schedule's gains at the plan's λ, the plan's τ_m as
-/// feedforward, delay and saturation as in the motor loop.
-#[derive(Clone, Copy)]
-pub struct CoupledLoop<'a> {
-    /// Motor-angle reference, feedforward torque, motor encoder and delay (its PID gains are
-    /// not used: zero).
-    pub motor: MotorLoop<'a>,
-    /// The link-angle reference q_d(t_k), rad.
-    pub link_reference: &'a dyn Signal,
-    /// The link encoder's resolution and noise, rad.
-    pub link_sensor: Sensor,
-    /// The gains.
-    pub design: &'a CoupledDesign,
-    /// λ at the control instants (the last one held after them).
-    pub lambda: &'a [f64],
-}
-
-impl CoupledLoop<'_> {
-    pub(crate) fn validate(&self, n: usize) -> Result<(), SimError> {
-        self.motor.validate(n)?;
-        self.design.validate(n)?;
-        if self.design.delay != self.motor.delay {
-            return Err(SimError::Invalid {
-                item: "computation delay of the coupled gains (samples)".into(),
-                value: self.design.delay as f64,
-                expected: format!("the loop's, {}", self.motor.delay),
-            });
-        }
-        if self.link_reference.channels() != n {
-            return Err(SimError::Length {
-                what: "link reference channels".into(),
-                len: self.link_reference.channels(),
-                expected: n,
-            });
-        }
-        let period = self.motor.reference.period();
-        if (self.link_reference.period() - period).abs() > 1e-12 * period {
-            return Err(SimError::Invalid {
-                item: "link reference period (s)".into(),
-                value: self.link_reference.period(),
-                expected: format!("the motor reference's, {period} s"),
-            });
-        }
-        if self.lambda.is_empty() || !self.lambda.iter().all(|l| l.is_finite()) {
-            return Err(SimError::Invalid {
-                item: "path parameter λ of the control instants".into(),
-                value: self.lambda.first().copied().unwrap_or(f64::NAN),
-                expected: "at least one, all finite".into(),
-            });
-        }
-        for (name, v) in [
-            ("link sensor resolution", self.link_sensor.resolution),
-            ("link sensor noise", self.link_sensor.noise),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(SimError::Invalid {
-                    item: name.into(),
-                    value: v,
-                    expected: "finite and ≥ 0".into(),
-                });
-            }
-        }
-        Ok(())
+impl GainSchedule for CoupledDesign {
+    fn columns(&self, n: usize) -> usize {
+        CoupledDesign::columns(self, n)
+    }
+    fn gain_at(&self, lambda: f64, out: &mut DMatrix<f64>) {
+        CoupledDesign::gain_at(self, lambda, out)
+    }
+    fn delay(&self) -> usize {
+        self.delay
+    }
+    fn integral(&self) -> bool {
+        self.integral_time.is_some()
+    }
+    fn validate(&self, n: usize) -> Result<(), SimError> {
+        CoupledDesign::validate(self, n)
     }
 }
