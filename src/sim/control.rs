@@ -595,36 +595,50 @@ impl FeedbackLoop<'_> {
                 }
             }
         }
-        if l.reference.channels() != n {
-            return Err(SimError::Length {
-                what: "link reference channels".into(),
-                len: l.reference.channels(),
-                expected: n,
-            });
-        }
-        if (l.reference.period() - self.motor.reference.period()).abs()
-            > 1e-12 * self.motor.reference.period()
-        {
-            return Err(SimError::Invalid {
-                item: "link reference period (s)".into(),
-                value: l.reference.period(),
-                expected: format!("the motor reference's, {} s", self.motor.reference.period()),
-            });
-        }
-        for (name, v) in [
-            ("link sensor resolution", l.sensor.resolution),
-            ("link sensor noise", l.sensor.noise),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(SimError::Invalid {
-                    item: name.into(),
-                    value: v,
-                    expected: "finite and ≥ 0".into(),
-                });
-            }
-        }
-        Ok(())
+        validate_link_channel(
+            l.reference,
+            self.motor.reference.period(),
+            [l.sensor.resolution, l.sensor.noise],
+            n,
+        )
     }
+}
+
+/// The checks every link channel shares: its reference has one channel per joint and the
+/// motor reference's period, and its sensor's resolution and noise are finite and ≥ 0.
+fn validate_link_channel(
+    reference: &dyn Signal,
+    motor_period: f64,
+    [resolution, noise]: [f64; 2],
+    n: usize,
+) -> Result<(), SimError> {
+    if reference.channels() != n {
+        return Err(SimError::Length {
+            what: "link reference channels".into(),
+            len: reference.channels(),
+            expected: n,
+        });
+    }
+    if (reference.period() - motor_period).abs() > 1e-12 * motor_period {
+        return Err(SimError::Invalid {
+            item: "link reference period (s)".into(),
+            value: reference.period(),
+            expected: format!("the motor reference's, {motor_period} s"),
+        });
+    }
+    for (name, v) in [
+        ("link sensor resolution", resolution),
+        ("link sensor noise", noise),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(SimError::Invalid {
+                item: name.into(),
+                value: v,
+                expected: "finite and ≥ 0".into(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Default link-angle tolerance ε of the LQR weights of [`super::design`], rad.
@@ -752,21 +766,6 @@ impl CoupledLoop<'_> {
                 expected: format!("the loop's, {}", self.motor.delay),
             });
         }
-        if self.link_reference.channels() != n {
-            return Err(SimError::Length {
-                what: "link reference channels".into(),
-                len: self.link_reference.channels(),
-                expected: n,
-            });
-        }
-        let period = self.motor.reference.period();
-        if (self.link_reference.period() - period).abs() > 1e-12 * period {
-            return Err(SimError::Invalid {
-                item: "link reference period (s)".into(),
-                value: self.link_reference.period(),
-                expected: format!("the motor reference's, {period} s"),
-            });
-        }
         if self.lambda.is_empty() || !self.lambda.iter().all(|l| l.is_finite()) {
             return Err(SimError::Invalid {
                 item: "path parameter λ of the control instants".into(),
@@ -774,18 +773,11 @@ impl CoupledLoop<'_> {
                 expected: "at least one, all finite".into(),
             });
         }
-        for (name, v) in [
-            ("link sensor resolution", self.link_sensor.resolution),
-            ("link sensor noise", self.link_sensor.noise),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(SimError::Invalid {
-                    item: name.into(),
-                    value: v,
-                    expected: "finite and ≥ 0".into(),
-                });
-            }
-        }
-        Ok(())
+        validate_link_channel(
+            self.link_reference,
+            self.motor.reference.period(),
+            [self.link_sensor.resolution, self.link_sensor.noise],
+            n,
+        )
     }
 }
