@@ -15,9 +15,6 @@ use crate::geometry::{BodyKind, Clearance, Geometry};
 use crate::path::{Jet, Path};
 use crate::Error;
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
-};
 
 /// Difference step of a joint angle, rad.
 const H_Q: f64 = 1e-4;
@@ -290,27 +287,5 @@ pub(super) fn phase1_step(
         (0..nf).collect(),
         vec![STEP_WEIGHT; nf],
     );
-    let mut q = vec![0.0; n];
-    q[nf] = -1.0;
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(100)
-        .build()
-        .ok()?;
-    let cones = [NonnegativeConeT(m)];
-    let mut solver = DefaultSolver::new(&p, &q, &a, &rhs, &cones, settings).ok()?;
-    solver.solve();
-    if !matches!(
-        solver.solution.status,
-        SolverStatus::Solved | SolverStatus::AlmostSolved
-    ) {
-        return None;
-    }
-    let u = &solver.solution.x;
-    let mut out = x.to_vec();
-    for (k, &idx) in free.iter().enumerate() {
-        let j = idx % dof;
-        out[idx] = (x[idx] + radius * u[k]).clamp(problem.lower[j], problem.upper[j]);
-    }
-    Some(out)
+    super::linearise::trust_region_step(problem, x, free, radius, &p, &a, &rhs).map(|s| s.0)
 }

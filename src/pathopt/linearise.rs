@@ -193,6 +193,25 @@ pub fn step(
     let m = rhs.len();
     let a = CscMatrix::new_from_triplets(m, n, rows, cols, vals);
     let p = CscMatrix::zeros((n, n));
+    trust_region_step(problem, x, free, radius, &p, &a, &rhs)
+}
+
+/// The trust-region linear programme both path steps share: maximise the last variable t
+/// (n = `free.len()` + 1 unknowns, the first `free.len()` the step of the free coordinates
+/// in units of `radius`) subject to `a u ≤ rhs` (nonnegative cone) and the quadratic weight `p`;
+/// then `x` moved by the step, clamped to the joint limits. `None` when Clarabel finds no
+/// solution; otherwise the new point and t.
+pub(super) fn trust_region_step(
+    problem: &PathProblem,
+    x: &[f64],
+    free: &[usize],
+    radius: f64,
+    p: &CscMatrix<f64>,
+    a: &CscMatrix<f64>,
+    rhs: &[f64],
+) -> Option<(Vec<f64>, f64)> {
+    // (one joint limit per joint: the coordinates are point-major, `dof` per point)
+    let (nf, n, m, dof) = (free.len(), free.len() + 1, rhs.len(), problem.lower.len());
     let mut q = vec![0.0; n];
     q[nf] = -1.0;
     let settings = DefaultSettingsBuilder::default()
@@ -201,7 +220,7 @@ pub fn step(
         .build()
         .ok()?;
     let cones = [NonnegativeConeT(m)];
-    let mut solver = DefaultSolver::new(&p, &q, &a, &rhs, &cones, settings).ok()?;
+    let mut solver = DefaultSolver::new(p, &q, a, rhs, &cones, settings).ok()?;
     solver.solve();
     if !matches!(
         solver.solution.status,
